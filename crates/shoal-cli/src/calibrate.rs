@@ -1,0 +1,79 @@
+//! `shoal calibrate`: the controllers' measured figures, as a table, JSON or SVG plots.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use shoal::body::Preset;
+use shoal::motor::calibrate::{self, CalibrationReport};
+use shoal::world::Species;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Body and controller constants: `shoal` (calibrated) or `paper` (the paper's exact ones).
+    #[arg(long, default_value = "shoal")]
+    preset: Preset,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Write SVG plots (speed vs parameter, top view of the turns) into this folder.
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
+    /// Re-tune the turn-MC keys (30°, 45°, 60°, 90°) by bisection on the hold time and print
+    /// the parameter sets found, to be committed as the preset's calibration.
+    #[arg(long)]
+    tune: bool,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let species = Species::preset_species(a.preset);
+    if a.tune {
+        let base = species.motor.turns[3];
+        for k in shoal::motor::TURN_KEYS_DEG {
+            let (p, got) = calibrate::tune_turn(&species, base, k);
+            println!("{k:>4}°: {}  (measured {got:.1}°)", serde_json::to_string(&p)?);
+        }
+        return Ok(());
+    }
+    let report = calibrate::calibrate(&species, a.preset);
+    if let Some(dir) = &a.plot {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        crate::plot::speed_plot(&report, &dir.join("speed.svg"))?;
+        crate::plot::turn_plot(&report, &dir.join("turns.svg"))?;
+        eprintln!("wrote {} and {}", dir.join("speed.svg").display(), dir.join("turns.svg").display());
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_table(&report);
+    }
+    Ok(())
+}
+
+fn print_table(r: &CalibrationReport) {
+    println!("Calibration of the {:?} preset: body length {} , dt {:.4} s", r.preset, r.body_length, r.dt);
+    println!();
+    println!("swim-MC   speed BL/s   drift BL/s   tail amp BL   tail Hz   Strouhal");
+    for s in &r.swim {
+        println!(
+            "  {:>4.1}    {:>9.3}    {:>9.3}    {:>10.3}    {:>6.2}    {:>7.2}",
+            s.param, s.speed_bl_per_s, s.drift_bl_per_s, s.tail_amp_bl, s.tail_freq_hz, s.strouhal
+        );
+    }
+    println!();
+    println!("turn-MC   side    requested°   achieved°   steps   spring-back°   max roll°");
+    for t in &r.turns {
+        println!(
+            "          {:<6}  {:>9.0}   {:>9.1}   {:>5}   {:>12.1}   {:>9.1}",
+            t.side, t.requested_deg, t.achieved_deg, t.steps, t.springback_deg, t.max_roll_deg
+        );
+    }
+    println!();
+    for p in &r.pitch {
+        println!("pitch {:<4}  depth rate {:+.3} BL/s", p.dir, p.depth_rate_bl_per_s);
+    }
+    println!(
+        "brake       coast {:.2} BL, brake {:.2} BL",
+        r.brake.coast_distance_bl, r.brake.brake_distance_bl
+    );
+    println!("balance     max roll during a 90° turn {:.1}°", r.balance.max_roll_deg_during_90_turn);
+}

@@ -1,0 +1,38 @@
+//! The `shoal` command.
+
+mod bench;
+mod calibrate;
+mod plot;
+
+use clap::{Parser, Subcommand};
+
+/// Shoal: artificial fishes that swim by their muscles (Tu & Terzopoulos 1994).
+#[derive(Debug, Parser)]
+#[command(name = "shoal", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run the motor controllers on one fish in still water and report what they do.
+    Calibrate(calibrate::Args),
+    /// Measure simulation throughput.
+    Bench(bench::Args),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Calibrate(a) => calibrate::run(a),
+        Command::Bench(a) => bench::run(a),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,235 @@
+//! Time integration of one body (paper §2.1, DESIGN §3 "Integration").
+//!
+//! The hot path is a one-stage θ-method whose implicit stage is solved by local/global
+//! iterations with one prefactored matrix (Liu et al. 2013, "Fast Simulation of Mass-Spring
+//! Systems"). Each spring's energy ½c(‖r‖ − l)² is written as ½c‖r − d‖² with d = l·r̂: the
+//! global step solves the constant system `(M + τ²L_c) x = M y + τ² J d` with τ = θ·dt, the
+//! local step re-projects d. The paper's implicit Euler is θ = 1; θ slightly above ½ removes
+//! most of implicit Euler's artificial damping of the soft bending mode (which costs the
+//! tail beat its amplitude, DESIGN §3) while keeping some damping of the stiffest modes.
+//!
+//! Water and fin forces and spring damping are evaluated once at the start of the step.
+//! [`step_reference`] is the test oracle: symplectic Euler at a much smaller step with every
+//! force re-evaluated each sub-step.
+
+use glam::DVec3;
+
+use glam::DMat3;
+
+use super::model::{BodyModel, BodyState, TIPS};
+use super::topology::NODES;
+
+/// External forces on one body for one step, with what the integrator needs to treat the
+/// water's drag on the caudal-fin tips implicitly. Written by the forces stage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct External {
+    /// Force on each node, held over the step.
+    pub force: [DVec3; NODES],
+    /// For each fin tip, minus the derivative of its water force with respect to its own
+    /// velocity (a positive semi-definite 3 × 3 drag matrix).
+    pub tip_drag: [DMat3; 2],
+}
+
+impl Default for External {
+    fn default() -> Self {
+        Self { force: [DVec3::ZERO; NODES], tip_drag: [DMat3::ZERO; 2] }
+    }
+}
+
+/// Adds the elastic spring forces at positions `x` to `f`.
+pub fn add_spring_forces(model: &BodyModel, st: &BodyState, x: &[DVec3; NODES], f: &mut [DVec3; NODES]) {
+    for s in &model.springs {
+        let r = x[s.b] - x[s.a];
+        let len = r.length();
+        if len <= 0.0 {
+            continue;
+        }
+        let l = model.rest_length(s, &st.contraction);
+        let fs = r * (s.c * (len - l) / len);
+        f[s.a] += fs;
+        f[s.b] -= fs;
+    }
+}
+
+/// Adds damping forces: on each spring's elongation rate (Shoal) and on node velocity (the
+/// paper's ϱ, eq. 1).
+pub fn add_damping_forces(model: &BodyModel, x: &[DVec3; NODES], v: &[DVec3; NODES], f: &mut [DVec3; NODES]) {
+    if model.spring_damping > 0.0 {
+        for s in &model.springs {
+            let r = x[s.b] - x[s.a];
+            let len2 = r.length_squared();
+            if len2 <= 0.0 {
+                continue;
+            }
+            let rate = (v[s.b] - v[s.a]).dot(r);
+            let fd = r * (model.spring_damping * rate / len2);
+            f[s.a] += fd;
+            f[s.b] -= fd;
+        }
+    }
+    if model.node_damping > 0.0 {
+        for i in 0..NODES {
+            f[i] -= v[i] * model.node_damping;
+        }
+    }
+}
+
+/// Elastic energy stored in the springs.
+pub fn spring_energy(model: &BodyModel, st: &BodyState) -> f64 {
+    model
+        .springs
+        .iter()
+        .map(|s| {
+            let e = st.x[s.a].distance(st.x[s.b]) - model.rest_length(s, &st.contraction);
+            0.5 * s.c * e * e
+        })
+        .sum()
+}
+
+/// Kinetic energy of the nodes.
+pub fn kinetic_energy(model: &BodyModel, st: &BodyState) -> f64 {
+    (0..NODES).map(|i| 0.5 * model.mass[i] * st.v[i].length_squared()).sum()
+}
+
+/// Total linear momentum.
+pub fn momentum(model: &BodyModel, st: &BodyState) -> DVec3 {
+    (0..NODES).map(|i| st.v[i] * model.mass[i]).sum()
+}
+
+/// Scratch space of the prefactored step (kept per worker to avoid allocation).
+#[derive(Debug, Clone)]
+pub struct StepScratch {
+    y: [DVec3; NODES],
+    rhs: [DVec3; NODES],
+    xk: [DVec3; NODES],
+}
+
+impl Default for StepScratch {
+    fn default() -> Self {
+        Self { y: [DVec3::ZERO; NODES], rhs: [DVec3::ZERO; NODES], xk: [DVec3::ZERO; NODES] }
+    }
+}
+
+/// One prefactored step of `model.integrator.dt` under external forces `ext` (water, fins,
+/// contacts), held constant over the step except for the fin tips' drag.
+pub fn step(model: &BodyModel, st: &mut BodyState, ext: &External, scratch: &mut StepScratch) {
+    let cfg = model.integrator;
+    let h = cfg.dt;
+    let theta = cfg.theta;
+    let tau = theta * h;
+    let tau2 = tau * tau;
+    let mut f = ext.force;
+    add_damping_forces(model, &st.x, &st.v, &mut f);
+    let y = &mut scratch.y;
+    for i in 0..NODES {
+        y[i] = st.x[i] + st.v[i] * tau + f[i] * (tau2 * model.inv_mass[i]);
+    }
+    // Warm start from the last step's stage acceleration: the iterations then only correct
+    // its change over one step (they converge linearly, slowly for the soft bending modes).
+    let xk = &mut scratch.xk;
+    if cfg.warm_start {
+        for i in 0..NODES {
+            xk[i] = st.x[i] + st.v[i] * tau + st.accel[i] * tau2;
+        }
+    } else {
+        *xk = *y;
+    }
+    let rhs = &mut scratch.rhs;
+    for _ in 0..cfg.iterations.max(1) {
+        for i in 0..NODES {
+            rhs[i] = y[i] * model.mass[i];
+        }
+        for s in &model.springs {
+            let r = xk[s.b] - xk[s.a];
+            let len = r.length();
+            let l = model.rest_length(s, &st.contraction);
+            let d = if len > 0.0 { r * (tau2 * s.c * l / len) } else { DVec3::ZERO };
+            rhs[s.a] -= d;
+            rhs[s.b] += d;
+        }
+        let inv = &model.system_inv;
+        for i in 0..NODES {
+            let row = &inv[i * NODES..(i + 1) * NODES];
+            let mut acc = DVec3::ZERO;
+            for j in 0..NODES {
+                acc += rhs[j] * row[j];
+            }
+            xk[i] = acc;
+        }
+        if cfg.local_newton {
+            local_newton(model, st, ext, y, xk, tau);
+        }
+    }
+    // x* solves the implicit stage; extrapolate to the end of the step.
+    let inv_theta = 1.0 / theta;
+    for i in 0..NODES {
+        let a = (xk[i] - st.x[i] - st.v[i] * tau) / tau2;
+        st.x[i] += (xk[i] - st.x[i]) * inv_theta;
+        st.v[i] += a * h;
+        st.accel[i] = a;
+    }
+}
+
+/// One nonlinear Gauss–Seidel sweep over the two caudal-fin tips: a Newton step on each
+/// tip's own implicit equation `m(x − y)/τ² = Σ f_spring(x) + f_water(v(x))` with its
+/// neighbours held fixed, the water force linearized about the start of the step. The fin
+/// tips are the lightest nodes by far: the constant matrix, which treats every spring as
+/// zero-rest-length, converges slowest for them, and explicit water drag is unstable there.
+fn local_newton(
+    model: &BodyModel,
+    st: &BodyState,
+    ext: &External,
+    y: &[DVec3; NODES],
+    xk: &mut [DVec3; NODES],
+    tau: f64,
+) {
+    let tau2 = tau * tau;
+    for (t, &i) in TIPS.iter().enumerate() {
+        let springs = &model.tip_springs[t];
+        let m = model.mass[i] / tau2;
+        // Drag at the stage velocity v* = (x − x₀)/τ: explicit part is in y already.
+        let d = ext.tip_drag[t];
+        let mut g = (xk[i] - y[i]) * m + d * ((xk[i] - st.x[i]) / tau - st.v[i]);
+        let mut jac = DMat3::from_diagonal(DVec3::splat(m)) + d * (1.0 / tau);
+        for &k in springs {
+            let s = &model.springs[k];
+            let j = if s.a == i { s.b } else { s.a };
+            let r = xk[i] - xk[j];
+            let len = r.length();
+            if len <= 0.0 {
+                continue;
+            }
+            let u = r / len;
+            let l = model.rest_length(s, &st.contraction);
+            g += u * (s.c * (len - l));
+            let uu = DMat3::from_cols(u * u.x, u * u.y, u * u.z);
+            let geo = (1.0 - l / len).max(0.0);
+            jac += (uu + (DMat3::IDENTITY - uu) * geo) * s.c;
+        }
+        xk[i] -= jac.inverse() * g;
+    }
+}
+
+/// The reference integrator: symplectic Euler with `substeps` sub-steps per `dt`, all forces
+/// (springs, damping, and `external(x, v, f)`) re-evaluated at each sub-step. Slow; a test
+/// oracle for [`step`].
+pub fn step_reference(
+    model: &BodyModel,
+    st: &mut BodyState,
+    substeps: usize,
+    mut external: impl FnMut(&[DVec3; NODES], &[DVec3; NODES], &mut [DVec3; NODES]),
+) {
+    let h = model.integrator.dt / substeps as f64;
+    for _ in 0..substeps {
+        let mut f = [DVec3::ZERO; NODES];
+        external(&st.x, &st.v, &mut f);
+        add_damping_forces(model, &st.x, &st.v, &mut f);
+        let x = st.x;
+        add_spring_forces(model, st, &x, &mut f);
+        for i in 0..NODES {
+            st.accel[i] = f[i] * model.inv_mass[i];
+            st.v[i] += st.accel[i] * h;
+            st.x[i] += st.v[i] * h;
+        }
+    }
+}

@@ -1,0 +1,128 @@
+//! Hydrodynamics: the water's response to the body's own motion (paper §2.2, §2.4).
+//!
+//! Face forces: for each surface triangle of area A, outward normal n and velocity v
+//! relative to the water, `f = min[0, −A(n·v)] n` times the water coefficient, f/3 to each of
+//! its nodes. Only faces pushing into the water feel it: a face moving away leaves a wake.
+//! Thrust is not added anywhere; it emerges from the tail's faces sweeping sideways.
+//!
+//! Pectoral fins (§2.4) are not geometry: each fin applies `F = −A‖v‖cos(γ) n` to the six
+//! midsection nodes (1–12) on its side, so that unequal fin angles roll the fish.
+
+use glam::DVec3;
+
+use crate::body::integrate::External;
+use crate::body::topology::{midsection, Side, NODES};
+use crate::body::{BodyFrame, BodyModel, BodyState};
+
+/// Adds the face forces of the body moving through water whose velocity at a point is
+/// `current(p)` to `f`.
+///
+/// With `step = Some(h)` the forces are prepared for the prefactored integrator: faces on a
+/// caudal-fin tip also record the drag's derivative for the tip, which the integrator then
+/// treats implicitly; every other face's force is the one that, held over a step of h
+/// seconds, gives the face's normal velocity the exact exponential decay that the linear law
+/// `−kA(n·v)` gives it: coefficient `k·(1 − e^{−λh})/(λh)` with `λ = kA·Σ(1/mᵢ)/9`. This is
+/// the paper's law when λh is small (it is, for every face but the fin's) and never lets
+/// the water reverse a face in one step. `None` gives the plain law, for the reference
+/// integrator's tiny sub-steps.
+pub fn add_face_forces(
+    model: &BodyModel,
+    st: &BodyState,
+    current: impl Fn(DVec3) -> DVec3,
+    step: Option<f64>,
+    ext: &mut External,
+) {
+    let f = &mut ext.force;
+    let x = &st.x;
+    let v = &st.v;
+    for face in &model.faces {
+        let [a, b, c] = face.nodes;
+        let n2 = (x[b] - x[a]).cross(x[c] - x[a]);
+        let len2 = n2.length();
+        if len2 <= 0.0 {
+            continue;
+        }
+        let n = n2 / len2;
+        let area = 0.5 * len2;
+        let centroid = (x[a] + x[b] + x[c]) / 3.0;
+        let vrel = (v[a] + v[b] + v[c]) / 3.0 - current(centroid);
+        let vn = n.dot(vrel);
+        if vn > 0.0 {
+            let mut k = face.coef * area;
+            if let (Some(t), Some(_)) = (face.tip, step) {
+                // The integrator takes this face's drag on the fin tip implicitly.
+                let tip = face.nodes[t];
+                let slot = usize::from(tip == crate::body::topology::TAIL_BOTTOM);
+                ext.tip_drag[slot] += glam::DMat3::from_cols(n * n.x, n * n.y, n * n.z) * (k / 9.0);
+            } else if let Some(h) = step {
+                let lh = k * face.inv_mass_sum / 9.0 * h;
+                if lh > 1e-6 {
+                    k *= -(-lh).exp_m1() / lh;
+                }
+            }
+            let fi = n * (-k * vn / 3.0);
+            f[a] += fi;
+            f[b] += fi;
+            f[c] += fi;
+        }
+    }
+}
+
+/// Pectoral fin command (§2.4): each fin's angle γ ∈ [π/4, π] about the body's left axis,
+/// π/2 being neutral (no force), and the braking extension in [0, 1].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FinCommand {
+    /// Left fin angle γ, radians.
+    pub left: f64,
+    /// Right fin angle γ, radians.
+    pub right: f64,
+    /// Sideways deflection of both fins in [−1, 1]: positive yaws the fish to its left.
+    pub yaw: f64,
+    /// Brake: fins spread across the flow (γ = π), in [0, 1].
+    pub brake: f64,
+}
+
+impl Default for FinCommand {
+    fn default() -> Self {
+        Self { left: std::f64::consts::FRAC_PI_2, right: std::f64::consts::FRAC_PI_2, yaw: 0.0, brake: 0.0 }
+    }
+}
+
+/// Adds the pectoral fin forces of `cmd` to `f`, for a fish whose centre moves at `vrel`
+/// relative to the water.
+///
+/// Lift: `F = −A‖v‖cos(γ) u` with u the body's up axis, per fin, on that side's six nodes
+/// (γ > π/2 raises the leading edge and lifts). Yaw: the same magnitude law along the body's
+/// left axis. Brake: `γ = π` turns the fins across the flow; the force opposes the motion,
+/// `−A‖v‖ v̂`, scaled by the brake extension.
+pub fn add_fin_forces(
+    model: &BodyModel,
+    frame: &BodyFrame,
+    vrel: DVec3,
+    cmd: &FinCommand,
+    f: &mut [DVec3; NODES],
+) {
+    let speed = vrel.length();
+    if speed <= 0.0 {
+        return;
+    }
+    let a = model.pectoral_area;
+    for (side, gamma) in [(Side::Left, cmd.left), (Side::Right, cmd.right)] {
+        let g = gamma.clamp(std::f64::consts::FRAC_PI_4, std::f64::consts::PI);
+        let mut force = frame.up * (-a * speed * g.cos());
+        force -= vrel * (a * cmd.brake.clamp(0.0, 1.0));
+        let per = force / 6.0;
+        for n in midsection(side) {
+            f[n] += per;
+        }
+    }
+    // Yaw: both fins deflected sideways give a lateral lift where the fins sit, just behind
+    // the head (ring R1, the front of the midsection), so it turns the body about its centre.
+    if cmd.yaw != 0.0 {
+        let lift = frame.left * (a * speed * cmd.yaw.clamp(-1.0, 1.0));
+        let o = crate::body::topology::ring(0);
+        for n in o..o + 4 {
+            f[n] += lift / 4.0;
+        }
+    }
+}

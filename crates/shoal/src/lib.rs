@@ -1,0 +1,11 @@
+//! Shoal: a physics-based virtual marine world of autonomous artificial fishes, after
+//! Tu & Terzopoulos, "Artificial Fishes: Physics, Locomotion, Perception, Behavior"
+//! (SIGGRAPH 1994).
+//!
+//! Modules follow the paper's subsystems: [`body`] (§2.1), [`hydro`] (§2.2, §2.4),
+//! [`motor`] (§2.3, §2.4) and [`world`] (the step).
+
+pub mod body;
+pub mod hydro;
+pub mod motor;
+pub mod world;

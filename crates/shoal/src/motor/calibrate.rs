@@ -1,0 +1,490 @@
+//! Calibration: runs the motor controllers on one fish in still water and measures what
+//! they do (DESIGN §4: "calibration is code, not folklore").
+//!
+//! All figures are measured, never assumed: speeds from the centre of mass, tail amplitude
+//! and frequency from the tail tip in a frame that follows the beat-averaged heading, turn
+//! angles from the beat-averaged heading before and after.
+
+use std::f64::consts::PI;
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+use super::{Gait, MotorParams, MotorState, TurnParams, TURN_KEYS_DEG};
+use crate::body::integrate::External;
+use crate::body::topology::{Side, NODES, TAIL_BOTTOM, TAIL_TOP};
+use crate::body::{self, BodyFrame, BodyState, Preset, StepScratch};
+use crate::world::{fish_forces, Species};
+
+/// The calibrated motor parameters of a preset.
+pub fn motor_params(preset: Preset) -> MotorParams {
+    match preset {
+        Preset::Shoal => MotorParams {
+            max_gait: Gait { r1: 0.4, s1: 1.7, r2: 0.4, s2: 1.7 },
+            min_freq_fraction: 0.8,
+            // Tuned by `shoal calibrate --tune`: full bend of the posterior turning segment,
+            // a light one of the anterior, pectoral yaw, and a hold that sets the angle.
+            turns: [
+                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 0.21 },
+                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 0.71 },
+                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 1.31 },
+                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 2.71 },
+            ],
+            release_ratio: 0.3,
+            pitch_angle: 0.5,
+            balance_roll_gain: 2.0,
+            balance_pitch_gain: 1.0,
+        },
+        Preset::Paper => MotorParams {
+            max_gait: Gait { r1: 0.35, s1: 0.15, r2: 0.35, s2: 0.15 },
+            min_freq_fraction: 0.6,
+            turns: [
+                TurnParams { r0: 0.3, s0: 0.3, r1: 0.3, s1: 0.3, fin_yaw: 0.0, hold: 1.0 },
+                TurnParams { r0: 0.35, s0: 0.3, r1: 0.35, s1: 0.3, fin_yaw: 0.0, hold: 1.0 },
+                TurnParams { r0: 0.4, s0: 0.3, r1: 0.4, s1: 0.3, fin_yaw: 0.3, hold: 1.0 },
+                TurnParams { r0: 0.4, s0: 0.3, r1: 0.4, s1: 0.3, fin_yaw: 0.6, hold: 2.0 },
+            ],
+            release_ratio: 0.3,
+            pitch_angle: 0.5,
+            balance_roll_gain: 2.0,
+            balance_pitch_gain: 1.0,
+        },
+    }
+}
+
+/// One fish alone in still water, stepped exactly as the world steps it.
+#[derive(Debug, Clone)]
+pub struct Swimmer {
+    pub species: Species,
+    pub body: BodyState,
+    pub motor: MotorState,
+    pub time: f64,
+    pub steps: u64,
+    forces: External,
+    scratch: StepScratch,
+    /// When set, steps with the reference integrator at this many sub-steps per step.
+    pub reference_substeps: Option<usize>,
+}
+
+impl Swimmer {
+    /// A fish at rest at the origin heading along +x.
+    pub fn new(species: Species) -> Self {
+        let body = species.body.spawn(DVec3::ZERO, DVec3::X);
+        Self {
+            species,
+            body,
+            motor: MotorState::default(),
+            time: 0.0,
+            steps: 0,
+            forces: External::default(),
+            scratch: StepScratch::default(),
+            reference_substeps: None,
+        }
+    }
+
+    pub fn dt(&self) -> f64 {
+        self.species.body.integrator.dt
+    }
+
+    /// One step: motor, forces, integrate.
+    pub fn step(&mut self) {
+        let sp = &self.species;
+        let frame = BodyFrame::of(&sp.body, &self.body);
+        let dt = self.dt();
+        let fins =
+            super::motor_step(&sp.motor, &sp.body, &mut self.motor, &frame, dt, &mut self.body.contraction);
+        match self.reference_substeps {
+            None => {
+                fish_forces(&sp.body, &self.body, &fins, DVec3::ZERO, Some(dt), &mut self.forces);
+                body::step(&sp.body, &mut self.body, &self.forces, &mut self.scratch);
+            }
+            Some(n) => {
+                let contraction = self.body.contraction;
+                let mut ext = External::default();
+                body::step_reference(&sp.body, &mut self.body, n, |x, v, f| {
+                    let st = BodyState { x: *x, v: *v, accel: [DVec3::ZERO; NODES], contraction };
+                    fish_forces(&sp.body, &st, &fins, DVec3::ZERO, None, &mut ext);
+                    *f = ext.force;
+                });
+            }
+        }
+        self.steps += 1;
+        self.time += dt;
+    }
+
+    pub fn frame(&self) -> BodyFrame {
+        BodyFrame::of(&self.species.body, &self.body)
+    }
+
+    /// Midpoint of the two caudal-fin tips.
+    pub fn tail_tip(&self) -> DVec3 {
+        (self.body.x[TAIL_TOP] + self.body.x[TAIL_BOTTOM]) * 0.5
+    }
+
+    /// Angle between the caudal fin and the peduncle, radians.
+    pub fn fin_bend(&self) -> f64 {
+        let x = &self.body.x;
+        let ring_c = |r: usize| {
+            let o = crate::body::topology::ring(r);
+            (x[o] + x[o + 1] + x[o + 2] + x[o + 3]) * 0.25
+        };
+        let (r4, r5) = (ring_c(3), ring_c(4));
+        (r5 - r4).angle_between(self.tail_tip() - r5)
+    }
+
+    /// True if every node position and velocity is finite.
+    pub fn finite(&self) -> bool {
+        self.body.x.iter().chain(self.body.v.iter()).all(|p| p.is_finite())
+    }
+
+    /// Runs for `seconds`, calling `each` after every step.
+    pub fn run_for(&mut self, seconds: f64, mut each: impl FnMut(&Swimmer)) {
+        let n = (seconds / self.dt()).round() as usize;
+        for _ in 0..n {
+            self.step();
+            each(self);
+        }
+    }
+}
+
+/// Swim figures at one swim-MC parameter (field names are part of the CLI's JSON).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SwimFigures {
+    pub param: f64,
+    /// Forward speed along the beat-averaged heading, body lengths per second.
+    pub speed_bl_per_s: f64,
+    /// Sideways drift of the centre of mass, body lengths per second.
+    pub drift_bl_per_s: f64,
+    /// Tail tip's peak-to-peak lateral excursion at the beat frequency, body lengths.
+    pub tail_amp_bl: f64,
+    /// Measured tail-beat frequency, Hz.
+    pub tail_freq_hz: f64,
+    /// Strouhal number f·A/U.
+    pub strouhal: f64,
+    /// Largest angle between the caudal fin (R5 to the fin tips' midpoint) and the
+    /// peduncle (R4 to R5), degrees: how far the fin bends back under the water's load.
+    pub fin_bend_max_deg: f64,
+}
+
+/// Turn figures (field names are part of the CLI's JSON).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TurnFigures {
+    pub side: String,
+    pub requested_deg: f64,
+    pub achieved_deg: f64,
+    /// Steps from the request until the turn-MC finished.
+    pub steps: u64,
+    /// Change of heading in the 3 s after the turn finished, degrees (towards the turn positive).
+    pub springback_deg: f64,
+    /// Largest roll during the turn, degrees.
+    pub max_roll_deg: f64,
+    /// Path of the centre of mass in the horizontal plane during and after the turn, body lengths.
+    #[serde(skip)]
+    pub path: Vec<(f64, f64)>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PitchFigures {
+    pub dir: String,
+    /// Rate of change of depth of the centre of mass (up positive), body lengths per second.
+    pub depth_rate_bl_per_s: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct BrakeFigures {
+    /// Distance travelled after the muscles stop, fins folded, body lengths.
+    pub coast_distance_bl: f64,
+    /// The same with the brake (fins at γ = π), body lengths.
+    pub brake_distance_bl: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct BalanceFigures {
+    pub max_roll_deg_during_90_turn: f64,
+}
+
+/// Everything `shoal calibrate` reports.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CalibrationReport {
+    pub preset: Preset,
+    pub body_length: f64,
+    pub dt: f64,
+    pub swim: Vec<SwimFigures>,
+    pub turns: Vec<TurnFigures>,
+    pub pitch: Vec<PitchFigures>,
+    pub brake: BrakeFigures,
+    pub balance: BalanceFigures,
+}
+
+/// Swim parameters reported by calibration.
+pub const SWIM_PARAMS: [f64; 5] = [0.2, 0.4, 0.6, 0.8, 1.0];
+/// Turn angles reported by calibration, degrees.
+pub const TURN_ANGLES: [f64; 6] = [30.0, 45.0, 60.0, 90.0, 135.0, 180.0];
+
+/// Beat period of the gait at `param`, seconds.
+fn beat_period(sp: &Species, param: f64) -> f64 {
+    1.0 / sp.motor.swim_mc(param).s1.max(1e-6)
+}
+
+/// Brings a fresh fish to a steady cruise at `param`: at least 8 s or 12 beats.
+pub fn cruising(species: &Species, param: f64) -> Swimmer {
+    cruising_with(species, param, None)
+}
+
+/// [`cruising`], optionally with the reference integrator.
+pub fn cruising_with(species: &Species, param: f64, reference_substeps: Option<usize>) -> Swimmer {
+    let mut s = Swimmer::new(species.clone());
+    s.reference_substeps = reference_substeps;
+    s.motor.speed = param;
+    let settle = (12.0 * beat_period(species, param)).max(8.0);
+    s.run_for(settle, |_| {});
+    s
+}
+
+/// Measures straight swimming at swim-MC(`param`).
+pub fn measure_swim(species: &Species, param: f64) -> SwimFigures {
+    measure_swim_with(species, param, None)
+}
+
+/// [`measure_swim`], optionally with the reference integrator.
+pub fn measure_swim_with(species: &Species, param: f64, reference_substeps: Option<usize>) -> SwimFigures {
+    let mut s = cruising_with(species, param, reference_substeps);
+    let period = beat_period(species, param);
+    let beats = (6.0 / period).ceil().max(4.0);
+    let window = beats * period;
+    let bl = species.body.length;
+    let start = s.frame();
+    let mut heading = DVec3::ZERO;
+    let mut samples: Vec<(DVec3, DVec3)> = Vec::new(); // (tail − com, com)
+    let mut fin_bend: f64 = 0.0;
+    s.run_for(window, |s| {
+        let f = s.frame();
+        heading += f.forward;
+        samples.push((s.tail_tip() - f.com, f.com));
+        fin_bend = fin_bend.max(s.fin_bend());
+    });
+    let end = s.frame();
+    let h = DVec3::new(heading.x, heading.y, 0.0).normalize_or_zero();
+    let lat = DVec3::Z.cross(h);
+    let disp = end.com - start.com;
+    let speed = disp.dot(h) / window / bl;
+    let drift = disp.dot(lat).abs() / window / bl;
+    let lateral: Vec<f64> = samples.iter().map(|(r, _)| r.dot(lat)).collect();
+    let freq = zero_crossing_frequency(&lateral, s.dt());
+    let amp = fundamental_peak_to_peak(&lateral, s.dt(), freq) / bl;
+    SwimFigures {
+        param,
+        speed_bl_per_s: speed,
+        drift_bl_per_s: drift,
+        tail_amp_bl: amp,
+        tail_freq_hz: freq,
+        strouhal: if speed > 0.0 { freq * amp / speed } else { f64::INFINITY },
+        fin_bend_max_deg: fin_bend.to_degrees(),
+    }
+}
+
+/// Frequency of a signal from its mean crossings.
+pub fn zero_crossing_frequency(x: &[f64], dt: f64) -> f64 {
+    if x.len() < 3 {
+        return 0.0;
+    }
+    let mean = x.iter().sum::<f64>() / x.len() as f64;
+    let mut first = None;
+    let mut last = 0;
+    let mut count = 0;
+    for i in 1..x.len() {
+        if (x[i - 1] - mean) < 0.0 && (x[i] - mean) >= 0.0 {
+            if first.is_none() {
+                first = Some(i);
+            } else {
+                count += 1;
+            }
+            last = i;
+        }
+    }
+    match first {
+        Some(f) if count > 0 => count as f64 / ((last - f) as f64 * dt),
+        _ => 0.0,
+    }
+}
+
+/// Peak-to-peak amplitude of the component of `x` at frequency `f` (a one-bin DFT over the
+/// whole cycles in the signal), so slow wander does not count as tail beat.
+pub fn fundamental_peak_to_peak(x: &[f64], dt: f64, f: f64) -> f64 {
+    if f <= 0.0 || x.is_empty() {
+        return 0.0;
+    }
+    let per = 1.0 / (f * dt);
+    let cycles = (x.len() as f64 / per).floor().max(1.0);
+    let n = ((cycles * per).round() as usize).min(x.len());
+    let (mut c, mut s) = (0.0, 0.0);
+    for (i, xi) in x[..n].iter().enumerate() {
+        let ph = 2.0 * PI * f * i as f64 * dt;
+        c += xi * ph.cos();
+        s += xi * ph.sin();
+    }
+    let amp = 2.0 * (c * c + s * s).sqrt() / n as f64;
+    2.0 * amp
+}
+
+/// Heading averaged over one beat, unwrapped near `near`, radians.
+fn beat_heading(s: &mut Swimmer, period: f64, near: f64) -> f64 {
+    let mut sum = DVec3::ZERO;
+    s.run_for(period, |s| sum += s.frame().forward);
+    let y = sum.y.atan2(sum.x);
+    unwrap_near(y, near)
+}
+
+fn unwrap_near(a: f64, near: f64) -> f64 {
+    let mut a = a;
+    while a - near > PI {
+        a -= 2.0 * PI;
+    }
+    while a - near < -PI {
+        a += 2.0 * PI;
+    }
+    a
+}
+
+/// Measures one turn of `requested_deg` to `side`, from a cruise at half the top speed.
+pub fn measure_turn(species: &Species, side: Side, requested_deg: f64) -> TurnFigures {
+    let mut s = cruising(species, 0.5);
+    let period = beat_period(species, 0.5);
+    let before = beat_heading(&mut s, period, 0.0);
+    let signed = requested_deg * side.sign();
+    let motor = s.species.motor.clone();
+    s.motor.request_turn(&motor, signed);
+    let bl = species.body.length;
+    let mut steps = 0;
+    let mut max_roll: f64 = 0.0;
+    let mut path = Vec::new();
+    let mut heading = before;
+    let limit = (60.0 / s.dt()) as u64;
+    while s.motor.turning() && steps < limit {
+        s.step();
+        steps += 1;
+        let f = s.frame();
+        max_roll = max_roll.max(f.roll().abs());
+        heading = unwrap_near(f.yaw(), heading);
+        path.push((f.com.x / bl, f.com.y / bl));
+    }
+    let after = beat_heading(&mut s, period, heading);
+    let mut h = after;
+    s.run_for(3.0 - period, |s| {
+        let f = s.frame();
+        h = unwrap_near(f.yaw(), h);
+        path.push((f.com.x / bl, f.com.y / bl));
+    });
+    let later = beat_heading(&mut s, period, h);
+    let achieved = (after - before).to_degrees() * side.sign();
+    let springback = (later - after).to_degrees() * side.sign();
+    TurnFigures {
+        side: match side {
+            Side::Left => "left".into(),
+            Side::Right => "right".into(),
+        },
+        requested_deg,
+        achieved_deg: achieved,
+        steps,
+        springback_deg: springback,
+        max_roll_deg: max_roll.to_degrees(),
+        path,
+    }
+}
+
+/// Measures the depth rate under a full pitch command from a cruise at half speed.
+pub fn measure_pitch(species: &Species, up: bool) -> PitchFigures {
+    let mut s = cruising(species, 0.5);
+    s.motor.pitch = if up { 1.0 } else { -1.0 };
+    s.run_for(1.0, |_| {});
+    let z0 = s.frame().com.z;
+    let t = 3.0;
+    s.run_for(t, |_| {});
+    let z1 = s.frame().com.z;
+    PitchFigures {
+        dir: if up { "up".into() } else { "down".into() },
+        depth_rate_bl_per_s: (z1 - z0) / t / species.body.length,
+    }
+}
+
+/// Distance a fish cruising at full speed travels after its muscles stop, with fins folded
+/// or braking, until it moves slower than 1% of its cruise speed (at most 30 s).
+pub fn stopping_distance(species: &Species, brake: bool) -> f64 {
+    let mut s = cruising(species, 1.0);
+    let v0 = body::frame::com_velocity(&s.species.body, &s.body).length();
+    s.motor.speed = 0.0;
+    s.motor.brake = if brake { 1.0 } else { 0.0 };
+    let start = s.frame().com;
+    let limit = (30.0 / s.dt()) as usize;
+    for _ in 0..limit {
+        s.step();
+        let v = body::frame::com_velocity(&s.species.body, &s.body).length();
+        if v < 0.01 * v0 {
+            break;
+        }
+    }
+    (s.frame().com - start).length() / species.body.length
+}
+
+/// Finds, by bisection on the hold time, the turn-MC parameter set whose measured turn from
+/// half-speed cruise is `target_deg`, starting from `base` (amplitudes, rates and fin yaw
+/// fixed). Returns the parameters and the angle they achieve. Turns grow monotonically with
+/// the hold, since the bent body keeps swimming along an arc.
+pub fn tune_turn(species: &Species, base: TurnParams, target_deg: f64) -> (TurnParams, f64) {
+    let measure = |p: TurnParams| {
+        let mut sp = species.clone();
+        sp.motor.turns = [p; 4];
+        measure_turn(&sp, Side::Left, TURN_KEYS_DEG[0]).achieved_deg
+    };
+    // Shrink amplitudes if even no hold overshoots.
+    let mut p = TurnParams { hold: 0.0, ..base };
+    let mut a0 = measure(p);
+    let mut scale = 1.0;
+    while a0 > target_deg && scale > 0.1 {
+        scale *= 0.8;
+        p = TurnParams { r0: base.r0 * scale, r1: base.r1 * scale, fin_yaw: base.fin_yaw * scale, ..p };
+        a0 = measure(p);
+    }
+    if a0 >= target_deg {
+        return (p, a0);
+    }
+    let (mut lo, mut hi) = (0.0, 1.0);
+    while measure(TurnParams { hold: hi, ..p }) < target_deg && hi < 20.0 {
+        lo = hi;
+        hi *= 2.0;
+    }
+    for _ in 0..12 {
+        let mid = 0.5 * (lo + hi);
+        if measure(TurnParams { hold: mid, ..p }) < target_deg {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let best = TurnParams { hold: 0.5 * (lo + hi), ..p };
+    (best, measure(best))
+}
+
+/// Runs the whole calibration.
+pub fn calibrate(species: &Species, preset: Preset) -> CalibrationReport {
+    use rayon::prelude::*;
+    let swim: Vec<SwimFigures> = SWIM_PARAMS.par_iter().map(|&p| measure_swim(species, p)).collect();
+    let jobs: Vec<(Side, f64)> =
+        [Side::Left, Side::Right].iter().flat_map(|&s| TURN_ANGLES.iter().map(move |&a| (s, a))).collect();
+    let turns: Vec<TurnFigures> = jobs.par_iter().map(|&(s, a)| measure_turn(species, s, a)).collect();
+    let pitch = vec![measure_pitch(species, true), measure_pitch(species, false)];
+    let (coast, brake) =
+        rayon::join(|| stopping_distance(species, false), || stopping_distance(species, true));
+    let max_roll =
+        turns.iter().filter(|t| t.requested_deg == 90.0).map(|t| t.max_roll_deg).fold(0.0, f64::max);
+    CalibrationReport {
+        preset,
+        body_length: species.body.length,
+        dt: species.body.integrator.dt,
+        swim,
+        turns,
+        pitch,
+        brake: BrakeFigures { coast_distance_bl: coast, brake_distance_bl: brake },
+        balance: BalanceFigures { max_roll_deg_during_90_turn: max_roll },
+    }
+}

@@ -1,0 +1,303 @@
+//! Motor controllers (paper §2.3, §2.4): parameterized procedures that turn "swim at this
+//! speed", "turn 45° left", "pitch up", "brake" into muscle contractions and fin angles.
+//!
+//! - **swim-MC(speed) → {r1, s1, r2, s2}**: contraction amplitude and frequency of the
+//!   anterior (gap 2) and posterior (gap 3) swimming segments; the posterior segment lags
+//!   180° behind, opposite sides are exactly out of phase.
+//! - **left/right turn-MC(angle) → {r0, s0, r1, s1}**: quick contraction of one side of the
+//!   turning segments (gaps 1 and 2) at rates s0, s1 up to amplitudes r0, r1, then a slower
+//!   release; four calibrated parameter sets for 30°, 45°, 60°, 90° are interpolated (the
+//!   steering map) and turns over 90° are composed of equal turns of at most 90°.
+//! - **pectoral fins**: ascend, descend, brake (γ = π), and a balance controller that keeps
+//!   the fish upright.
+
+pub mod calibrate;
+
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+
+use serde::{Deserialize, Serialize};
+
+use crate::body::topology::{Side, MUSCLES};
+use crate::body::{BodyFrame, BodyModel};
+use crate::hydro::FinCommand;
+
+/// Swim-MC gait parameters: contraction amplitude (fraction of the muscle's range) and
+/// frequency (Hz) of the anterior and posterior swimming segments.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Gait {
+    pub r1: f64,
+    pub s1: f64,
+    pub r2: f64,
+    pub s2: f64,
+}
+
+/// One turn-MC parameter set: contraction amplitudes r0 (gap 1) and r1 (gap 2) reached at
+/// rates s0, s1 (amplitude per second), plus the pectoral yaw assist used for large turns.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TurnParams {
+    pub r0: f64,
+    pub s0: f64,
+    pub r1: f64,
+    pub s1: f64,
+    /// Pectoral yaw deflection in [0, 1] held while the muscles are contracted (§2.4: "when
+    /// the fin angles differ the fish yaws").
+    pub fin_yaw: f64,
+    /// Seconds the contraction is held at its peak before release.
+    pub hold: f64,
+}
+
+/// The calibrated motor parameters of a species.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct MotorParams {
+    /// Maximal gait {r̂1, ŝ1, r̂2, ŝ2}: the fastest swimming found by experiment.
+    pub max_gait: Gait,
+    /// Frequency at speed parameter 0 as a fraction of the maximal frequency; speed parameter p
+    /// scales amplitudes by p and frequency from this fraction up to 1.
+    pub min_freq_fraction: f64,
+    /// Turn-MC parameter sets for 30°, 45°, 60° and 90° (the steering map's keys).
+    pub turns: [TurnParams; 4],
+    /// Release rate as a fraction of the contraction rate ("restored at a slower rate").
+    pub release_ratio: f64,
+    /// Fin angle offset from neutral for full ascend/descend, radians.
+    pub pitch_angle: f64,
+    /// Balance controller gain: fin angle per radian of roll.
+    pub balance_roll_gain: f64,
+    /// Balance controller gain: fin angle per radian of pitch (when not pitching on purpose).
+    pub balance_pitch_gain: f64,
+}
+
+/// Keys of the steering map, degrees.
+pub const TURN_KEYS_DEG: [f64; 4] = [30.0, 45.0, 60.0, 90.0];
+
+impl MotorParams {
+    /// Gait of swim-MC(speed), speed in [0, 1]: amplitudes scale with √speed (thrust grows
+    /// with the square of the tail's sweep, so this keeps speed roughly proportional to the
+    /// parameter) and frequencies from `min_freq_fraction` of the maximum up to it.
+    pub fn swim_mc(&self, speed: f64) -> Gait {
+        let p = speed.clamp(0.0, 1.0);
+        let g = self.max_gait;
+        let a = p.sqrt();
+        let ff = if p > 0.0 { self.min_freq_fraction + (1.0 - self.min_freq_fraction) * p } else { 0.0 };
+        Gait { r1: g.r1 * a, s1: g.s1 * ff, r2: g.r2 * a, s2: g.s2 * ff }
+    }
+
+    /// Turn-MC(angle) for one turn of at most 90°: the steering map, linear between keys and
+    /// from zero below 30°.
+    pub fn turn_mc(&self, angle_deg: f64) -> TurnParams {
+        let a = angle_deg.abs().min(90.0);
+        let lerp = |p: &TurnParams, q: &TurnParams, t: f64| TurnParams {
+            r0: p.r0 + (q.r0 - p.r0) * t,
+            s0: p.s0 + (q.s0 - p.s0) * t,
+            r1: p.r1 + (q.r1 - p.r1) * t,
+            s1: p.s1 + (q.s1 - p.s1) * t,
+            fin_yaw: p.fin_yaw + (q.fin_yaw - p.fin_yaw) * t,
+            hold: p.hold + (q.hold - p.hold) * t,
+        };
+        if a <= TURN_KEYS_DEG[0] {
+            let k = self.turns[0];
+            // Smaller turns: smaller amplitudes and yaw at the same rates and hold.
+            let t = a / TURN_KEYS_DEG[0];
+            return TurnParams { r0: k.r0 * t, r1: k.r1 * t, fin_yaw: k.fin_yaw * t, ..k };
+        }
+        for i in 0..3 {
+            if a <= TURN_KEYS_DEG[i + 1] {
+                let t = (a - TURN_KEYS_DEG[i]) / (TURN_KEYS_DEG[i + 1] - TURN_KEYS_DEG[i]);
+                return lerp(&self.turns[i], &self.turns[i + 1], t);
+            }
+        }
+        self.turns[3]
+    }
+}
+
+/// A turn in progress.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ActiveTurn {
+    pub side: Side,
+    pub params: TurnParams,
+    /// Seconds since the contraction began (negative while waiting for the gait phase).
+    pub t: f64,
+    /// Further equal turns queued after this one (turns over 90° are composed).
+    pub queued: u32,
+}
+
+/// Which motor controller is driving the body, for display and records.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ActiveMc {
+    Idle,
+    Swim,
+    TurnLeft,
+    TurnRight,
+}
+
+/// A fish's motor state: the commands the behavior stage last gave and the controllers'
+/// own clocks. Written by the behavior stage (commands) and the motor stage (clocks).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MotorState {
+    /// swim-MC speed parameter in [0, 1].
+    pub speed: f64,
+    /// Gait phase of the anterior and posterior swim segments, radians.
+    pub phase1: f64,
+    pub phase2: f64,
+    /// The turn in progress, if any.
+    pub turn: Option<ActiveTurn>,
+    /// Pitch command in [−1, 1]: +1 ascend, −1 descend.
+    pub pitch: f64,
+    /// Brake command in [0, 1].
+    pub brake: f64,
+    /// Balance controller on.
+    pub balance: bool,
+}
+
+impl Default for MotorState {
+    fn default() -> Self {
+        Self { speed: 0.0, phase1: 0.0, phase2: PI, turn: None, pitch: 0.0, brake: 0.0, balance: true }
+    }
+}
+
+impl MotorState {
+    /// Requests a turn of `angle_deg` (positive left, negative right). Over 90° the turn is
+    /// composed of ⌈angle/90⌉ equal turns. The contraction starts at the next gait phase 0
+    /// (left) or π (right), so that left and right turns are mirror images.
+    pub fn request_turn(&mut self, params: &MotorParams, angle_deg: f64) {
+        let side = if angle_deg >= 0.0 { Side::Left } else { Side::Right };
+        let a = angle_deg.abs();
+        let n = (a / 90.0).ceil().max(1.0);
+        self.turn = Some(ActiveTurn { side, params: params.turn_mc(a / n), t: -1.0, queued: n as u32 - 1 });
+    }
+
+    /// True while a turn (or its composed parts) is in progress.
+    pub fn turning(&self) -> bool {
+        self.turn.is_some()
+    }
+
+    /// The controller now driving the muscles.
+    pub fn active(&self) -> ActiveMc {
+        match self.turn {
+            Some(t) if t.t >= 0.0 => match t.side {
+                Side::Left => ActiveMc::TurnLeft,
+                Side::Right => ActiveMc::TurnRight,
+            },
+            _ if self.speed > 0.0 => ActiveMc::Swim,
+            _ => ActiveMc::Idle,
+        }
+    }
+}
+
+/// Duration of one turn's contraction, hold and release, seconds.
+fn turn_duration(p: &TurnParams, release_ratio: f64) -> f64 {
+    let rise0 = p.r0 / p.s0.max(1e-9);
+    let rise1 = p.r1 / p.s1.max(1e-9);
+    let rise = rise0.max(rise1);
+    let fall = rise / release_ratio.max(1e-9);
+    rise + p.hold + fall
+}
+
+/// Level of a turn contraction at time t: linear rise at rate s to r, hold, slower release.
+fn turn_level(r: f64, s: f64, t: f64, hold: f64, rise_all: f64, release_ratio: f64) -> f64 {
+    if t < 0.0 || r <= 0.0 {
+        return 0.0;
+    }
+    let rise = r / s.max(1e-9);
+    if t < rise {
+        return s * t;
+    }
+    let release_start = rise_all + hold;
+    if t < release_start {
+        return r;
+    }
+    (r - s * release_ratio * (t - release_start)).max(0.0)
+}
+
+/// The motor stage for one fish: advances the controllers by `dt` and writes the muscle
+/// contractions and fin command.
+pub fn motor_step(
+    params: &MotorParams,
+    model: &BodyModel,
+    ms: &mut MotorState,
+    frame: &BodyFrame,
+    dt: f64,
+    contraction: &mut [f64; MUSCLES],
+) -> FinCommand {
+    let gait = params.swim_mc(ms.speed);
+    let prev1 = ms.phase1;
+    ms.phase1 = (ms.phase1 + TAU * gait.s1 * dt).rem_euclid(TAU);
+    ms.phase2 = (ms.phase2 + TAU * gait.s2 * dt).rem_euclid(TAU);
+
+    // Gait contraction per (gap, side): gap 1 idle, gap 2 anterior, gap 3 posterior.
+    let mut level = [[0.0f64; 2]; 3];
+    let s1 = ms.phase1.sin();
+    let s2 = ms.phase2.sin();
+    level[1] = [gait.r1 * s1.max(0.0), gait.r1 * (-s1).max(0.0)];
+    level[2] = [gait.r2 * s2.max(0.0), gait.r2 * (-s2).max(0.0)];
+
+    let mut yaw = 0.0;
+    if let Some(turn) = ms.turn.as_mut() {
+        if turn.t < 0.0 {
+            // Wait for the gait phase that makes left and right turns mirror images.
+            let target = if turn.side == Side::Left { 0.0 } else { PI };
+            let crossed = phase_crossed(prev1, ms.phase1, target) || gait.s1 <= 0.0;
+            if crossed {
+                turn.t = 0.0;
+            }
+        }
+        if turn.t >= 0.0 {
+            let p = turn.params;
+            let rise_all = (p.r0 / p.s0.max(1e-9)).max(p.r1 / p.s1.max(1e-9));
+            let rr = params.release_ratio;
+            let l0 = turn_level(p.r0, p.s0, turn.t, p.hold, rise_all, rr);
+            let l1 = turn_level(p.r1, p.s1, turn.t, p.hold, rise_all, rr);
+            let (si, oi) = match turn.side {
+                Side::Left => (0, 1),
+                Side::Right => (1, 0),
+            };
+            // Contract the turning side; relax the other side of the turning segments.
+            let act0 = if p.r0 > 0.0 { l0 / p.r0 } else { 0.0 };
+            let act1 = if p.r1 > 0.0 { l1 / p.r1 } else { 0.0 };
+            level[0][si] = (level[0][si] + l0).min(1.0);
+            level[0][oi] *= 1.0 - act0;
+            level[1][si] = (level[1][si] + l1).min(1.0);
+            level[1][oi] *= 1.0 - act1;
+            let act = act0.max(act1);
+            yaw = p.fin_yaw * act * turn.side.sign();
+            turn.t += dt;
+            if turn.t >= turn_duration(&p, rr) {
+                if turn.queued > 0 {
+                    turn.queued -= 1;
+                    turn.t = -1.0;
+                } else {
+                    ms.turn = None;
+                }
+            }
+        }
+    }
+
+    for (mi, m) in model.muscles.iter().enumerate() {
+        let si = if m.side == Side::Left { 0 } else { 1 };
+        contraction[mi] = level[m.gap - 1][si].clamp(0.0, 1.0);
+    }
+
+    // Pectoral fins: pitch command, balance, brake.
+    let mut left = FRAC_PI_2;
+    let mut right = FRAC_PI_2;
+    let pitch_cmd = ms.pitch.clamp(-1.0, 1.0) * params.pitch_angle;
+    left += pitch_cmd;
+    right += pitch_cmd;
+    if ms.balance {
+        let roll = frame.roll();
+        left -= params.balance_roll_gain * roll;
+        right += params.balance_roll_gain * roll;
+        if ms.pitch == 0.0 {
+            let pc = -params.balance_pitch_gain * frame.pitch();
+            left += pc;
+            right += pc;
+        }
+    }
+    FinCommand { left, right, yaw, brake: ms.brake.clamp(0.0, 1.0) }
+}
+
+/// True if the phase went across `target` while advancing from `prev` to `now` (mod 2π).
+fn phase_crossed(prev: f64, now: f64, target: f64) -> bool {
+    let d_prev = (prev - target).rem_euclid(TAU);
+    let d_now = (now - target).rem_euclid(TAU);
+    d_now < d_prev
+}
