@@ -160,6 +160,23 @@ pub fn step(model: &BodyModel, st: &mut BodyState, ext: &External, scratch: &mut
             local_newton(model, st, ext, y, xk, tau);
         }
     }
+    if cfg.local_newton {
+        // The tips' local steps leave their springs' reactions on the body unconverged, so the
+        // stage no longer balances momentum exactly. A converged stage satisfies
+        // Σ m(x* − y) = τ²·(implicit water force); restore that with a rigid shift, which
+        // changes no spring.
+        let mut r = DVec3::ZERO;
+        for i in 0..NODES {
+            r += (xk[i] - y[i]) * model.mass[i];
+        }
+        for (t, &i) in TIPS.iter().enumerate() {
+            r += ext.tip_drag[t] * ((xk[i] - st.x[i]) / tau - st.v[i]) * tau2;
+        }
+        let shift = r / model.total_mass;
+        for p in xk.iter_mut() {
+            *p -= shift;
+        }
+    }
     // x* solves the implicit stage; extrapolate to the end of the step.
     let inv_theta = 1.0 / theta;
     for i in 0..NODES {

@@ -32,7 +32,7 @@ pub fn motor_params(preset: Preset) -> MotorParams {
             ],
             release_ratio: 0.3,
             pitch_angle: 0.5,
-            balance_roll_gain: 2.0,
+            balance_roll_gain: 6.0,
             balance_pitch_gain: 1.0,
         },
         Preset::Paper => MotorParams {
@@ -486,5 +486,26 @@ pub fn calibrate(species: &Species, preset: Preset) -> CalibrationReport {
         pitch,
         brake: BrakeFigures { coast_distance_bl: coast, brake_distance_bl: brake },
         balance: BalanceFigures { max_roll_deg_during_90_turn: max_roll },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn signal_measures_recover_a_known_sinusoid() {
+        // 1.7 Hz, peak-to-peak 0.3, on a slow drift and an offset: the measures must ignore both.
+        let dt = 1.0 / 60.0;
+        let x: Vec<f64> = (0..600)
+            .map(|i| {
+                let t = i as f64 * dt;
+                0.15 * (2.0 * PI * 1.7 * t + 0.4).sin() + 0.02 * (2.0 * PI * 0.05 * t).sin() + 0.3
+            })
+            .collect();
+        let f = zero_crossing_frequency(&x, dt);
+        assert!((f - 1.7).abs() < 0.02, "frequency {f}");
+        let a = fundamental_peak_to_peak(&x, dt, f);
+        assert!((a - 0.3).abs() < 0.01, "peak-to-peak {a}");
     }
 }

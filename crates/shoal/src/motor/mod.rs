@@ -301,3 +301,46 @@ fn phase_crossed(prev: f64, now: f64, target: f64) -> bool {
     let d_now = (now - target).rem_euclid(TAU);
     d_now < d_prev
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::Preset;
+
+    #[test]
+    fn steering_map_interpolates_between_keys() {
+        let p = calibrate::motor_params(Preset::Shoal);
+        let k45 = p.turns[1];
+        let k60 = p.turns[2];
+        let mid = p.turn_mc(52.5);
+        assert!((mid.hold - 0.5 * (k45.hold + k60.hold)).abs() < 1e-12);
+        assert_eq!(p.turn_mc(90.0), p.turns[3]);
+        // Below the first key, amplitudes shrink to zero with the angle.
+        let small = p.turn_mc(15.0);
+        assert!((small.r1 - 0.5 * p.turns[0].r1).abs() < 1e-12);
+        assert_eq!(p.turn_mc(0.0).r0, 0.0);
+    }
+
+    #[test]
+    fn turns_over_ninety_degrees_are_composed() {
+        let p = calibrate::motor_params(Preset::Shoal);
+        let mut m = MotorState::default();
+        m.request_turn(&p, -180.0);
+        let t = m.turn.unwrap();
+        assert_eq!(t.side, Side::Right);
+        assert_eq!(t.queued, 1);
+        assert_eq!(t.params, p.turn_mc(90.0));
+        m.request_turn(&p, 135.0);
+        assert_eq!(m.turn.unwrap().params, p.turn_mc(67.5));
+    }
+
+    #[test]
+    fn swim_mc_scales_the_maximal_gait() {
+        let p = calibrate::motor_params(Preset::Shoal);
+        assert_eq!(p.swim_mc(1.0), p.max_gait);
+        let g = p.swim_mc(0.25);
+        assert!((g.r1 - 0.5 * p.max_gait.r1).abs() < 1e-12);
+        assert!(g.s1 < p.max_gait.s1 && g.s1 > 0.0);
+        assert_eq!(p.swim_mc(0.0).r1, 0.0);
+    }
+}

@@ -171,3 +171,59 @@ pub fn fish_forces(
     let vrel = body::frame::com_velocity(model, st) - current;
     hydro::add_fin_forces(model, &frame, vrel, fins, &mut out.force);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn swimming_world() -> World {
+        let mut w = World::new(vec![Species::default_species()]);
+        for i in 0..24 {
+            let a = i as f64 * 0.7;
+            let f = w.add_fish(0, DVec3::new(i as f64 * 3.0, 0.0, 0.0), DVec3::new(a.cos(), a.sin(), 0.0));
+            w.fish[f].motor.speed = 0.2 + 0.8 * (i % 5) as f64 / 4.0;
+        }
+        let motor = w.species[0].motor.clone();
+        w.fish[3].motor.request_turn(&motor, 60.0);
+        w.fish[7].motor.request_turn(&motor, -135.0);
+        w
+    }
+
+    fn run_on(threads: usize, steps: usize) -> World {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let mut w = swimming_world();
+        for _ in 0..steps {
+            pool.install(|| w.step());
+        }
+        w
+    }
+
+    #[test]
+    fn world_step_is_identical_for_any_thread_count() {
+        let one = run_on(1, 300);
+        let two = run_on(2, 300);
+        for (a, b) in one.fish.iter().zip(&two.fish) {
+            // Bit-identical, not merely close.
+            assert_eq!(a.body, b.body);
+            assert_eq!(a.motor, b.motor);
+        }
+        // And the fishes did move.
+        let moved = one.fish[0].body.x[0].distance(swimming_world().fish[0].body.x[0]);
+        assert!(moved > 0.3, "fish 0 moved only {moved}");
+    }
+
+    #[test]
+    fn world_fish_swim_like_the_calibration_swimmer() {
+        // The world's step and the calibration's single-fish step are the same physics.
+        let mut w = World::new(vec![Species::default_species()]);
+        w.add_fish(0, DVec3::ZERO, DVec3::X);
+        w.fish[0].motor.speed = 0.7;
+        let mut s = crate::motor::calibrate::Swimmer::new(Species::default_species());
+        s.motor.speed = 0.7;
+        for _ in 0..200 {
+            w.step();
+            s.step();
+        }
+        assert_eq!(w.fish[0].body, s.body);
+    }
+}

@@ -1,0 +1,264 @@
+//! The locomotion properties the rest of Shoal rests on (paper §2; DESIGN §3–§4). Each
+//! test runs the real body in still water and asserts a measured outcome.
+
+use glam::DVec3;
+use shoal::body::integrate::{kinetic_energy, momentum, spring_energy};
+use shoal::body::topology::{Side, NODES};
+use shoal::body::{BodyFrame, BodyModel, BodyParams, IntegratorConfig, Preset};
+use shoal::motor::calibrate::{self, Swimmer, SWIM_PARAMS};
+use shoal::world::Species;
+
+fn default_species() -> Species {
+    Species::default_species()
+}
+
+/// The default species with the water (and so the fins, which are water forces) removed.
+fn species_in_air() -> Species {
+    let mut sp = default_species();
+    let mut p = BodyParams::shoal();
+    p.water = 0.0;
+    p.pectoral_area = 0.0;
+    sp.body = BodyModel::new(p, 1.0, IntegratorConfig::default());
+    sp
+}
+
+fn max_displacement(a: &[DVec3; NODES], b: &[DVec3; NODES]) -> f64 {
+    (0..NODES).map(|i| a[i].distance(b[i])).fold(0.0, f64::max)
+}
+
+#[test]
+fn relaxed_body_in_still_water_stays_at_rest() {
+    let mut s = Swimmer::new(default_species());
+    let start = s.body.x;
+    s.run_for(1000.0 * s.dt(), |_| {});
+    let moved = max_displacement(&start, &s.body.x) / s.species.body.length;
+    assert!(moved < 1e-6, "a relaxed body drifted {moved:e} body lengths in 1000 steps");
+}
+
+#[test]
+fn energy_decays_monotonically_without_muscles() {
+    let mut s = Swimmer::new(default_species());
+    s.motor.balance = false;
+    // A deterministic perturbation of every node by up to 3% of a body length.
+    for i in 0..NODES {
+        let k = i as f64;
+        s.body.x[i] += DVec3::new((1.3 * k).sin(), (2.1 * k).cos(), (0.7 * k).sin()) * 0.03;
+    }
+    let energy =
+        |s: &Swimmer| kinetic_energy(&s.species.body, &s.body) + spring_energy(&s.species.body, &s.body);
+    let e0 = energy(&s);
+    let mut prev = e0;
+    let mut worst_rise: f64 = 0.0;
+    for _ in 0..12_000 {
+        s.step();
+        let e = energy(&s);
+        worst_rise = worst_rise.max(e - prev);
+        prev = e;
+    }
+    // Round-off alone: 1e-12 of the starting energy.
+    assert!(worst_rise <= 1e-12 * e0, "energy rose by {worst_rise:e} (start {e0:e}) in one step");
+    // The last of it is the body coasting, which the water slows by e every ~8 s.
+    assert!(prev < 1e-9 * e0, "energy after 200 s is {prev:e}, start {e0:e}: not at rest");
+}
+
+#[test]
+fn a_fish_cannot_swim_in_air() {
+    // Reference momentum: the fish at top speed in water.
+    let water = default_species();
+    let top = calibrate::measure_swim(&water, 1.0).speed_bl_per_s * water.body.length;
+    let p_top = water.body.total_mass * top;
+
+    let mut s = Swimmer::new(species_in_air());
+    s.motor.speed = 1.0;
+    let com0 = s.frame().com;
+    let mut worst_p: f64 = 0.0;
+    for _ in 0..1000 {
+        s.step();
+        worst_p = worst_p.max(momentum(&s.species.body, &s.body).length());
+    }
+    let drift = (s.frame().com - com0).length() / s.species.body.length;
+    assert!(worst_p < 1e-6 * p_top, "momentum reached {worst_p:e} (top-speed momentum {p_top:.3})");
+    assert!(drift < 0.01, "centre of mass drifted {drift:.4} body lengths in air");
+    // And the muscles were really working: the tail moved.
+    let tail_motion = s.body.v[shoal::body::topology::TAIL_TOP].length();
+    assert!(tail_motion > 0.01, "the tail did not move ({tail_motion})");
+}
+
+#[test]
+fn full_contraction_at_maximal_frequency_stays_bounded() {
+    let mut sp = default_species();
+    sp.motor.max_gait.r1 = 1.0;
+    sp.motor.max_gait.r2 = 1.0;
+    let mut s = Swimmer::new(sp);
+    s.motor.speed = 1.0;
+    let mut worst_stretch: f64 = 0.0;
+    for k in 0..20_000 {
+        s.step();
+        assert!(s.finite(), "non-finite state at step {k}");
+        for sp in &s.species.body.springs {
+            let l = s.body.x[sp.a].distance(s.body.x[sp.b]);
+            worst_stretch = worst_stretch.max(l / sp.rest);
+        }
+    }
+    assert!(worst_stretch < 2.0, "a spring reached {worst_stretch:.2}× its rest length");
+}
+
+/// Tolerances of the prefactored integrator against the reference (symplectic Euler at 1/40
+/// of the step, every force re-evaluated each sub-step). The hot path holds the water force
+/// over a step and takes two local/global iterations; DESIGN §3 found even a converged
+/// first-order scheme 8–14% off at 120 steps per beat, and ours runs at 35. We require the
+/// tail-beat amplitude within 20% (the bound) and the speed within 20%.
+#[test]
+fn prefactored_solver_agrees_with_reference() {
+    let sp = default_species();
+    let hot = calibrate::measure_swim(&sp, 1.0);
+    let reference = calibrate::measure_swim_with(&sp, 1.0, Some(40));
+    let amp_err = (hot.tail_amp_bl / reference.tail_amp_bl - 1.0).abs();
+    let speed_err = (hot.speed_bl_per_s / reference.speed_bl_per_s - 1.0).abs();
+    assert!(
+        amp_err < 0.20,
+        "tail amplitude {:.3} vs reference {:.3}",
+        hot.tail_amp_bl,
+        reference.tail_amp_bl
+    );
+    assert!(speed_err < 0.20, "speed {:.3} vs reference {:.3}", hot.speed_bl_per_s, reference.speed_bl_per_s);
+    assert!((hot.tail_freq_hz - reference.tail_freq_hz).abs() < 0.05);
+
+    // 100 steps from the same cruising state: the body's shape (nodes relative to the centre
+    // of mass) and the distance covered stay close.
+    let start = calibrate::cruising_with(&sp, 1.0, Some(40));
+    let mut a = start.clone();
+    a.reference_substeps = None;
+    let mut b = start.clone();
+    let mut worst_shape: f64 = 0.0;
+    for _ in 0..100 {
+        a.step();
+        b.step();
+        let (ca, cb) = (a.frame().com, b.frame().com);
+        for i in 0..NODES {
+            worst_shape = worst_shape.max(((a.body.x[i] - ca) - (b.body.x[i] - cb)).length());
+        }
+    }
+    let travelled_a = (a.frame().com - start.frame().com).length();
+    let travelled_b = (b.frame().com - start.frame().com).length();
+    // A third of the tail's peak-to-peak sweep: the two bodies stay within about a tenth of
+    // a beat of each other in phase (a full phase slip would differ by the whole sweep).
+    let bound = reference.tail_amp_bl * sp.body.length / 3.0;
+    assert!(
+        worst_shape < bound,
+        "body shapes differed by {worst_shape:.3} BL over 100 steps (bound {bound:.3})"
+    );
+    assert!(
+        (travelled_a / travelled_b - 1.0).abs() < 0.2,
+        "travelled {travelled_a:.3} vs {travelled_b:.3} BL"
+    );
+}
+
+#[test]
+fn tail_beat_makes_forward_thrust() {
+    let sp = default_species();
+    let figs: Vec<_> = SWIM_PARAMS.iter().map(|&p| calibrate::measure_swim(&sp, p)).collect();
+    for w in figs.windows(2) {
+        assert!(
+            w[1].speed_bl_per_s > w[0].speed_bl_per_s,
+            "speed fell from {:.3} at {} to {:.3} at {}",
+            w[0].speed_bl_per_s,
+            w[0].param,
+            w[1].speed_bl_per_s,
+            w[1].param
+        );
+    }
+    let top = figs.last().unwrap();
+    assert!((0.5..=3.0).contains(&top.speed_bl_per_s), "top speed {:.3} BL/s", top.speed_bl_per_s);
+    for f in &figs {
+        assert!(
+            (0.5..=4.0).contains(&f.tail_freq_hz),
+            "tail beats at {:.2} Hz at {}",
+            f.tail_freq_hz,
+            f.param
+        );
+        assert!((0.1..=1.5).contains(&f.strouhal), "Strouhal {:.2} at {}", f.strouhal, f.param);
+        assert!(f.drift_bl_per_s < 0.1 * f.speed_bl_per_s, "drift {:.4} at {}", f.drift_bl_per_s, f.param);
+    }
+}
+
+#[test]
+fn paper_preset_runs_stably() {
+    let sp = Species::preset_species(Preset::Paper);
+    let mut s = calibrate::cruising(&sp, 1.0);
+    let motor = s.species.motor.clone();
+    s.motor.request_turn(&motor, 90.0);
+    s.run_for(200.0, |_| {});
+    assert!(s.finite());
+    let worst = s
+        .species
+        .body
+        .springs
+        .iter()
+        .map(|q| s.body.x[q.a].distance(s.body.x[q.b]) / q.rest)
+        .fold(0.0, f64::max);
+    assert!(worst < 2.0, "paper preset stretched a spring to {worst:.2}×");
+    // It swims forward, if slowly (docs/physics.md reports its figures).
+    assert!(calibrate::measure_swim(&sp, 1.0).speed_bl_per_s > 0.0);
+}
+
+#[test]
+fn turns_reach_the_requested_angle_and_hold() {
+    let sp = default_species();
+    for angle in calibrate::TURN_ANGLES {
+        let l = calibrate::measure_turn(&sp, Side::Left, angle);
+        let r = calibrate::measure_turn(&sp, Side::Right, angle);
+        let tol = if angle <= 90.0 { (0.15 * angle).max(7.0) } else { 0.20 * angle };
+        for t in [&l, &r] {
+            assert!(
+                (t.achieved_deg - angle).abs() <= tol,
+                "{} turn of {angle}° achieved {:.1}°",
+                t.side,
+                t.achieved_deg
+            );
+            assert!(
+                t.springback_deg.abs() <= 10.0,
+                "{} {angle}° turn drifted {:.1}° after",
+                t.side,
+                t.springback_deg
+            );
+        }
+        assert!(
+            (l.achieved_deg - r.achieved_deg).abs() <= 5.0,
+            "{angle}°: left {:.1} right {:.1}",
+            l.achieved_deg,
+            r.achieved_deg
+        );
+    }
+}
+
+#[test]
+fn pitch_brake_and_balance_controllers_work() {
+    let sp = default_species();
+    let up = calibrate::measure_pitch(&sp, true);
+    let down = calibrate::measure_pitch(&sp, false);
+    assert!(up.depth_rate_bl_per_s > 0.02, "pitch up rose at {:.3} BL/s", up.depth_rate_bl_per_s);
+    assert!(down.depth_rate_bl_per_s < -0.02, "pitch down sank at {:.3} BL/s", down.depth_rate_bl_per_s);
+
+    let coast = calibrate::stopping_distance(&sp, false);
+    let brake = calibrate::stopping_distance(&sp, true);
+    assert!(brake < 0.5 * coast, "brake {brake:.2} BL vs coast {coast:.2} BL");
+
+    let mut balanced: f64 = 0.0;
+    for side in [Side::Left, Side::Right] {
+        let t = calibrate::measure_turn(&sp, side, 90.0);
+        assert!(t.max_roll_deg <= 10.0, "roll reached {:.1}° in a 90° turn", t.max_roll_deg);
+        balanced = balanced.max(t.max_roll_deg);
+    }
+    // Without the balance controller the same turn rolls more: the controller does the work.
+    let mut s = calibrate::cruising(&sp, 0.5);
+    s.motor.balance = false;
+    let motor = s.species.motor.clone();
+    s.motor.request_turn(&motor, 90.0);
+    let mut unbalanced: f64 = 0.0;
+    while s.motor.turning() {
+        s.step();
+        unbalanced = unbalanced.max(BodyFrame::of(&s.species.body, &s.body).roll().abs().to_degrees());
+    }
+    assert!(unbalanced > 1.5 * balanced, "roll without balance {unbalanced:.1}°, with {balanced:.1}°");
+}
