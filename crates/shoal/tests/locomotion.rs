@@ -37,28 +37,45 @@ fn relaxed_body_in_still_water_stays_at_rest() {
 
 #[test]
 fn energy_decays_monotonically_without_muscles() {
-    let mut s = Swimmer::new(default_species());
-    s.motor.balance = false;
-    // A deterministic perturbation of every node by up to 3% of a body length.
-    for i in 0..NODES {
-        let k = i as f64;
-        s.body.x[i] += DVec3::new((1.3 * k).sin(), (2.1 * k).cos(), (0.7 * k).sin()) * 0.03;
+    // Deterministic perturbations of every node by 1–3% of a body length (the peduncle is
+    // only 7% wide: much more can invert a ring into another equilibrium of the springs).
+    for (seed, amp) in [(0.0, 0.01), (1.0, 0.03), (2.5, 0.02), (4.0, 0.03)] {
+        let mut s = Swimmer::new(default_species());
+        s.motor.balance = false;
+        for i in 0..NODES {
+            let k = i as f64 + 7.3 * seed;
+            s.body.x[i] += DVec3::new((1.3 * k).sin(), (2.1 * k).cos(), (0.7 * k).sin()) * amp;
+        }
+        let energy =
+            |s: &Swimmer| kinetic_energy(&s.species.body, &s.body) + spring_energy(&s.species.body, &s.body);
+        let e0 = energy(&s);
+        let mut prev = e0;
+        let mut worst_rise: f64 = 0.0;
+        for _ in 0..12_000 {
+            s.step();
+            let e = energy(&s);
+            worst_rise = worst_rise.max(e - prev);
+            prev = e;
+        }
+        // Round-off alone: 1e-12 of the starting energy.
+        assert!(worst_rise <= 1e-12 * e0, "seed {seed}: energy rose by {worst_rise:e} (start {e0:e})");
+        // The last of it is the body coasting, which the water slows by e every ~8 s.
+        assert!(prev < 1e-9 * e0, "seed {seed}: energy after 200 s is {prev:e}, start {e0:e}: not at rest");
     }
-    let energy =
-        |s: &Swimmer| kinetic_energy(&s.species.body, &s.body) + spring_energy(&s.species.body, &s.body);
-    let e0 = energy(&s);
-    let mut prev = e0;
-    let mut worst_rise: f64 = 0.0;
-    for _ in 0..12_000 {
-        s.step();
-        let e = energy(&s);
-        worst_rise = worst_rise.max(e - prev);
-        prev = e;
-    }
-    // Round-off alone: 1e-12 of the starting energy.
-    assert!(worst_rise <= 1e-12 * e0, "energy rose by {worst_rise:e} (start {e0:e}) in one step");
-    // The last of it is the body coasting, which the water slows by e every ~8 s.
-    assert!(prev < 1e-9 * e0, "energy after 200 s is {prev:e}, start {e0:e}: not at rest");
+}
+
+/// True if no segment of the body has folded back on the one before it and the caudal fin
+/// still trails the peduncle.
+fn body_unfolded(s: &Swimmer) -> bool {
+    let x = &s.body.x;
+    let centre = |r: usize| {
+        let o = shoal::body::topology::ring(r);
+        (x[o] + x[o + 1] + x[o + 2] + x[o + 3]) * 0.25
+    };
+    let mut pts = vec![x[shoal::body::topology::SNOUT]];
+    pts.extend((0..5).map(centre));
+    pts.push(s.tail_tip());
+    pts.windows(3).all(|w| (w[0] - w[1]).dot(w[1] - w[2]) > 0.0)
 }
 
 #[test]
@@ -95,6 +112,7 @@ fn full_contraction_at_maximal_frequency_stays_bounded() {
     for k in 0..20_000 {
         s.step();
         assert!(s.finite(), "non-finite state at step {k}");
+        assert!(body_unfolded(&s), "the body folded at step {k}");
         for sp in &s.species.body.springs {
             let l = s.body.x[sp.a].distance(s.body.x[sp.b]);
             worst_stretch = worst_stretch.max(l / sp.rest);

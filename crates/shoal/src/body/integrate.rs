@@ -23,8 +23,11 @@ use super::topology::NODES;
 /// water's drag on the caudal-fin tips implicitly. Written by the forces stage.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct External {
-    /// Force on each node, held over the step.
+    /// Water (and later contact) force on each node, held over the step.
     pub force: [DVec3; NODES],
+    /// Pectoral fin force on each node, held over the step (kept apart from the water so
+    /// that the energy bound can treat the water as purely dissipative).
+    pub fins: [DVec3; NODES],
     /// For each fin tip, minus the derivative of its water force with respect to its own
     /// velocity (a positive semi-definite 3 × 3 drag matrix).
     pub tip_drag: [DMat3; 2],
@@ -32,7 +35,7 @@ pub struct External {
 
 impl Default for External {
     fn default() -> Self {
-        Self { force: [DVec3::ZERO; NODES], tip_drag: [DMat3::ZERO; 2] }
+        Self { force: [DVec3::ZERO; NODES], fins: [DVec3::ZERO; NODES], tip_drag: [DMat3::ZERO; 2] }
     }
 }
 
@@ -120,20 +123,18 @@ pub fn step(model: &BodyModel, st: &mut BodyState, ext: &External, scratch: &mut
     let tau2 = tau * tau;
     let mut f = ext.force;
     add_damping_forces(model, &st.x, &st.v, &mut f);
+    // Energy at the start of the step with this step's muscle rest lengths: what the body
+    // may have at its end, plus the work of the fins, minus what the water takes.
+    let e_start = if cfg.energy_bound { kinetic_energy(model, st) + spring_energy(model, st) } else { 0.0 };
+    for i in 0..NODES {
+        f[i] += ext.fins[i];
+    }
     let y = &mut scratch.y;
     for i in 0..NODES {
         y[i] = st.x[i] + st.v[i] * tau + f[i] * (tau2 * model.inv_mass[i]);
     }
-    // Warm start from the last step's stage acceleration: the iterations then only correct
-    // its change over one step (they converge linearly, slowly for the soft bending modes).
     let xk = &mut scratch.xk;
-    if cfg.warm_start {
-        for i in 0..NODES {
-            xk[i] = st.x[i] + st.v[i] * tau + st.accel[i] * tau2;
-        }
-    } else {
-        *xk = *y;
-    }
+    *xk = *y;
     let rhs = &mut scratch.rhs;
     for _ in 0..cfg.iterations.max(1) {
         for i in 0..NODES {
@@ -179,11 +180,46 @@ pub fn step(model: &BodyModel, st: &mut BodyState, ext: &External, scratch: &mut
     }
     // x* solves the implicit stage; extrapolate to the end of the step.
     let inv_theta = 1.0 / theta;
+    let x0 = st.x;
     for i in 0..NODES {
         let a = (xk[i] - st.x[i] - st.v[i] * tau) / tau2;
         st.x[i] += (xk[i] - st.x[i]) * inv_theta;
         st.v[i] += a * h;
-        st.accel[i] = a;
+    }
+    if cfg.energy_bound {
+        bound_energy(model, st, ext, &x0, e_start);
+    }
+}
+
+/// The energy bound (after Dinev, Liu & Kavan 2018, "Stabilizing Integrators for Real-Time
+/// Physics"): a step may not end with more kinetic + spring energy than it began with, plus
+/// the work the fins did, plus the (never positive) work of the water. Two local/global
+/// iterations leave the implicit stage unconverged, and an unconverged stage can gain a
+/// little energy; where it did, the velocities relative to the centre of mass are scaled
+/// down to the bound, which keeps the momentum and every position.
+fn bound_energy(model: &BodyModel, st: &mut BodyState, ext: &External, x0: &[DVec3; NODES], e_start: f64) {
+    let mut w_water = 0.0;
+    let mut w_fins = 0.0;
+    for i in 0..NODES {
+        let dx = st.x[i] - x0[i];
+        w_water += ext.force[i].dot(dx);
+        w_fins += ext.fins[i].dot(dx);
+    }
+    let allowed = e_start + w_fins + w_water.min(0.0);
+    let potential = spring_energy(model, st);
+    let kinetic = kinetic_energy(model, st);
+    if potential + kinetic <= allowed {
+        return;
+    }
+    let vcm = super::frame::com_velocity(model, st);
+    let ke_cm = 0.5 * model.total_mass * vcm.length_squared();
+    let ke_int = kinetic - ke_cm;
+    if ke_int <= 0.0 {
+        return;
+    }
+    let s = ((allowed - potential - ke_cm).max(0.0) / ke_int).sqrt().min(1.0);
+    for v in st.v.iter_mut() {
+        *v = vcm + (*v - vcm) * s;
     }
 }
 
@@ -244,8 +280,7 @@ pub fn step_reference(
         let x = st.x;
         add_spring_forces(model, st, &x, &mut f);
         for i in 0..NODES {
-            st.accel[i] = f[i] * model.inv_mass[i];
-            st.v[i] += st.accel[i] * h;
+            st.v[i] += f[i] * (h * model.inv_mass[i]);
             st.x[i] += st.v[i] * h;
         }
     }

@@ -17,13 +17,12 @@ pub struct IntegratorConfig {
     pub theta: f64,
     /// Local/global iterations per step with the prefactored matrix (Liu et al. 2013).
     pub iterations: usize,
-    /// Start the iterations from the last step's stage acceleration instead of from the
-    /// inertial prediction `x + τv + τ²M⁻¹f`.
-    #[serde(default)]
-    pub warm_start: bool,
     /// After each global solve, a Newton step on each light tail node's own equation.
     #[serde(default)]
     pub local_newton: bool,
+    /// Never let a step gain kinetic + spring energy beyond the work done on the body.
+    #[serde(default)]
+    pub energy_bound: bool,
 }
 
 impl IntegratorConfig {
@@ -39,7 +38,7 @@ impl IntegratorConfig {
 
 impl Default for IntegratorConfig {
     fn default() -> Self {
-        Self { dt: 1.0 / 60.0, theta: 0.6, iterations: 2, warm_start: false, local_newton: true }
+        Self { dt: 1.0 / 60.0, theta: 0.6, iterations: 2, local_newton: true, energy_bound: true }
     }
 }
 
@@ -263,12 +262,7 @@ impl BodyModel {
             let r = self.rest[i];
             x[i] = pos + fwd * r.x + left * r.y + DVec3::Z * r.z;
         }
-        BodyState {
-            x,
-            v: [DVec3::ZERO; NODES],
-            accel: [DVec3::ZERO; NODES],
-            contraction: [0.0; topology::MUSCLES],
-        }
+        BodyState { x, v: [DVec3::ZERO; NODES], contraction: [0.0; topology::MUSCLES] }
     }
 }
 
@@ -279,9 +273,6 @@ pub struct BodyState {
     pub x: [DVec3; NODES],
     /// Node velocities, world units per second. Written by the integrate stage.
     pub v: [DVec3; NODES],
-    /// Node accelerations of the last step's implicit stage, world units per second²: the
-    /// warm start of the next step's iterations. Written by the integrate stage.
-    pub accel: [DVec3; NODES],
     /// Muscle contraction factors in [0, 1] (§2.2), one per muscle. Written by the motor stage.
     pub contraction: [f64; topology::MUSCLES],
 }

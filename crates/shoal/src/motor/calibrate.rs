@@ -25,10 +25,10 @@ pub fn motor_params(preset: Preset) -> MotorParams {
             // Tuned by `shoal calibrate --tune`: full bend of the posterior turning segment,
             // a light one of the anterior, pectoral yaw, and a hold that sets the angle.
             turns: [
-                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 0.21 },
-                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 0.71 },
-                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 1.31 },
-                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 2.71 },
+                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 0.222 },
+                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 0.741 },
+                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 1.328 },
+                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 2.801 },
             ],
             release_ratio: 0.3,
             pitch_angle: 0.5,
@@ -102,9 +102,11 @@ impl Swimmer {
                 let contraction = self.body.contraction;
                 let mut ext = External::default();
                 body::step_reference(&sp.body, &mut self.body, n, |x, v, f| {
-                    let st = BodyState { x: *x, v: *v, accel: [DVec3::ZERO; NODES], contraction };
+                    let st = BodyState { x: *x, v: *v, contraction };
                     fish_forces(&sp.body, &st, &fins, DVec3::ZERO, None, &mut ext);
-                    *f = ext.force;
+                    for i in 0..NODES {
+                        f[i] = ext.force[i] + ext.fins[i];
+                    }
                 });
             }
         }

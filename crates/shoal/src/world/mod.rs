@@ -169,7 +169,7 @@ pub fn fish_forces(
     hydro::add_face_forces(model, st, |_| current, step, out);
     let frame = BodyFrame::of(model, st);
     let vrel = body::frame::com_velocity(model, st) - current;
-    hydro::add_fin_forces(model, &frame, vrel, fins, &mut out.force);
+    hydro::add_fin_forces(model, &frame, vrel, fins, &mut out.fins);
 }
 
 #[cfg(test)]
