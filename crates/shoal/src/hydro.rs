@@ -38,33 +38,30 @@ pub fn add_face_forces(
     for face in &model.faces {
         let [a, b, c] = face.nodes;
         let n2 = (x[b] - x[a]).cross(x[c] - x[a]);
-        let len2 = n2.length();
-        if len2 <= 0.0 {
-            continue;
-        }
-        let n = n2 / len2;
-        let area = 0.5 * len2;
         let centroid = (x[a] + x[b] + x[c]) / 3.0;
         let vrel = (v[a] + v[b] + v[c]) / 3.0 - current(centroid);
-        let vn = n.dot(vrel);
-        if vn > 0.0 {
-            let mut k = face.coef * area;
-            if let (Some(t), Some(_)) = (face.tip, step) {
-                // The integrator takes this face's drag on the fin tip implicitly.
-                let tip = face.nodes[t];
-                let slot = usize::from(tip == crate::body::topology::TAIL_BOTTOM);
-                ext.tip_drag[slot] += glam::DMat3::from_cols(n * n.x, n * n.y, n * n.z) * (k / 9.0);
-            } else if let Some(h) = step {
-                let lh = k * face.inv_mass_sum / 9.0 * h;
-                if lh > 1e-6 {
-                    k *= -(-lh).exp_m1() / lh;
-                }
-            }
-            let fi = n * (-k * vn / 3.0);
-            f[a] += fi;
-            f[b] += fi;
-            f[c] += fi;
+        // Only faces pushing into the water feel it; decide before normalizing.
+        let d = n2.dot(vrel);
+        if d <= 0.0 {
+            continue;
         }
+        let len2 = n2.length();
+        let n = n2 / len2;
+        let vn = d / len2;
+        let mut k = face.coef * 0.5 * len2;
+        if let (Some(t), Some(_)) = (face.tip, step) {
+            // The integrator takes this face's drag on the fin tip implicitly.
+            ext.tip_drag[t] += glam::DMat3::from_cols(n * n.x, n * n.y, n * n.z) * (k / 9.0);
+        } else if let Some(h) = step {
+            let lh = k * face.inv_mass_sum / 9.0 * h;
+            if lh > 1e-6 {
+                k *= -(-lh).exp_m1() / lh;
+            }
+        }
+        let fi = n * (-k * vn / 3.0);
+        f[a] += fi;
+        f[b] += fi;
+        f[c] += fi;
     }
 }
 

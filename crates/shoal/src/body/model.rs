@@ -75,8 +75,8 @@ pub struct Face {
     pub coef: f64,
     /// Sum of the inverse masses of its three nodes.
     pub inv_mass_sum: f64,
-    /// Index (0 or 1) of the caudal-fin tip among its nodes whose drag the integrator treats
-    /// implicitly, if any.
+    /// Which caudal-fin tip (index into [`TIPS`]) this face touches, when the integrator
+    /// treats that tip's drag implicitly.
     pub tip: Option<usize>,
 }
 
