@@ -8,4 +8,6 @@
 pub mod body;
 pub mod hydro;
 pub mod motor;
+pub mod record;
+pub mod scene;
 pub mod world;

@@ -1,0 +1,1 @@
+//! The `.shoal` recording format: write, read, stream. See `docs/recording.md`.
