@@ -1,1 +1,254 @@
-//! The `.shoal` recording format: write, read, stream. See `docs/recording.md`.
+//! The `.shoal` recording format: write, read, stream (DESIGN §9, "Recordings").
+//!
+//! A recording is a header (the resolved scene, species appearance, `dt`, seed) followed by
+//! one frame per recorded step, appended while the run goes. Every record carries its own
+//! length and CRC32, and the writer can flush after each frame, so a run that is killed
+//! leaves a file that reads up to its last whole frame. The byte layout, the quantization of
+//! fish nodes and its error bound, and the versioning policy are in `docs/recording.md`.
+//!
+//! The format is defined over the plain data types of this module ([`Header`], [`Frame`] and
+//! what they hold), not over the world's internals: the world fills a [`Frame`] each step and
+//! hands it to a [`RecordingWriter`]; the viewer, exporters and `shoal info`/`shoal metrics`
+//! read [`Frame`]s back through a [`RecordingReader`]. [`summary`] computes the run summary's
+//! `events`, `school` and `health` figures from frames, and [`TrajectoryHasher`] is the
+//! determinism fingerprint (`trajectory_hash`).
+
+mod codec;
+mod error;
+mod hash;
+mod metrics;
+mod reader;
+mod writer;
+
+use serde::{Deserialize, Serialize};
+
+pub use codec::{POSITION_BITS, STEP_EXPONENT_MAX, STEP_EXPONENT_MIN};
+pub use error::RecordError;
+pub use hash::{trajectory_hash, TrajectoryHasher};
+pub use metrics::{
+    summary, CourtshipCounts, EventCounts, Health, SchoolStats, SchoolingSpecies, Summary, SummaryBuilder,
+};
+pub use reader::{read_all, FrameEntry, FrameIndex, Frames, ReadSummary, Recording, RecordingReader};
+pub use writer::RecordingWriter;
+
+/// The first eight bytes of every `.shoal` file. The leading non-ASCII byte and the CR LF
+/// pair catch files mangled by 7-bit or text-mode transfers, as in PNG's signature.
+pub const MAGIC: [u8; 8] = *b"\x89SHOAL\r\n";
+
+/// The format version this build writes, and the only one it reads.
+pub const FORMAT_VERSION: u16 = 1;
+
+/// Nodes in one fish body (paper §2.1; the same as `body::topology::NODES`, restated here so
+/// the format does not depend on the body module).
+pub const FISH_NODES: usize = 23;
+
+/// Codes of [`Event::CourtshipStage`]'s `stage`: the four stages of the paper's courtship
+/// (§6.3), in order. Fixed by the format so that [`summary`] can count them; any other code
+/// (such as [`courtship::NONE`] when a courtship is abandoned) is recorded but not counted.
+pub mod courtship {
+    /// Courtship ended or abandoned.
+    pub const NONE: u8 = 0;
+    /// The male loops around the female.
+    pub const LOOPING: u8 = 1;
+    /// The pair circle each other.
+    pub const CIRCLING: u8 = 2;
+    /// The spawning ascent.
+    pub const ASCENDING: u8 = 3;
+    /// Nuzzling until the touches are made.
+    pub const NUZZLING: u8 = 4;
+}
+
+/// What never changes during a run: written once at the start of the file.
+///
+/// Stored as JSON inside the binary prelude (see `docs/recording.md`), so fields can be added
+/// with `#[serde(default)]` without a format version bump.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// The file's format version. Set by the reader from the file's prelude; the writer
+    /// ignores it and always writes [`FORMAT_VERSION`].
+    #[serde(skip)]
+    pub format_version: u16,
+    /// The resolved scene (every default filled in), as written by the scene module. Opaque
+    /// to the format.
+    pub scene: String,
+    /// The scene text's syntax: `"toml"` or `"json"`.
+    #[serde(default)]
+    pub scene_format: String,
+    /// What produced the recording, e.g. `"shoal 0.1.0"`.
+    #[serde(default)]
+    pub software: String,
+    /// Appearance of each species; [`FishFrame::species`] indexes this list.
+    pub species: Vec<SpeciesAppearance>,
+    /// Simulated time per world step, seconds.
+    pub dt: f64,
+    /// The run's seed.
+    pub seed: u64,
+    /// Number of fishes at the start of the run (a hint for preallocation; frames may hold
+    /// more or fewer).
+    pub fish_count: u32,
+    /// Whether the scene has plants.
+    pub has_plants: bool,
+    /// Whether the scene has food.
+    pub has_food: bool,
+    /// Whether the scene has a fishing hook.
+    pub has_hook: bool,
+    /// Names of the `u8` codes of [`FishFrame`], so a recording describes itself.
+    #[serde(default)]
+    pub codes: CodeNames,
+}
+
+impl Default for Header {
+    fn default() -> Self {
+        Self {
+            format_version: FORMAT_VERSION,
+            scene: String::new(),
+            scene_format: "toml".into(),
+            software: format!("shoal {}", env!("CARGO_PKG_VERSION")),
+            species: Vec::new(),
+            dt: 1.0 / 60.0,
+            seed: 0,
+            fish_count: 0,
+            has_plants: false,
+            has_food: false,
+            has_hook: false,
+            codes: CodeNames::default(),
+        }
+    }
+}
+
+/// How one species looks: what a viewer or exporter needs to draw its fishes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpeciesAppearance {
+    pub name: String,
+    /// `"predator"`, `"prey"` or `"pacifist"` (opaque to the format).
+    pub kind: String,
+    /// Body length, metres.
+    pub body_length: f64,
+    /// Colors, sRGB.
+    pub colors: Vec<[u8; 3]>,
+    /// Pattern name, as in the scene file.
+    pub pattern: String,
+}
+
+/// Names of the per-fish `u8` codes: entry `i` of each list names code `i`. Empty lists mean
+/// the writer did not name them.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct CodeNames {
+    #[serde(default)]
+    pub intentions: Vec<String>,
+    #[serde(default)]
+    pub behaviors: Vec<String>,
+    #[serde(default)]
+    pub motors: Vec<String>,
+}
+
+/// One recorded step.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Frame {
+    /// World step index (0 before the first step).
+    pub step: u64,
+    /// Simulated time, seconds.
+    pub time: f64,
+    pub fishes: Vec<FishFrame>,
+    pub plants: Vec<PlantFrame>,
+    pub food: Vec<FoodFrame>,
+    pub hook: Option<HookFrame>,
+    /// What happened since the previous recorded frame (all of it, when frames are recorded
+    /// less often than every step), in the order it happened.
+    pub events: Vec<Event>,
+}
+
+/// One fish in one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FishFrame {
+    /// The fish's slot index.
+    pub id: u32,
+    /// The slot's generation: it changes when an eaten fish's slot is reused.
+    pub generation: u32,
+    /// Index into [`Header::species`].
+    pub species: u16,
+    /// World positions of the 23 body nodes, metres (node 0 the snout). Stored quantized:
+    /// see `docs/recording.md` for the bound.
+    pub nodes: [[f32; 3]; FISH_NODES],
+    /// Intention code (named by [`CodeNames::intentions`]).
+    pub intention: u8,
+    /// Behavior-routine code (named by [`CodeNames::behaviors`]).
+    pub behavior: u8,
+    /// Motor-controller code (named by [`CodeNames::motors`]).
+    pub motor: u8,
+    /// Mental state in [0, 1], stored to 1/255.
+    pub hunger: f32,
+    pub libido: f32,
+    pub fear: f32,
+}
+
+/// One plant: an anchored chain of nodes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlantFrame {
+    pub id: u32,
+    /// Node world positions, metres, anchor first. Quantized as fish nodes are.
+    pub nodes: Vec<[f32; 3]>,
+}
+
+/// One food particle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FoodFrame {
+    pub id: u32,
+    /// World position, metres (stored exactly).
+    pub pos: [f32; 3],
+}
+
+/// The fishing line and hook (Plate 1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct HookFrame {
+    /// Where the line leaves the surface, metres.
+    pub line_top: [f32; 3],
+    /// The hook (and its bait), metres.
+    pub hook: [f32; 3],
+    /// The fish on the hook, by id.
+    pub hooked_fish: Option<u32>,
+}
+
+/// Something that happened during a step. Fishes and food are named by id; intentions and
+/// courtship stages by their `u8` codes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Event {
+    FoodEaten {
+        fish: u32,
+        food: u32,
+    },
+    PreyEaten {
+        predator: u32,
+        prey: u32,
+    },
+    Hooked {
+        fish: u32,
+    },
+    IntentionChanged {
+        fish: u32,
+        from: u8,
+        to: u8,
+    },
+    /// A fish entered a courtship stage (codes in [`courtship`]).
+    CourtshipStage {
+        fish: u32,
+        stage: u8,
+    },
+    Mated {
+        male: u32,
+        female: u32,
+    },
+    /// A body went non-finite and was reset (counted in `health.nonfinite_resets`).
+    NonfiniteReset {
+        fish: u32,
+    },
+    /// A fish was found inside an obstacle (`health.obstacle_penetrations`).
+    ObstaclePenetration {
+        fish: u32,
+    },
+    /// Two fishes' bodies overlapped (`health.fish_interpenetrations`).
+    FishInterpenetration {
+        a: u32,
+        b: u32,
+    },
+}

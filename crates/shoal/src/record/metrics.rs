@@ -1,0 +1,277 @@
+//! The run summary's `events`, `school` and `health` figures, computed from frames alone,
+//! so that `shoal run --summary-json` and `shoal metrics REC` agree by construction when both
+//! feed the same frames through [`SummaryBuilder`].
+//!
+//! - `events` counts the frames' [`Event`]s over the whole run.
+//! - `school` is measured over the fishes of schooling species, over the second half of the
+//!   frames (frame index ≥ ⌊n/2⌋ of n), on frames holding at least two such fishes:
+//!   polarization is the length of the mean unit heading (heading = snout minus the mean of
+//!   nodes 5–8, the second ring), and the nearest-neighbour distance is taken between body
+//!   centres (the unweighted mean of the 23 nodes), in body lengths of the fish measuring
+//!   it. Each is averaged over the frame's fishes, then over the measured frames.
+//! - `health` counts the health events ([`Event::NonfiniteReset`],
+//!   [`Event::ObstaclePenetration`], [`Event::FishInterpenetration`]).
+
+use serde::{Deserialize, Serialize};
+
+use super::{courtship, Event, Frame, FISH_NODES};
+
+/// A species whose fishes school, and its body length (metres) for the neighbour distance.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SchoolingSpecies {
+    pub species: u16,
+    pub body_length: f64,
+}
+
+/// Entries into each courtship stage.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CourtshipCounts {
+    pub looping: u64,
+    pub circling: u64,
+    pub ascending: u64,
+    pub nuzzling: u64,
+}
+
+/// Event counts over the run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct EventCounts {
+    pub food_eaten: u64,
+    pub prey_eaten: u64,
+    pub hooked: u64,
+    pub matings: u64,
+    pub courtship_stages: CourtshipCounts,
+}
+
+/// Schooling figures over the second half of the run. Zero when no frame was measured.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct SchoolStats {
+    /// Mean over measured frames of the length of the mean unit heading, in [0, 1].
+    pub polarization_mean: f64,
+    /// Mean over measured frames of the mean nearest-neighbour distance, body lengths.
+    pub nn_distance_bl_mean: f64,
+    /// Frames measured (second half, at least two schooling fishes).
+    pub frames: u64,
+    /// Mean number of schooling fishes in a measured frame.
+    pub fish_mean: f64,
+}
+
+/// Health counters: things the world corrected or detected.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Health {
+    pub nonfinite_resets: u64,
+    pub obstacle_penetrations: u64,
+    pub fish_interpenetrations: u64,
+}
+
+/// The `events`, `school` and `health` parts of the run summary (issue 5, item 9).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub events: EventCounts,
+    pub school: SchoolStats,
+    pub health: Health,
+}
+
+/// School figures of one frame.
+#[derive(Debug, Clone, Copy)]
+struct SchoolSample {
+    polarization: f64,
+    nn_bl: f64,
+    fish: usize,
+}
+
+/// Accumulates a [`Summary`] frame by frame, keeping only three numbers per frame.
+#[derive(Debug, Clone)]
+pub struct SummaryBuilder {
+    /// Body length by species code, `None` for species that do not school.
+    body_length: Vec<Option<f64>>,
+    events: EventCounts,
+    health: Health,
+    samples: Vec<Option<SchoolSample>>,
+    /// Per-frame scratch: (centre, body length) and unit headings of schooling fishes.
+    centres: Vec<([f64; 3], f64)>,
+    order: Vec<usize>,
+}
+
+impl SummaryBuilder {
+    pub fn new(schooling: &[SchoolingSpecies]) -> Self {
+        let n = schooling.iter().map(|s| s.species as usize + 1).max().unwrap_or(0);
+        let mut body_length = vec![None; n];
+        for s in schooling {
+            body_length[s.species as usize] = Some(s.body_length);
+        }
+        Self {
+            body_length,
+            events: EventCounts::default(),
+            health: Health::default(),
+            samples: Vec::new(),
+            centres: Vec::new(),
+            order: Vec::new(),
+        }
+    }
+
+    /// Adds the next frame.
+    pub fn add_frame(&mut self, frame: &Frame) {
+        for e in &frame.events {
+            let ev = &mut self.events;
+            match *e {
+                Event::FoodEaten { .. } => ev.food_eaten += 1,
+                Event::PreyEaten { .. } => ev.prey_eaten += 1,
+                Event::Hooked { .. } => ev.hooked += 1,
+                Event::Mated { .. } => ev.matings += 1,
+                Event::CourtshipStage { stage, .. } => match stage {
+                    courtship::LOOPING => ev.courtship_stages.looping += 1,
+                    courtship::CIRCLING => ev.courtship_stages.circling += 1,
+                    courtship::ASCENDING => ev.courtship_stages.ascending += 1,
+                    courtship::NUZZLING => ev.courtship_stages.nuzzling += 1,
+                    _ => {}
+                },
+                Event::IntentionChanged { .. } => {}
+                Event::NonfiniteReset { .. } => self.health.nonfinite_resets += 1,
+                Event::ObstaclePenetration { .. } => self.health.obstacle_penetrations += 1,
+                Event::FishInterpenetration { .. } => self.health.fish_interpenetrations += 1,
+            }
+        }
+        let sample = self.school_sample(frame);
+        self.samples.push(sample);
+    }
+
+    fn school_sample(&mut self, frame: &Frame) -> Option<SchoolSample> {
+        self.centres.clear();
+        let mut heading_sum = [0.0f64; 3];
+        let mut headings = 0usize;
+        for f in &frame.fishes {
+            let Some(&Some(bl)) = self.body_length.get(f.species as usize) else { continue };
+            if !f.nodes.iter().flatten().all(|c| c.is_finite()) {
+                continue;
+            }
+            let mean = |nodes: &[[f32; 3]]| {
+                let mut m = [0.0f64; 3];
+                for p in nodes {
+                    for c in 0..3 {
+                        m[c] += p[c] as f64;
+                    }
+                }
+                m.map(|v| v / nodes.len() as f64)
+            };
+            let centre = mean(&f.nodes[..FISH_NODES]);
+            let ring2 = mean(&f.nodes[5..=8]);
+            let h = [0, 1, 2].map(|c| f.nodes[0][c] as f64 - ring2[c]);
+            let len = norm(h);
+            if len > 0.0 {
+                for c in 0..3 {
+                    heading_sum[c] += h[c] / len;
+                }
+                headings += 1;
+            }
+            self.centres.push((centre, bl));
+        }
+        if self.centres.len() < 2 {
+            return None;
+        }
+        let polarization = if headings > 0 { norm(heading_sum) / headings as f64 } else { 0.0 };
+        let nn_sum: f64 = nearest_distances(&self.centres, &mut self.order)
+            .iter()
+            .zip(&self.centres)
+            .map(|(d, (_, bl))| d / bl)
+            .sum();
+        Some(SchoolSample {
+            polarization,
+            nn_bl: nn_sum / self.centres.len() as f64,
+            fish: self.centres.len(),
+        })
+    }
+
+    /// The summary of the frames added.
+    pub fn finish(&self) -> Summary {
+        let second_half = &self.samples[self.samples.len() / 2..];
+        let measured: Vec<&SchoolSample> = second_half.iter().flatten().collect();
+        let school = if measured.is_empty() {
+            SchoolStats::default()
+        } else {
+            let n = measured.len() as f64;
+            SchoolStats {
+                polarization_mean: measured.iter().map(|s| s.polarization).sum::<f64>() / n,
+                nn_distance_bl_mean: measured.iter().map(|s| s.nn_bl).sum::<f64>() / n,
+                frames: measured.len() as u64,
+                fish_mean: measured.iter().map(|s| s.fish as f64).sum::<f64>() / n,
+            }
+        };
+        Summary { events: self.events, school, health: self.health }
+    }
+}
+
+/// The summary of a sequence of frames (see the module docs for each figure's definition).
+pub fn summary<'a>(frames: impl IntoIterator<Item = &'a Frame>, schooling: &[SchoolingSpecies]) -> Summary {
+    let mut b = SummaryBuilder::new(schooling);
+    for f in frames {
+        b.add_frame(f);
+    }
+    b.finish()
+}
+
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+/// Distance from each point to its nearest other point (n ≥ 2). Sort and sweep along x: a
+/// candidate further away in x than the best distance so far cannot be nearer, which keeps
+/// a spread-out school near n log n instead of n².
+fn nearest_distances(points: &[([f64; 3], f64)], order: &mut Vec<usize>) -> Vec<f64> {
+    order.clear();
+    order.extend(0..points.len());
+    order.sort_by(|&a, &b| points[a].0[0].total_cmp(&points[b].0[0]));
+    let mut best = vec![f64::INFINITY; points.len()];
+    for (rank, &i) in order.iter().enumerate() {
+        let p = points[i].0;
+        let mut best_sq = f64::INFINITY;
+        let mut consider = |j: usize| {
+            let q = points[j].0;
+            let dx = q[0] - p[0];
+            if dx * dx > best_sq {
+                return false;
+            }
+            let d2 = dx * dx + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2);
+            best_sq = best_sq.min(d2);
+            true
+        };
+        for &j in order[rank + 1..].iter() {
+            if !consider(j) {
+                break;
+            }
+        }
+        for &j in order[..rank].iter().rev() {
+            if !consider(j) {
+                break;
+            }
+        }
+        best[i] = best_sq.sqrt();
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sweep_matches_all_pairs() {
+        // A deterministic scatter (a linear congruential sequence), with ties in x.
+        let mut s = 12345u64;
+        let mut next = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 33) as f64 / (1u64 << 31) as f64
+        };
+        let pts: Vec<([f64; 3], f64)> =
+            (0..200).map(|i| ([(i % 7) as f64 * 0.1, next() * 3.0, next() * 3.0], 1.0)).collect();
+        let fast = nearest_distances(&pts, &mut Vec::new());
+        for (i, (p, _)) in pts.iter().enumerate() {
+            let slow = pts
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, (q, _))| norm([q[0] - p[0], q[1] - p[1], q[2] - p[2]]))
+                .fold(f64::INFINITY, f64::min);
+            assert!((fast[i] - slow).abs() <= 1e-12, "point {i}: {} vs {slow}", fast[i]);
+        }
+    }
+}

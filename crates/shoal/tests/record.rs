@@ -1,0 +1,715 @@
+//! The `.shoal` recording format (`docs/recording.md`): round trip within the stated
+//! quantization, size per fish, cut-off files, corrupt files, random bytes, and the run
+//! summary and trajectory hash on frames with known answers.
+
+use std::io::Cursor;
+
+use proptest::prelude::*;
+use shoal::record::{
+    courtship, read_all, summary, trajectory_hash, CodeNames, Event, FishFrame, FoodFrame, Frame, Header,
+    HookFrame, PlantFrame, RecordError, RecordingReader, RecordingWriter, SchoolingSpecies,
+    SpeciesAppearance, TrajectoryHasher, FISH_NODES, FORMAT_VERSION, MAGIC,
+};
+
+/// splitmix64: a tiny deterministic generator, so the test frames are the same every run.
+struct Rng(u64);
+
+impl Rng {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [lo, hi).
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn unit_vector(&mut self) -> [f64; 3] {
+        loop {
+            let v = [self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0)];
+            let n = norm(v);
+            if n > 0.1 && n <= 1.0 {
+                return v.map(|c| c / n);
+            }
+        }
+    }
+}
+
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+/// A fish of length `len` (m) with its snout at `snout`, facing `fwd`, bent sideways by
+/// `bend` (body lengths of tail displacement): the body geometry of DESIGN §3 (rings at 0.15,
+/// 0.35, 0.60, 0.82, 0.88 body lengths, fin tips at 1.0 ± 0.12).
+fn fish_shape(snout: [f64; 3], fwd: [f64; 3], len: f64, bend: f64) -> [[f32; 3]; FISH_NODES] {
+    let world_up = if fwd[2].abs() < 0.9 { [0.0, 0.0, 1.0] } else { [1.0, 0.0, 0.0] };
+    let left = cross(world_up, fwd).map(|c| c / norm(cross(world_up, fwd)));
+    let up = cross(fwd, left);
+    let rings = [
+        (0.15, 0.08, 0.05),
+        (0.35, 0.11, 0.07),
+        (0.60, 0.08, 0.05),
+        (0.82, 0.035, 0.025),
+        (0.88, 0.03, 0.02),
+    ];
+    let at = |axial: f64, dl: f64, du: f64| -> [f32; 3] {
+        let side = dl + bend * axial * axial;
+        [0, 1, 2].map(|c| (snout[c] + len * (-axial * fwd[c] + side * left[c] + du * up[c])) as f32)
+    };
+    let mut nodes = [[0.0f32; 3]; FISH_NODES];
+    nodes[0] = at(0.0, 0.0, 0.0);
+    for (r, &(a, hh, hw)) in rings.iter().enumerate() {
+        // Corners: top-left, top-right, bottom-right, bottom-left (the fish's own left).
+        for (k, (sl, su)) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)].into_iter().enumerate() {
+            nodes[1 + 4 * r + k] = at(a, sl * hw, su * hh);
+        }
+    }
+    nodes[21] = at(1.0, 0.0, 0.12);
+    nodes[22] = at(1.0, 0.0, -0.12);
+    nodes
+}
+
+fn header(species: usize) -> Header {
+    Header {
+        scene: "[world]\nsize = [100.0, 30.0, 100.0]\n".into(),
+        species: (0..species)
+            .map(|i| SpeciesAppearance {
+                name: format!("species{i}"),
+                kind: ["prey", "predator", "pacifist"][i % 3].into(),
+                body_length: 0.2 + 0.3 * i as f64,
+                colors: vec![[200, 120, 30], [255, 255, 255]],
+                pattern: "stripes".into(),
+            })
+            .collect(),
+        dt: 1.0 / 60.0,
+        seed: 0xdead_beef_1234_5678,
+        fish_count: 40,
+        has_plants: true,
+        has_food: true,
+        has_hook: true,
+        codes: CodeNames { intentions: vec!["wander".into(), "eat".into()], ..Default::default() },
+        ..Default::default()
+    }
+}
+
+/// A realistic frame: `n` fishes of 0.1–1.5 m anywhere in a 100 m world, with some respawned
+/// (generation > 0), two species, plants, food, the hook and one event of every kind.
+fn frame(rng: &mut Rng, step: u64, n: usize) -> Frame {
+    let fishes = (0..n as u32)
+        .map(|id| FishFrame {
+            id,
+            generation: if id % 17 == 3 { 2 } else { 0 },
+            species: if id < n as u32 / 2 { 0 } else { 1 },
+            nodes: fish_shape(
+                [rng.range(-50.0, 50.0), rng.range(-15.0, 15.0), rng.range(-50.0, 50.0)],
+                rng.unit_vector(),
+                rng.range(0.1, 1.5),
+                rng.range(-0.3, 0.3),
+            ),
+            intention: (id % 7) as u8,
+            behavior: (id % 8) as u8,
+            motor: (id % 3) as u8,
+            hunger: rng.range(0.0, 1.0) as f32,
+            libido: rng.range(0.0, 1.0) as f32,
+            fear: rng.range(0.0, 1.0) as f32,
+        })
+        .collect();
+    let plants = (0..3)
+        .map(|id| PlantFrame {
+            id,
+            nodes: (0..8)
+                .map(|k| [id as f32, k as f32 * 0.25 + rng.range(0.0, 0.01) as f32, -20.0])
+                .collect(),
+        })
+        .collect();
+    let food = (0..5)
+        .map(|id| FoodFrame {
+            id: id * 3,
+            pos: [rng.range(-50.0, 50.0) as f32, 1.0, rng.range(-1.0, 1.0) as f32],
+        })
+        .collect();
+    Frame {
+        step,
+        time: step as f64 / 60.0,
+        fishes,
+        plants,
+        food,
+        hook: Some(HookFrame {
+            line_top: [1.0, 15.0, 2.0],
+            hook: [1.0, 3.5, 2.0],
+            hooked_fish: if step & 1 == 0 { Some(7) } else { None },
+        }),
+        events: vec![
+            Event::FoodEaten { fish: 1, food: 3 },
+            Event::PreyEaten { predator: 30, prey: 2 },
+            Event::Hooked { fish: 7 },
+            Event::IntentionChanged { fish: 4, from: 0, to: 1 },
+            Event::CourtshipStage { fish: 5, stage: courtship::CIRCLING },
+            Event::Mated { male: 5, female: 6 },
+            Event::NonfiniteReset { fish: 9 },
+            Event::ObstaclePenetration { fish: 10 },
+            Event::FishInterpenetration { a: 11, b: u32::MAX },
+        ],
+    }
+}
+
+/// Writes a recording; returns the bytes and the end offset of each frame record.
+fn write(header: &Header, frames: &[Frame]) -> (Vec<u8>, Vec<u64>) {
+    let mut w = RecordingWriter::new(Vec::new(), header).unwrap();
+    let mut ends = Vec::new();
+    for f in frames {
+        w.write_frame(f).unwrap();
+        ends.push(w.bytes_written());
+    }
+    let bytes = w.finish().unwrap();
+    assert_eq!(bytes.len() as u64, *ends.last().unwrap_or(&(bytes.len() as u64)));
+    (bytes, ends)
+}
+
+fn frames(n_frames: u64, n_fish: usize) -> Vec<Frame> {
+    let mut rng = Rng(42);
+    (0..n_frames).map(|s| frame(&mut rng, s, n_fish)).collect()
+}
+
+/// The documented bound on one reconstructed node coordinate: half the block's step, which is
+/// below max|offset| / 16383, plus the f32 rounding of the result (half an ulp, ≤ 2⁻²⁴·|x|).
+fn node_bound(max_offset: f64, x: f32) -> f64 {
+    max_offset / 16383.0 + x.abs() as f64 * 2f64.powi(-24) + 1e-12
+}
+
+fn assert_nodes_within_bound(orig: &[[f32; 3]], back: &[[f32; 3]], what: &str) -> f64 {
+    assert_eq!(orig.len(), back.len());
+    let max_offset = orig
+        .iter()
+        .flat_map(|p| (0..3).map(move |c| (p[c] as f64 - orig[0][c] as f64).abs()))
+        .fold(0.0, f64::max);
+    assert_eq!(orig[0], back[0], "{what}: the first node is stored exactly");
+    let mut worst = 0.0f64;
+    for (p, q) in orig.iter().zip(back) {
+        for c in 0..3 {
+            let err = (p[c] as f64 - q[c] as f64).abs();
+            assert!(err <= node_bound(max_offset, p[c]), "{what}: error {err} over the bound at {p:?}");
+            worst = worst.max(err / max_offset.max(1e-30));
+        }
+    }
+    worst
+}
+
+#[test]
+fn round_trip_preserves_values_within_the_stated_quantization() {
+    let h = header(2);
+    let written = frames(6, 40);
+    let (bytes, _) = write(&h, &written);
+    let rec = read_all(Cursor::new(&bytes)).unwrap();
+
+    assert_eq!(rec.header, Header { format_version: FORMAT_VERSION, ..h });
+    assert_eq!(rec.summary.frames, 6);
+    assert!(!rec.summary.truncated);
+    assert_eq!(rec.summary.bytes_ignored, 0);
+    assert_eq!(rec.frames.len(), written.len());
+
+    let mut worst_rel = 0.0f64;
+    for (a, b) in written.iter().zip(&rec.frames) {
+        assert_eq!((a.step, a.time.to_bits()), (b.step, b.time.to_bits()));
+        assert_eq!(a.fishes.len(), b.fishes.len());
+        for (f, g) in a.fishes.iter().zip(&b.fishes) {
+            assert_eq!((f.id, f.generation, f.species), (g.id, g.generation, g.species));
+            assert_eq!((f.intention, f.behavior, f.motor), (g.intention, g.behavior, g.motor));
+            for (x, y) in [(f.hunger, g.hunger), (f.libido, g.libido), (f.fear, g.fear)] {
+                assert!((x - y).abs() <= 0.5 / 255.0 + 1e-6, "mental state {x} read back as {y}");
+            }
+            worst_rel = worst_rel.max(assert_nodes_within_bound(&f.nodes, &g.nodes, "fish"));
+        }
+        assert_eq!(a.plants.len(), b.plants.len());
+        for (p, q) in a.plants.iter().zip(&b.plants) {
+            assert_eq!(p.id, q.id);
+            assert_nodes_within_bound(&p.nodes, &q.nodes, "plant");
+        }
+        assert_eq!(a.food, b.food, "food positions are stored exactly");
+        assert_eq!(a.hook, b.hook, "the hook is stored exactly");
+        assert_eq!(a.events, b.events);
+    }
+    // The bound is not vacuous: half a step is at least max|offset| / 32766, and the worst of
+    // thousands of rounding errors comes close to half a step.
+    assert!(worst_rel > 0.4 / 16383.0, "worst relative error {worst_rel}");
+}
+
+#[test]
+fn node_error_of_a_one_metre_fish_within_100_m_is_under_70_micrometres() {
+    // The figure stated in docs/recording.md: max|offset| / 16383 + 2⁻²⁴ · |x|, with the
+    // offsets of a bent 1 m fish up to 1.05 m and |x| up to 100 m: 64 µm + 6 µm.
+    let mut rng = Rng(7);
+    let mut worst = 0.0f64;
+    for i in 0..200 {
+        let snout = [rng.range(-100.0, 100.0), rng.range(-100.0, 100.0), rng.range(-100.0, 100.0)];
+        let nodes = fish_shape(snout, rng.unit_vector(), 1.0, rng.range(-0.3, 0.3));
+        let f = Frame {
+            fishes: vec![FishFrame {
+                id: i,
+                generation: 0,
+                species: 0,
+                nodes,
+                intention: 0,
+                behavior: 0,
+                motor: 0,
+                hunger: 0.0,
+                libido: 0.0,
+                fear: 0.0,
+            }],
+            ..Default::default()
+        };
+        let (bytes, _) = write(&header(1), &[f]);
+        let back = read_all(Cursor::new(bytes)).unwrap().frames.remove(0).fishes.remove(0).nodes;
+        for (p, q) in nodes.iter().zip(&back) {
+            for c in 0..3 {
+                worst = worst.max((p[c] as f64 - q[c] as f64).abs());
+            }
+        }
+    }
+    assert!(worst < 70e-6, "worst node error {worst} m");
+    eprintln!("worst node error of a 1 m fish within 100 m of the origin: {:.1} µm", worst * 1e6);
+}
+
+#[test]
+fn non_finite_and_huge_nodes_are_stored_exactly_behind_the_escape() {
+    let mut nodes = fish_shape([1.0, 2.0, 3.0], [1.0, 0.0, 0.0], 0.5, 0.0);
+    nodes[4][1] = f32::NAN;
+    let mut huge = fish_shape([1.0, 2.0, 3.0], [1.0, 0.0, 0.0], 0.5, 0.0);
+    huge[22] = [3e38, -3e38, f32::INFINITY];
+    let fish = |id, nodes| FishFrame {
+        id,
+        generation: 0,
+        species: 0,
+        nodes,
+        intention: 0,
+        behavior: 0,
+        motor: 0,
+        hunger: f32::NAN,
+        libido: 2.0,
+        fear: -1.0,
+    };
+    let f = Frame { fishes: vec![fish(0, nodes), fish(1, huge)], ..Default::default() };
+    let (bytes, _) = write(&header(1), &[f]);
+    let back = read_all(Cursor::new(bytes)).unwrap().frames.remove(0);
+    let bits = |n: &[[f32; 3]; FISH_NODES]| n.map(|p| p.map(f32::to_bits));
+    assert_eq!(bits(&back.fishes[0].nodes), bits(&nodes));
+    assert_eq!(bits(&back.fishes[1].nodes), bits(&huge));
+    // Mental state is clamped to [0, 1]; NaN is stored as 0.
+    assert_eq!((back.fishes[0].hunger, back.fishes[0].libido, back.fishes[0].fear), (0.0, 1.0, 0.0));
+}
+
+#[test]
+fn bytes_per_fish_per_frame_is_at_most_150() {
+    let (n_frames, n_fish) = (20, 500);
+    let with = frames(n_frames, n_fish);
+    let without: Vec<Frame> = with.iter().map(|f| Frame { fishes: Vec::new(), ..f.clone() }).collect();
+    let h = header(2);
+    let (a, _) = write(&h, &with);
+    let (b, _) = write(&h, &without);
+    let per_fish = (a.len() - b.len()) as f64 / (n_frames as usize * n_fish) as f64;
+    eprintln!(
+        "{n_frames} frames × {n_fish} fishes: {} bytes; {per_fish:.2} bytes per fish per frame",
+        a.len()
+    );
+    assert!(per_fish <= 150.0, "{per_fish} bytes per fish per frame");
+    // 144 bytes for a fish whose id follows the previous one's, generation 0 and same species;
+    // the respawned fishes here (generation 2, one in 17) add a byte each.
+    assert!((144.0..145.0).contains(&per_fish), "{per_fish}");
+}
+
+#[test]
+fn truncated_file_reads_every_whole_frame_before_the_cut() {
+    let (bytes, ends) = write(&header(2), &frames(5, 3));
+    let header_len = RecordingReader::new(Cursor::new(&bytes)).unwrap().header_len();
+    let full = read_all(Cursor::new(&bytes)).unwrap().frames;
+    for cut in 0..=bytes.len() as u64 {
+        let part = &bytes[..cut as usize];
+        if cut < header_len {
+            let err = RecordingReader::new(Cursor::new(part)).unwrap_err();
+            assert!(
+                matches!(err, RecordError::TruncatedHeader { len, .. } if len == cut),
+                "cut at {cut}: {err}"
+            );
+            continue;
+        }
+        let whole = ends.iter().filter(|&&e| e <= cut).count();
+        let last_end = if whole == 0 { header_len } else { ends[whole - 1] };
+        let expect_truncated = cut != last_end;
+
+        let rec = read_all(Cursor::new(part)).unwrap_or_else(|e| panic!("cut at {cut}: {e}"));
+        assert_eq!(rec.frames, full[..whole], "cut at {cut}");
+        assert_eq!(rec.summary.frames, whole as u64);
+        assert_eq!(rec.summary.truncated, expect_truncated, "cut at {cut}");
+        assert_eq!(rec.summary.bytes_ignored, cut - last_end, "cut at {cut}");
+
+        let mut r = RecordingReader::new(Cursor::new(part)).unwrap();
+        let index = r.index().unwrap().clone();
+        assert_eq!(index.entries.len(), whole);
+        assert_eq!(index.summary, rec.summary, "cut at {cut}: the index agrees with sequential reading");
+    }
+}
+
+#[test]
+fn random_access_by_index_matches_sequential_reading() {
+    let written = frames(8, 4);
+    let (bytes, ends) = write(&header(2), &written);
+    let mut r = RecordingReader::new(Cursor::new(&bytes)).unwrap();
+    let first = r.next_frame().unwrap().unwrap();
+    assert_eq!(r.frame_count().unwrap(), 8);
+    let index = r.index().unwrap().clone();
+    for (i, e) in index.entries.iter().enumerate() {
+        assert_eq!((e.step, e.time), (written[i].step, written[i].time));
+        assert_eq!(e.offset + 12 + e.len as u64, ends[i]);
+    }
+    let seq: Vec<Frame> = std::iter::once(first).chain(r.frames().map(Result::unwrap)).collect();
+    // Random access after (and during) sequential reading.
+    let mut r = RecordingReader::new(Cursor::new(&bytes)).unwrap();
+    for i in (0..8).rev() {
+        assert_eq!(r.read_frame(i).unwrap(), seq[i]);
+    }
+    // Sequential reading is not disturbed by random access.
+    assert_eq!(r.next_frame().unwrap().unwrap(), seq[0]);
+    assert_eq!(r.read_frame(5).unwrap(), seq[5]);
+    assert_eq!(r.next_frame().unwrap().unwrap(), seq[1]);
+    let err = r.read_frame(8).unwrap_err();
+    assert!(matches!(err, RecordError::FrameOutOfRange { index: 8, count: 8 }), "{err}");
+}
+
+#[test]
+fn a_flushed_writer_leaves_a_readable_file_while_the_run_goes_on() {
+    let path = std::env::temp_dir().join(format!("shoal-record-test-{}.shoal", std::process::id()));
+    let written = frames(3, 5);
+    let mut w = RecordingWriter::create(&path, &header(2)).unwrap();
+    for f in &written {
+        w.write_frame(f).unwrap();
+    }
+    // The writer is still open (as in a run about to be killed): the file already holds
+    // every frame, because each was flushed.
+    let mut r = RecordingReader::open(&path).unwrap();
+    assert_eq!(r.frames().count(), 3);
+    assert!(!r.summary().truncated);
+    drop(w);
+    std::fs::remove_file(&path).unwrap();
+}
+
+/// A valid prelude + header whose fields are then patched.
+fn header_bytes() -> Vec<u8> {
+    write(&header(1), &[]).0
+}
+
+fn refresh_header_crc(b: &mut [u8]) {
+    let len = u32::from_le_bytes(b[12..16].try_into().unwrap()) as usize;
+    let mut h = crc32fast::Hasher::new();
+    h.update(&b[8..16]);
+    h.update(&b[20..20 + len]);
+    b[16..20].copy_from_slice(&h.finalize().to_le_bytes());
+}
+
+fn header_error(b: &[u8]) -> RecordError {
+    RecordingReader::new(Cursor::new(b)).unwrap_err()
+}
+
+#[test]
+fn corrupt_headers_are_errors_that_say_what_is_wrong() {
+    let good = header_bytes();
+    assert_eq!(good[..8], MAGIC);
+
+    let mut b = good.clone();
+    b[0..8].copy_from_slice(b"PK\x03\x04zip!");
+    let e = header_error(&b);
+    assert!(matches!(e, RecordError::BadMagic { .. }), "{e}");
+    assert!(e.to_string().contains("not a .shoal recording"), "{e}");
+
+    let mut b = good.clone();
+    b[8..10].copy_from_slice(&2u16.to_le_bytes());
+    let e = header_error(&b);
+    assert!(matches!(e, RecordError::UnsupportedVersion { found: 2, supported: 1 }), "{e}");
+    assert!(e.to_string().contains("version 2"), "{e}");
+
+    let mut b = good.clone();
+    b[10] = 1;
+    assert!(matches!(header_error(&b), RecordError::ReservedNotZero { found: 1 }));
+
+    // An absurd length is refused before anything is allocated for it.
+    let mut b = good.clone();
+    b[12..16].copy_from_slice(&u32::MAX.to_le_bytes());
+    let e = header_error(&b);
+    assert!(matches!(e, RecordError::HeaderTooLarge { len: 0xffff_ffff, .. }), "{e}");
+    assert!(e.to_string().contains("byte 12"), "{e}");
+
+    // A plausible length that runs past the end of the file.
+    let mut b = good.clone();
+    b[12..16].copy_from_slice(&(1u32 << 20).to_le_bytes());
+    let e = header_error(&b);
+    assert!(matches!(e, RecordError::TruncatedHeader { needed, .. } if needed == 20 + (1 << 20)), "{e}");
+
+    let mut b = good.clone();
+    let last = b.len() - 2;
+    b[last] ^= 0x20;
+    let e = header_error(&b);
+    assert!(matches!(e, RecordError::HeaderCrc { .. }), "{e}");
+    assert!(e.to_string().contains("checksum mismatch"), "{e}");
+
+    // Valid checksum over JSON that is not a header.
+    let mut b = good[..20].to_vec();
+    b.extend_from_slice(br#"{"scene": 3}"#);
+    b[12..16].copy_from_slice(&12u32.to_le_bytes());
+    refresh_header_crc(&mut b);
+    let e = header_error(&b);
+    assert!(matches!(e, RecordError::HeaderJson { .. }), "{e}");
+    assert!(e.to_string().contains("header JSON"), "{e}");
+
+    for (bytes, what) in
+        [(&b""[..], "empty"), (&good[..5], "magic only in part"), (&good[..15], "prelude cut")]
+    {
+        let e = header_error(bytes);
+        assert!(matches!(e, RecordError::TruncatedHeader { .. }), "{what}: {e}");
+    }
+}
+
+#[test]
+fn damaged_frames_are_errors_naming_the_frame_and_offset() {
+    let (good, ends) = write(&header(2), &frames(4, 3));
+    // Frame 2's record starts where frame 1's ends.
+    let start = ends[1] as usize;
+
+    let mut b = good.clone();
+    b[start + 40] ^= 0x01;
+    let mut r = RecordingReader::new(Cursor::new(&b)).unwrap();
+    let got: Vec<_> = r.frames().collect();
+    assert_eq!(got.len(), 3, "two good frames, then the error, then nothing");
+    assert!(got[0].is_ok() && got[1].is_ok());
+    let e = got[2].as_ref().unwrap_err();
+    assert!(matches!(e, RecordError::FrameCrc { frame: 2, offset, .. } if *offset == start as u64), "{e}");
+    assert!(e.to_string().contains(&format!("frame 2 at byte {start}")), "{e}");
+
+    let mut b = good.clone();
+    b[start + 1] ^= 0x10;
+    let e = read_all(Cursor::new(&b)).unwrap_err();
+    assert!(matches!(e, RecordError::FrameLengthCheck { frame: 2, .. }), "{e}");
+    let mut r = RecordingReader::new(Cursor::new(&b)).unwrap();
+    assert!(matches!(r.index().unwrap_err(), RecordError::FrameLengthCheck { frame: 2, .. }));
+}
+
+#[test]
+fn headers_that_json_cannot_hold_are_refused_by_the_writer() {
+    let h = Header { dt: f64::NAN, ..header(1) };
+    assert!(matches!(RecordingWriter::new(Vec::new(), &h).unwrap_err(), RecordError::InvalidHeader(_)));
+}
+
+/// Reads everything a reader will give, both ways; the point is that it returns.
+fn read_everything(bytes: &[u8]) -> Result<usize, RecordError> {
+    let mut r = RecordingReader::new(Cursor::new(bytes))?;
+    let mut n = 0;
+    for f in r.frames() {
+        f?;
+        n += 1;
+    }
+    let mut r = RecordingReader::new(Cursor::new(bytes))?;
+    let count = r.frame_count()?;
+    for i in 0..count {
+        r.read_frame(i)?;
+    }
+    Ok(n)
+}
+
+/// The payload of a real frame (3 fishes, plants, food, hook, events).
+fn real_payload() -> Vec<u8> {
+    let h = header(2);
+    let header_len = write(&h, &[]).0.len();
+    let (good, _) = write(&h, &frames(1, 3));
+    good[header_len + 12..].to_vec()
+}
+
+/// One record with a valid length check and CRC around `payload`.
+fn record(payload: &[u8]) -> Vec<u8> {
+    let len = (payload.len() as u32).to_le_bytes();
+    let mut b = len.to_vec();
+    b.extend_from_slice(&crc32fast::hash(&len).to_le_bytes());
+    b.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
+    b.extend_from_slice(payload);
+    b
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 512, ..ProptestConfig::default() })]
+
+    #[test]
+    fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..4096), prelude in any::<bool>()) {
+        let mut b = if prelude { header_bytes() } else { Vec::new() };
+        b.extend_from_slice(&bytes);
+        let _ = read_everything(&b);
+    }
+
+    #[test]
+    fn random_payloads_with_valid_checksums_never_panic(
+        payload in proptest::collection::vec(any::<u8>(), 0..2048),
+        keep in 0usize..2048,
+        flips in proptest::collection::vec((any::<usize>(), 1u8..=255), 0..8),
+    ) {
+        let mut b = header_bytes();
+        b.extend_from_slice(&record(&payload));
+        // Also a real payload with bytes changed and checksums made valid again, so that the
+        // decoder (not the CRC) meets the damage.
+        let mut p = real_payload();
+        p.truncate(keep.max(1).min(p.len()));
+        for (at, x) in flips {
+            let n = p.len();
+            p[at % n] ^= x;
+        }
+        b.extend_from_slice(&record(&p));
+        let _ = read_everything(&b);
+    }
+
+    #[test]
+    fn any_single_byte_corruption_is_detected(at in any::<usize>(), x in 1u8..=255) {
+        let (good, _) = write(&header(2), &frames(3, 2));
+        let mut b = good.clone();
+        let at = at % b.len();
+        b[at] ^= x;
+        prop_assert!(read_everything(&b).is_err(), "a change at byte {} went unnoticed", at);
+    }
+}
+
+// --- run summary and trajectory hash -------------------------------------------------------
+
+fn fish_at(id: u32, species: u16, snout: [f64; 3], fwd: [f64; 3], len: f64) -> FishFrame {
+    FishFrame {
+        id,
+        generation: 0,
+        species,
+        nodes: fish_shape(snout, fwd, len, 0.0),
+        intention: 0,
+        behavior: 0,
+        motor: 0,
+        hunger: 0.0,
+        libido: 0.0,
+        fear: 0.0,
+    }
+}
+
+#[test]
+fn aligned_school_on_a_grid_has_polarization_one_and_the_grid_spacing() {
+    // 4 × 4 fishes of 0.3 m, 0.45 m apart (1.5 body lengths), all facing +x; species 1 is
+    // a predator far away, facing the other way, which must not count.
+    let (len, gap) = (0.3, 0.45);
+    let school: Vec<FishFrame> = (0..16)
+        .map(|i| fish_at(i, 0, [(i % 4) as f64 * gap, 0.0, (i / 4) as f64 * gap], [1.0, 0.0, 0.0], len))
+        .chain([fish_at(16, 1, [20.0, 0.0, 0.0], [-1.0, 0.0, 0.0], 1.0)])
+        .collect();
+    let f = Frame { fishes: school, ..Default::default() };
+    let s = summary(&[f.clone(), f], &[SchoolingSpecies { species: 0, body_length: len }]);
+    assert!((s.school.polarization_mean - 1.0).abs() < 1e-6, "{:?}", s.school);
+    assert!((s.school.nn_distance_bl_mean - gap / len).abs() < 1e-6, "{:?}", s.school);
+    assert_eq!((s.school.frames, s.school.fish_mean), (1, 16.0), "second half of two frames is one");
+}
+
+#[test]
+fn opposed_headings_cancel_and_only_the_second_half_counts() {
+    let len = 0.3;
+    let line = |dir_of: &dyn Fn(u32) -> [f64; 3]| Frame {
+        fishes: (0..10).map(|i| fish_at(i, 2, [i as f64, 0.0, 0.0], dir_of(i), len)).collect(),
+        ..Default::default()
+    };
+    let opposed = line(&|i| if i % 2 == 0 { [0.0, 0.0, 1.0] } else { [0.0, 0.0, -1.0] });
+    let aligned = line(&|_| [0.0, 1.0, 0.0]);
+    let sp = [SchoolingSpecies { species: 2, body_length: len }];
+
+    let s = summary(&[opposed.clone(), opposed.clone()], &sp);
+    assert!(s.school.polarization_mean < 1e-6, "{:?}", s.school);
+    // Centres 1 m apart along x: the aligned line's neighbour distance.
+    let s = summary(std::slice::from_ref(&aligned), &sp);
+    assert!((s.school.nn_distance_bl_mean - 1.0 / len).abs() < 1e-5, "{:?}", s.school);
+
+    // Three frames of disorder, then three aligned: only the aligned half is measured.
+    let run = [&opposed, &opposed, &opposed, &aligned, &aligned, &aligned];
+    let s = summary(run, &sp);
+    assert!((s.school.polarization_mean - 1.0).abs() < 1e-6, "{:?}", s.school);
+    assert_eq!(s.school.frames, 3);
+
+    // Half of one frame of each kind: the mean over frames.
+    let s = summary([&opposed, &aligned, &opposed, &aligned], &sp);
+    assert!((s.school.polarization_mean - 0.5).abs() < 1e-6, "{:?}", s.school);
+
+    // No schooling species, or fewer than two of its fishes: nothing measured.
+    let s = summary(run, &[]);
+    assert_eq!((s.school.frames, s.school.polarization_mean), (0, 0.0));
+}
+
+#[test]
+fn summary_counts_events_and_health() {
+    let mut rng = Rng(1);
+    let mut fs = frames(3, 2);
+    fs.push(frame(&mut rng, 3, 0));
+    fs[1].events.push(Event::CourtshipStage { fish: 1, stage: courtship::LOOPING });
+    fs[1].events.push(Event::CourtshipStage { fish: 1, stage: courtship::NUZZLING });
+    fs[2].events.push(Event::CourtshipStage { fish: 1, stage: courtship::NONE });
+    let s = summary(&fs, &[]);
+    let e = s.events;
+    // Every frame holds one event of each kind, one of them a circling stage.
+    assert_eq!((e.food_eaten, e.prey_eaten, e.hooked, e.matings), (4, 4, 4, 4));
+    let c = e.courtship_stages;
+    assert_eq!((c.looping, c.circling, c.ascending, c.nuzzling), (1, 4, 0, 1));
+    let h = s.health;
+    assert_eq!((h.nonfinite_resets, h.obstacle_penetrations, h.fish_interpenetrations), (4, 4, 4));
+    // The JSON field names of the run summary (issue 5, item 9).
+    let json = serde_json::to_value(s).unwrap();
+    for key in ["food_eaten", "prey_eaten", "hooked", "matings", "courtship_stages"] {
+        assert!(json["events"].get(key).is_some(), "events.{key}");
+    }
+    for key in ["looping", "circling", "ascending", "nuzzling"] {
+        assert!(json["events"]["courtship_stages"].get(key).is_some(), "{key}");
+    }
+    assert!(
+        json["school"].get("polarization_mean").is_some()
+            && json["school"].get("nn_distance_bl_mean").is_some()
+    );
+    for key in ["nonfinite_resets", "obstacle_penetrations", "fish_interpenetrations"] {
+        assert!(json["health"].get(key).is_some(), "health.{key}");
+    }
+}
+
+#[test]
+fn trajectory_hash_is_fnv1a_over_the_documented_byte_stream() {
+    let steps: Vec<Vec<Vec<[f64; 3]>>> =
+        (0..3).map(|s| (0..2).map(|f| vec![[s as f64, f as f64, 0.5]; FISH_NODES]).collect()).collect();
+    // An independent FNV-1a 64 over: per step, the step as u64 LE, then every x, y, z as f64 LE.
+    let mut stream = Vec::new();
+    for (s, fishes) in steps.iter().enumerate() {
+        stream.extend_from_slice(&(s as u64).to_le_bytes());
+        for p in fishes.iter().flatten().flatten() {
+            stream.extend_from_slice(&p.to_le_bytes());
+        }
+    }
+    let mut h: u64 = 0xcbf29ce484222325;
+    for b in stream {
+        h = (h ^ b as u64).wrapping_mul(0x100000001b3);
+    }
+    let hex = trajectory_hash(&steps);
+    assert_eq!(hex, format!("{h:016x}"));
+    assert_eq!(hex.len(), 16);
+
+    let mut incremental = TrajectoryHasher::new();
+    for (s, fishes) in steps.iter().enumerate() {
+        incremental.begin_step(s as u64);
+        for nodes in fishes {
+            incremental.add_fish(nodes);
+        }
+    }
+    assert_eq!(incremental.hex(), hex);
+
+    // One bit of one coordinate changes the hash; so does the sign of zero.
+    let mut other = steps.clone();
+    other[2][1][22][2] = f64::from_bits(0.5f64.to_bits() ^ 1);
+    assert_ne!(trajectory_hash(&other), hex);
+    let mut zero = steps.clone();
+    zero[0][0][0][0] = -0.0;
+    assert_ne!(trajectory_hash(&zero), hex);
+}
