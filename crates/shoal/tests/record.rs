@@ -383,6 +383,30 @@ fn random_access_by_index_matches_sequential_reading() {
 }
 
 #[test]
+fn info_reports_the_span_and_the_fishes_of_each_species() {
+    let mut written = frames(5, 10);
+    written[4].fishes.truncate(7);
+    written[4].fishes[6].species = 3;
+    let (bytes, _) = write(&header(2), &written);
+    let cut = &bytes[..bytes.len() - 3];
+    let info = RecordingReader::new(Cursor::new(cut)).unwrap().info().unwrap();
+    // The last whole frame of the cut file is frame 3.
+    assert_eq!((info.frames, info.first_step, info.last_step), (4, Some(0), Some(3)));
+    assert!((info.duration - 3.0 / 60.0).abs() < 1e-12);
+    assert!(info.truncated && info.bytes_ignored > 0);
+    let counts: Vec<_> = info.species.iter().map(|s| (s.name.as_str(), s.first, s.last)).collect();
+    assert_eq!(counts, [("species0", 5, 5), ("species1", 5, 5)]);
+
+    let info = RecordingReader::new(Cursor::new(&bytes)).unwrap().info().unwrap();
+    assert_eq!(
+        (info.frames, info.last_step, info.truncated, info.seed),
+        (5, Some(4), false, 0xdead_beef_1234_5678)
+    );
+    let counts: Vec<_> = info.species.iter().map(|s| (s.name.as_str(), s.first, s.last)).collect();
+    assert_eq!(counts, [("species0", 5, 5), ("species1", 5, 1), ("species 2", 0, 0), ("species 3", 0, 1)]);
+}
+
+#[test]
 fn a_flushed_writer_leaves_a_readable_file_while_the_run_goes_on() {
     let path = std::env::temp_dir().join(format!("shoal-record-test-{}.shoal", std::process::id()));
     let written = frames(3, 5);
@@ -496,6 +520,17 @@ fn damaged_frames_are_errors_naming_the_frame_and_offset() {
     assert!(matches!(e, RecordError::FrameLengthCheck { frame: 2, .. }), "{e}");
     let mut r = RecordingReader::new(Cursor::new(&b)).unwrap();
     assert!(matches!(r.index().unwrap_err(), RecordError::FrameLengthCheck { frame: 2, .. }));
+
+    // A tail of zeros, as a crash can leave: damage at the first zero record, after every
+    // whole frame.
+    let mut b = good.clone();
+    b.extend_from_slice(&[0; 40]);
+    let mut r = RecordingReader::new(Cursor::new(&b)).unwrap();
+    let got: Vec<_> = r.frames().collect();
+    assert_eq!(got.len(), 5);
+    assert!(got[..4].iter().all(Result::is_ok));
+    let e = got[4].as_ref().unwrap_err();
+    assert!(matches!(e, RecordError::FrameLengthCheck { frame: 4, len: 0, .. }), "{e}");
 }
 
 #[test]

@@ -127,6 +127,8 @@ fn unit_to_u8(v: f32) -> u8 {
 
 /// Appends the payload of `frame` to `out`.
 pub(crate) fn encode_frame(frame: &Frame, out: &mut Vec<u8>) {
+    // Fishes dominate a frame; reserving for them once keeps the per-byte pushes cheap.
+    out.reserve(64 + frame.fishes.len() * (FISH_MIN_LEN + 4));
     out.extend_from_slice(&frame.step.to_le_bytes());
     out.extend_from_slice(&frame.time.to_le_bytes());
 

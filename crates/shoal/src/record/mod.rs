@@ -16,6 +16,7 @@
 mod codec;
 mod error;
 mod hash;
+mod info;
 mod metrics;
 mod reader;
 mod writer;
@@ -25,6 +26,7 @@ use serde::{Deserialize, Serialize};
 pub use codec::{POSITION_BITS, STEP_EXPONENT_MAX, STEP_EXPONENT_MIN};
 pub use error::RecordError;
 pub use hash::{trajectory_hash, TrajectoryHasher};
+pub use info::{Info, SpeciesCount};
 pub use metrics::{
     summary, CourtshipCounts, EventCounts, Health, SchoolStats, SchoolingSpecies, Summary, SummaryBuilder,
 };
