@@ -124,7 +124,8 @@ fn frame(rng: &mut Rng, step: u64, n: usize) -> Frame {
     let plants = (0..3)
         .map(|id| PlantFrame {
             id,
-            nodes: (0..8)
+            // A long plant, a one-node sprout and an empty one: the edge cases of a node block.
+            nodes: (0..[8, 1, 0][id as usize])
                 .map(|k| [id as f32, k as f32 * 0.25 + rng.range(0.0, 0.01) as f32, -20.0])
                 .collect(),
         })
@@ -186,6 +187,9 @@ fn node_bound(max_offset: f64, x: f32) -> f64 {
 
 fn assert_nodes_within_bound(orig: &[[f32; 3]], back: &[[f32; 3]], what: &str) -> f64 {
     assert_eq!(orig.len(), back.len());
+    if orig.is_empty() {
+        return 0.0;
+    }
     let max_offset = orig
         .iter()
         .flat_map(|p| (0..3).map(move |c| (p[c] as f64 - orig[0][c] as f64).abs()))

@@ -16,7 +16,8 @@ use serde::{Deserialize, Serialize};
 
 use super::{courtship, Event, Frame, FISH_NODES};
 
-/// A species whose fishes school, and its body length (metres) for the neighbour distance.
+/// A species whose fishes school, and its body length (metres, positive) for the neighbour
+/// distance.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SchoolingSpecies {
     pub species: u16,
@@ -96,7 +97,9 @@ impl SummaryBuilder {
     pub fn new(schooling: &[SchoolingSpecies]) -> Self {
         let n = schooling.iter().map(|s| s.species as usize + 1).max().unwrap_or(0);
         let mut body_length = vec![None; n];
-        for s in schooling {
+        // A length that cannot divide (zero, negative, NaN) would put NaN in the summary's
+        // JSON; such a species is left out rather than poison the figures.
+        for s in schooling.iter().filter(|s| s.body_length.is_finite() && s.body_length > 0.0) {
             body_length[s.species as usize] = Some(s.body_length);
         }
         Self {
