@@ -51,7 +51,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let p = DVec3::new((i % side) as f64, ((i / side) % side) as f64, (i / (side * side)) as f64) * 2.0;
         let ang = i as f64 * 2.399;
         let f = world.add_fish(0, p, DVec3::new(ang.cos(), ang.sin(), 0.0));
-        world.fish[f].motor.speed = 0.3 + 0.7 * ((i * 7919) % 100) as f64 / 99.0;
+        world.fish[f.index as usize].motor.speed = 0.3 + 0.7 * ((i * 7919) % 100) as f64 / 99.0;
     }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
     let motor = world.species[0].motor.clone();

@@ -5,8 +5,9 @@
 //! its nodes. Only faces pushing into the water feel it: a face moving away leaves a wake.
 //! Thrust is not added anywhere; it emerges from the tail's faces sweeping sideways.
 //!
-//! Pectoral fins (§2.4) are not geometry: each fin applies `F = −A‖v‖cos(γ) n` to the six
-//! midsection nodes (1–12) on its side, so that unequal fin angles roll the fish.
+//! Pectoral fins (§2.4) are not geometry: each fin applies `F = −A‖v‖cos(γ) n` to the
+//! midsection nodes (1–12) on its side where the fin sits (its lift on ring R1, its braking
+//! drag on all six), so that the fins pitch the fish and unequal angles roll it.
 
 use glam::DVec3;
 
@@ -88,10 +89,11 @@ impl Default for FinCommand {
 /// Adds the pectoral fin forces of `cmd` to `f`, for a fish whose centre moves at `vrel`
 /// relative to the water.
 ///
-/// Lift: `F = −A‖v‖cos(γ) u` with u the body's up axis, per fin, on that side's six nodes
-/// (γ > π/2 raises the leading edge and lifts). Yaw: the same magnitude law along the body's
-/// left axis. Brake: `γ = π` turns the fins across the flow; the force opposes the motion,
-/// `−A‖v‖ v̂`, scaled by the brake extension.
+/// Lift: `F = −A‖v‖cos(γ) u` with u the body's up axis, per fin, on that side's nodes of R1
+/// (γ > π/2 raises the leading edge and lifts the front: the fish pitches up and ascends).
+/// Yaw: the same magnitude law along the body's left axis, on R1. Brake: `γ = π` turns the
+/// fins across the flow; the force opposes the motion, `−A‖v‖ v̂`, scaled by the brake
+/// extension, on the six midsection nodes of each side.
 pub fn add_fin_forces(
     model: &BodyModel,
     frame: &BodyFrame,
@@ -104,11 +106,17 @@ pub fn add_fin_forces(
         return;
     }
     let a = model.pectoral_area;
+    let r1 = crate::body::topology::ring(0);
     for (side, gamma) in [(Side::Left, cmd.left), (Side::Right, cmd.right)] {
         let g = gamma.clamp(std::f64::consts::FRAC_PI_4, std::f64::consts::PI);
-        let mut force = frame.up * (-a * speed * g.cos());
-        force -= vrel * (a * cmd.brake.clamp(0.0, 1.0));
-        let per = force / 6.0;
+        // Lift acts where the fin sits: on this side's two nodes of R1, ahead of the centre
+        // of mass, so that it pitches (and, unequal on the two sides, rolls) the body.
+        let lift = frame.up * (-a * speed * g.cos());
+        let (n0, n1) = if side == Side::Left { (r1, r1 + 3) } else { (r1 + 1, r1 + 2) };
+        f[n0] += lift * 0.5;
+        f[n1] += lift * 0.5;
+        // Braking drag is spread over the six midsection nodes of this side.
+        let per = vrel * (-a * cmd.brake.clamp(0.0, 1.0) / 6.0);
         for n in midsection(side) {
             f[n] += per;
         }

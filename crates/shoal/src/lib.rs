@@ -10,4 +10,5 @@ pub mod hydro;
 pub mod motor;
 pub mod record;
 pub mod scene;
+pub mod senses;
 pub mod world;

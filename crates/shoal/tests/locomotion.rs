@@ -65,7 +65,9 @@ fn energy_decays_monotonically_without_muscles() {
 }
 
 /// True if no segment of the body has folded back on the one before it and the caudal fin
-/// still trails the peduncle.
+/// still trails the peduncle: every joint between consecutive segments (snout, ring centres,
+/// tail tip) bends less than 135°. A full-power stroke bends the peduncle by up to ~100°; a
+/// fold lays a segment back along the one before it.
 fn body_unfolded(s: &Swimmer) -> bool {
     let x = &s.body.x;
     let centre = |r: usize| {
@@ -75,7 +77,7 @@ fn body_unfolded(s: &Swimmer) -> bool {
     let mut pts = vec![x[shoal::body::topology::SNOUT]];
     pts.extend((0..5).map(centre));
     pts.push(s.tail_tip());
-    pts.windows(3).all(|w| (w[0] - w[1]).dot(w[1] - w[2]) > 0.0)
+    pts.windows(3).all(|w| (w[0] - w[1]).angle_between(w[1] - w[2]) < 135f64.to_radians())
 }
 
 #[test]

@@ -16,7 +16,7 @@ use glam::DVec3;
 
 use glam::DMat3;
 
-use super::model::{BodyModel, BodyState, TIPS};
+use super::model::{BodyModel, BodyState, Spring, TIPS};
 use super::topology::NODES;
 
 /// External forces on one body for one step, with what the integrator needs to treat the
@@ -136,27 +136,12 @@ pub fn step(model: &BodyModel, st: &mut BodyState, ext: &External, scratch: &mut
     let xk = &mut scratch.xk;
     *xk = *y;
     let rhs = &mut scratch.rhs;
+    let mut rest = [0.0; super::topology::SPRINGS];
+    for (r, s) in rest.iter_mut().zip(&model.springs) {
+        *r = model.rest_length(s, &st.contraction);
+    }
     for _ in 0..cfg.iterations.max(1) {
-        for i in 0..NODES {
-            rhs[i] = y[i] * model.mass[i];
-        }
-        for s in &model.springs {
-            let r = xk[s.b] - xk[s.a];
-            let len = r.length();
-            let l = model.rest_length(s, &st.contraction);
-            let d = if len > 0.0 { r * (tau2 * s.c * l / len) } else { DVec3::ZERO };
-            rhs[s.a] -= d;
-            rhs[s.b] += d;
-        }
-        let inv = &model.system_inv;
-        for i in 0..NODES {
-            let row = &inv[i * NODES..(i + 1) * NODES];
-            let mut acc = DVec3::ZERO;
-            for j in 0..NODES {
-                acc += rhs[j] * row[j];
-            }
-            xk[i] = acc;
-        }
+        local_global_iteration(&model.mass, &model.springs, &rest, &model.system_inv, y, xk, rhs, tau2);
         if cfg.local_newton {
             local_newton(model, st, ext, y, xk, tau);
         }
@@ -221,6 +206,67 @@ fn bound_energy(model: &BodyModel, st: &mut BodyState, ext: &External, x0: &[DVe
     for v in st.v.iter_mut() {
         *v = vcm + (*v - vcm) * s;
     }
+}
+
+/// One local/global iteration of a spring system of `N` nodes (Liu et al. 2013): project
+/// each spring onto its rest length (local), then solve the prefactored system
+/// `(M + τ²L_c) x = My + τ²Jd` by multiplying with its stored inverse `inv` (global). Shared
+/// by the fish bodies and the plants.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn local_global_iteration<const N: usize>(
+    mass: &[f64; N],
+    springs: &[Spring],
+    rest: &[f64],
+    inv: &[f64],
+    y: &[DVec3; N],
+    xk: &mut [DVec3; N],
+    rhs: &mut [DVec3; N],
+    tau2: f64,
+) {
+    for i in 0..N {
+        rhs[i] = y[i] * mass[i];
+    }
+    for (s, &l) in springs.iter().zip(rest) {
+        let r = xk[s.b] - xk[s.a];
+        let len = r.length();
+        let d = if len > 0.0 { r * (tau2 * s.c * l / len) } else { DVec3::ZERO };
+        rhs[s.a] -= d;
+        rhs[s.b] += d;
+    }
+    for i in 0..N {
+        let row = &inv[i * N..(i + 1) * N];
+        let mut acc = DVec3::ZERO;
+        for j in 0..N {
+            acc += rhs[j] * row[j];
+        }
+        xk[i] = acc;
+    }
+}
+
+/// Factors `M + τ²L_c` (Cholesky, once per model) and returns its inverse, row-major: the
+/// constant matrix of every step's global solve. `mass` must be positive.
+pub(crate) fn prefactor(mass: &[f64], springs: &[Spring], tau: f64) -> Vec<f64> {
+    let n = mass.len();
+    let mut a = nalgebra::DMatrix::<f64>::zeros(n, n);
+    for i in 0..n {
+        a[(i, i)] = mass[i];
+    }
+    for s in springs {
+        let k = tau * tau * s.c;
+        a[(s.a, s.a)] += k;
+        a[(s.b, s.b)] += k;
+        a[(s.a, s.b)] -= k;
+        a[(s.b, s.a)] -= k;
+    }
+    let chol = a.cholesky().expect("M + τ²L is symmetric positive definite");
+    let inv = chol.inverse();
+    let mut out = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..n {
+            out[i * n + j] = inv[(i, j)];
+        }
+    }
+    out
 }
 
 /// One nonlinear Gauss–Seidel sweep over the two caudal-fin tips: a Newton step on each

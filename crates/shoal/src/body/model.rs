@@ -2,7 +2,6 @@
 //! body state (DESIGN §2: model vs state).
 
 use glam::DVec3;
-use nalgebra::DMatrix;
 
 use super::params::BodyParams;
 use super::topology::{self, Side, SpringClass, NODES};
@@ -218,27 +217,7 @@ impl BodyModel {
     /// `M + τ²·L_c`, Cholesky-factored once, stored as its inverse for a dense 23 × 23
     /// multiply per coordinate per iteration (cheaper at this size than two triangular solves).
     fn factor_system(&self) -> Vec<f64> {
-        let tau = self.integrator.theta * self.integrator.dt;
-        let mut a = DMatrix::<f64>::zeros(NODES, NODES);
-        for i in 0..NODES {
-            a[(i, i)] = self.mass[i];
-        }
-        for s in &self.springs {
-            let k = tau * tau * s.c;
-            a[(s.a, s.a)] += k;
-            a[(s.b, s.b)] += k;
-            a[(s.a, s.b)] -= k;
-            a[(s.b, s.a)] -= k;
-        }
-        let chol = a.cholesky().expect("M + τ²L is symmetric positive definite");
-        let inv = chol.inverse();
-        let mut out = vec![0.0; NODES * NODES];
-        for i in 0..NODES {
-            for j in 0..NODES {
-                out[i * NODES + j] = inv[(i, j)];
-            }
-        }
-        out
+        super::integrate::prefactor(&self.mass, &self.springs, self.integrator.theta * self.integrator.dt)
     }
 
     /// Current rest length of spring `s` given the muscle contraction factors.

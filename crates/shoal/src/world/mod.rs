@@ -1,30 +1,84 @@
-//! The world and its step (DESIGN §1). For now the world holds fishes in still or uniformly
-//! moving water; the environment, senses and minds join the same step in later stages.
+//! The world and its step (DESIGN §1, §8): a bounded water volume with its seabed, rocks,
+//! plants, food, the hook and line, the current, temperature and light fields, and the
+//! fishes that live in it.
+
+pub mod fields;
+pub mod food;
+pub mod hook;
+pub mod obstacles;
+pub mod plants;
+pub mod water;
 
 use std::time::Instant;
 
 use glam::DVec3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::body::integrate::External;
+use crate::body::topology::{ring, NODES, SNOUT, TAIL_BOTTOM, TAIL_TOP};
 use crate::body::{self, BodyFrame, BodyModel, BodyParams, BodyState, IntegratorConfig, Preset, StepScratch};
 use crate::hydro::{self, FinCommand};
 use crate::motor::{self, MotorParams, MotorState};
+use crate::senses::{self, Eye, ObstaclePercept, Percept, PerceptKind, Sensed, Senses, SpatialGrid};
+use fields::{CurrentField, LightField, TemperatureField};
+use food::{Food, FoodConfig, FoodId};
+use hook::Hook;
+use obstacles::{Rock, RockIndex};
+use plants::{PlantConfig, PlantModel, PlantState, PLANT_NODES};
+use water::Tank;
 
-/// A species: the shared body model and calibrated motor controllers.
+/// How a species looks and senses (paper §3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpeciesTraits {
+    /// Body colour, sRGB.
+    pub color: [u8; 3],
+    /// Vision radius in body lengths, capped by the water's visibility.
+    pub vision_radius_bl: f64,
+    /// Smell radius for food in body lengths (larger than the vision radius).
+    pub smell_radius_bl: f64,
+    /// Reach of an open mouth's suction in body lengths.
+    pub suction_radius_bl: f64,
+    /// Speed at which suction draws food in at the mouth, body lengths per second.
+    pub suction_speed_bl: f64,
+    /// Distance from the mouth within which a particle is swallowed, body lengths.
+    pub eat_radius_bl: f64,
+}
+
+impl Default for SpeciesTraits {
+    fn default() -> Self {
+        Self {
+            color: [230, 140, 40],
+            vision_radius_bl: 12.0,
+            smell_radius_bl: 25.0,
+            suction_radius_bl: 0.6,
+            suction_speed_bl: 3.0,
+            eat_radius_bl: 0.12,
+        }
+    }
+}
+
+/// A species: the shared body model, calibrated motor controllers and traits.
 #[derive(Debug, Clone)]
 pub struct Species {
     pub name: String,
     pub body: BodyModel,
     pub motor: MotorParams,
+    pub traits: SpeciesTraits,
 }
 
 impl Species {
     /// A species from a preset's body and motor calibration.
     pub fn from_preset(name: &str, preset: Preset, length: f64, integrator: IntegratorConfig) -> Self {
         let body = BodyModel::new(BodyParams::preset(preset), length, integrator);
-        Self { name: name.to_string(), body, motor: motor::calibrate::motor_params(preset) }
+        Self {
+            name: name.to_string(),
+            body,
+            motor: motor::calibrate::motor_params(preset),
+            traits: SpeciesTraits::default(),
+        }
     }
 
     /// The default species: a Shoal-preset fish one body length long at the default step.
@@ -41,33 +95,77 @@ impl Species {
             IntegratorConfig::for_preset(preset),
         )
     }
+
+    /// The same species at another body length, metres.
+    pub fn with_length(&self, length: f64) -> Self {
+        Self { body: BodyModel::new(self.body.params.clone(), length, self.body.integrator), ..self.clone() }
+    }
 }
 
-/// One fish: body and motor state.
+/// A handle to a fish: its slot and the slot's generation, so that an eaten fish's handle
+/// never resolves to the fish that later takes its slot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct FishId {
+    pub index: u32,
+    pub generation: u32,
+}
+
+/// One fish: body, motor and senses.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Fish {
     pub species: usize,
+    pub generation: u32,
+    pub alive: bool,
     pub body: BodyState,
     pub motor: MotorState,
+    /// Mouth open: its suction draws food in and food at the mouth is swallowed (§6.1).
+    /// Written by the behavior stage.
+    pub mouth_open: bool,
     /// External forces on each node for this step. Written by the forces stage.
     pub forces: External,
     /// Fin command of this step. Written by the motor stage.
     pub fins: FinCommand,
+    /// What the fish sensed this step. Written by the perceive stage.
+    pub senses: Senses,
+    /// Centre of mass at the end of the last finite step. Written by the resolve stage.
+    pub last_com: DVec3,
+}
+
+/// Something that happened during a step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum WorldEvent {
+    FoodEaten {
+        fish: FishId,
+        food: FoodId,
+    },
+    Hooked {
+        fish: FishId,
+    },
+    /// A fish whose state went non-finite was reset to rest at its last good position.
+    NonFiniteReset {
+        fish: FishId,
+    },
+}
+
+/// Counters of things that should not happen, over the whole run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Health {
+    pub nonfinite_resets: u64,
+    /// Fish nodes found inside a rock after contacts were resolved.
+    pub obstacle_penetrations: u64,
+    /// Fish nodes that needed pushing out of a rock (contacts resolved).
+    pub rock_contacts: u64,
 }
 
 /// Wall-clock seconds spent in each stage, summed over steps.
-#[derive(Debug, Clone, Copy, Default, Serialize)]
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
 pub struct StageTimes {
+    pub environment: f64,
+    pub perceive: f64,
     pub motor: f64,
     pub forces: f64,
     pub integrate: f64,
-}
-
-/// A uniform water current (the fields of later stages generalize it).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Water {
-    /// Current velocity, world units per second.
-    pub current: DVec3,
+    pub resolve: f64,
 }
 
 /// The simulated world.
@@ -75,37 +173,153 @@ pub struct Water {
 pub struct World {
     pub species: Vec<Species>,
     pub fish: Vec<Fish>,
-    pub water: Water,
+    pub tank: Tank,
+    pub rocks: Vec<Rock>,
+    pub plant_models: Vec<PlantModel>,
+    pub plants: Vec<PlantState>,
+    pub food: Food,
+    pub hook: Option<Hook>,
+    pub current: CurrentField,
+    pub temperature: TemperatureField,
+    pub light: LightField,
+    /// How far one can see in this water, metres.
+    pub visibility: f64,
     /// Simulated time, seconds.
     pub time: f64,
     pub steps: u64,
     pub stage_times: StageTimes,
+    /// Events of the last step.
+    pub events: Vec<WorldEvent>,
+    pub health: Health,
+    /// Run only the motor, forces and integrate stages (for `shoal bench --physics-only`).
+    pub physics_only: bool,
+    pub seed: u64,
+    rng: ChaCha8Rng,
+    fish_grid: SpatialGrid,
+    food_grid: SpatialGrid,
+    rock_index: RockIndex,
 }
 
+/// Distance kept between a node and any surface, as a fraction of the body length.
+const CONTACT_MARGIN_BL: f64 = 0.01;
+
 impl World {
-    /// An empty world of the given species.
+    /// A world of the given species in a default tank with no rocks, plants, food or hook.
     pub fn new(species: Vec<Species>) -> Self {
+        Self::with_tank(species, Tank::default(), 0)
+    }
+
+    /// A world of the given species in `tank`, seeded with `seed`.
+    pub fn with_tank(species: Vec<Species>, tank: Tank, seed: u64) -> Self {
         Self {
             species,
             fish: Vec::new(),
-            water: Water::default(),
+            tank,
+            rocks: Vec::new(),
+            plant_models: Vec::new(),
+            plants: Vec::new(),
+            food: Food::new(FoodConfig { count: 0, ..FoodConfig::default() }),
+            hook: None,
+            current: CurrentField::default(),
+            temperature: TemperatureField::default(),
+            light: LightField::default(),
+            visibility: 30.0,
             time: 0.0,
             steps: 0,
             stage_times: StageTimes::default(),
+            events: Vec::new(),
+            health: Health::default(),
+            physics_only: false,
+            seed,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            fish_grid: SpatialGrid::default(),
+            food_grid: SpatialGrid::default(),
+            rock_index: RockIndex::default(),
         }
     }
 
-    /// Adds a fish at rest at `pos` heading along `heading`; returns its index.
-    pub fn add_fish(&mut self, species: usize, pos: DVec3, heading: DVec3) -> usize {
+    /// Adds a fish at rest at `pos` heading along `heading`; returns its handle.
+    pub fn add_fish(&mut self, species: usize, pos: DVec3, heading: DVec3) -> FishId {
         let body = self.species[species].body.spawn(pos, heading);
-        self.fish.push(Fish {
+        let fish = Fish {
             species,
+            generation: 0,
+            alive: true,
+            last_com: BodyFrame::of(&self.species[species].body, &body).com,
             body,
             motor: MotorState::default(),
+            mouth_open: false,
             forces: External::default(),
             fins: FinCommand::default(),
-        });
-        self.fish.len() - 1
+            senses: Senses::default(),
+        };
+        self.fish.push(fish);
+        FishId { index: self.fish.len() as u32 - 1, generation: 0 }
+    }
+
+    /// The live fish of `id`.
+    pub fn get(&self, id: FishId) -> Option<&Fish> {
+        self.fish.get(id.index as usize).filter(|f| f.alive && f.generation == id.generation)
+    }
+
+    /// The live fish of `id`, mutably.
+    pub fn get_mut(&mut self, id: FishId) -> Option<&mut Fish> {
+        self.fish.get_mut(id.index as usize).filter(|f| f.alive && f.generation == id.generation)
+    }
+
+    /// Handle of the fish in slot `i`.
+    pub fn id(&self, i: usize) -> FishId {
+        FishId { index: i as u32, generation: self.fish[i].generation }
+    }
+
+    /// Adds a plant, a clump of `config.blades` chains; returns the index of its first blade.
+    pub fn add_plant(&mut self, config: PlantConfig) -> usize {
+        let first = self.plants.len();
+        for blade in PlantModel::blades(config) {
+            let m = PlantModel::new(blade, self.dt());
+            self.plants.push(m.upright());
+            self.plant_models.push(m);
+        }
+        first
+    }
+
+    /// Sets the food supply and scatters its initial particles.
+    pub fn set_food(&mut self, config: FoodConfig) {
+        let bait = self.food.particles.iter().any(|p| p.bait);
+        self.food = Food::new(config);
+        for _ in 0..config.count {
+            self.food.respawn_debt = 1.0;
+            let size = self.tank.size;
+            let count = self.food.config.count;
+            self.food.config.count = usize::MAX;
+            self.food.respawn(0.0, size, &mut self.rng);
+            self.food.config.count = count;
+        }
+        self.food.respawn_debt = 0.0;
+        if bait {
+            if let Some(h) = self.hook.as_mut() {
+                h.bait = Some(self.food.spawn(h.pos, true));
+            }
+        }
+    }
+
+    /// Hangs the hook and its bait.
+    pub fn set_hook(&mut self, mut hook: Hook) {
+        hook.bait = Some(self.food.spawn(hook.pos, true));
+        self.hook = Some(hook);
+    }
+
+    /// Ties a fish to the hook by its mouth (what sucking in the bait does).
+    pub fn hook_fish(&mut self, id: FishId) {
+        if let Some(h) = self.hook.as_mut() {
+            if h.hooked.is_none() {
+                h.hooked = Some(id);
+                if let Some(b) = h.bait.take() {
+                    self.food.remove(b);
+                }
+                self.events.push(WorldEvent::Hooked { fish: id });
+            }
+        }
     }
 
     /// The time step, seconds (all species share it).
@@ -113,43 +327,420 @@ impl World {
         self.species.first().map_or(IntegratorConfig::default().dt, |s| s.body.integrator.dt)
     }
 
+    /// Water velocity at `p` now.
+    pub fn water_at(&self, p: DVec3) -> DVec3 {
+        self.current.at(p, self.time)
+    }
+
+    /// Light at `p` now, shaded by rocks.
+    pub fn light_at(&self, p: DVec3) -> f64 {
+        senses::light_at(&self.light, &self.rocks, p, self.tank.depth())
+    }
+
     /// Advances the world by one time step. Stages, in order, each timed:
     ///
-    /// 1. **motor** (§2.3, §2.4): controllers → muscle contractions and fin angles;
-    /// 2. **forces** (§2.2, §2.4): hydrodynamic face forces and pectoral fin forces;
-    /// 3. **integrate** (§2.1): the prefactored implicit step of every body.
+    /// 1. **environment** (DESIGN §8): the hook's script and its bait, food drift, suction
+    ///    of open mouths and respawning, plants (pushed by the current and by fishes);
+    /// 2. **perceive** (§3): the spatial index is rebuilt; each fish's vision, smell,
+    ///    temperature and ambient light;
+    /// 3. **motor** (§2.3, §2.4): controllers → muscle contractions and fin angles;
+    /// 4. **forces** (§2.2, §2.4): hydrodynamic face forces in the current, pectoral fins, the
+    ///    hook's tie;
+    /// 5. **integrate** (§2.1): the prefactored implicit step of every body;
+    /// 6. **resolve**: contacts with seabed, surface, walls and rocks; non-finite bodies reset;
+    ///    eating and hooking; events.
     ///
-    /// Fishes are independent within each stage and run in parallel in index order, so the
-    /// result does not depend on the thread count.
+    /// (The mind and behavior stages of DESIGN §1 go between perceive and motor.) Fishes are
+    /// independent within each parallel stage and collected in index order; everything that
+    /// couples them (eating, hooking) runs serially in index order, so the result does not
+    /// depend on the thread count.
     pub fn step(&mut self) {
-        let species = &self.species;
-        let current = self.water.current;
-
+        self.events.clear();
         let t0 = Instant::now();
-        self.fish.par_iter_mut().for_each(|f| {
+        if !self.physics_only {
+            self.environment();
+        }
+        let t1 = Instant::now();
+        if !self.physics_only {
+            self.perceive();
+        }
+        let t2 = Instant::now();
+        let species = &self.species;
+        self.fish.par_iter_mut().filter(|f| f.alive).for_each(|f| {
             let sp = &species[f.species];
             let frame = BodyFrame::of(&sp.body, &f.body);
             let dt = sp.body.integrator.dt;
             f.fins =
                 motor::motor_step(&sp.motor, &sp.body, &mut f.motor, &frame, dt, &mut f.body.contraction);
         });
-        let t1 = Instant::now();
-        self.fish.par_iter_mut().for_each(|f| {
-            let sp = &species[f.species];
-            fish_forces(&sp.body, &f.body, &f.fins, current, Some(sp.body.integrator.dt), &mut f.forces);
-        });
-        let t2 = Instant::now();
-        self.fish.par_iter_mut().for_each_init(StepScratch::default, |scratch, f| {
+        let t3 = Instant::now();
+        self.forces();
+        let t4 = Instant::now();
+        let species = &self.species;
+        self.fish.par_iter_mut().filter(|f| f.alive).for_each_init(StepScratch::default, |scratch, f| {
             let sp = &species[f.species];
             body::step(&sp.body, &mut f.body, &f.forces, scratch);
         });
-        let t3 = Instant::now();
+        let t5 = Instant::now();
+        if !self.physics_only {
+            self.resolve();
+        }
+        let t6 = Instant::now();
 
-        self.stage_times.motor += (t1 - t0).as_secs_f64();
-        self.stage_times.forces += (t2 - t1).as_secs_f64();
-        self.stage_times.integrate += (t3 - t2).as_secs_f64();
+        let st = &mut self.stage_times;
+        st.environment += (t1 - t0).as_secs_f64();
+        st.perceive += (t2 - t1).as_secs_f64();
+        st.motor += (t3 - t2).as_secs_f64();
+        st.forces += (t4 - t3).as_secs_f64();
+        st.integrate += (t5 - t4).as_secs_f64();
+        st.resolve += (t6 - t5).as_secs_f64();
         self.steps += 1;
         self.time = self.steps as f64 * self.dt();
+    }
+
+    fn environment(&mut self) {
+        let dt = self.dt();
+        let depth = self.tank.depth();
+        if let Some(h) = self.hook.as_mut() {
+            h.advance(dt, depth);
+            if let Some(b) = h.bait {
+                if let Some(p) = self.food.particles.get_mut(b.index as usize) {
+                    p.pos = h.pos;
+                    p.vel = h.vel;
+                }
+            }
+        }
+        let (current, time) = (&self.current, self.time);
+        self.food.drift(dt, |p| current.at(p, time));
+        for f in self.fish.iter().filter(|f| f.alive && f.mouth_open) {
+            let sp = &self.species[f.species];
+            let frame = BodyFrame::of(&sp.body, &f.body);
+            let bl = sp.body.length;
+            self.food.suck(
+                f.body.x[SNOUT],
+                frame.forward,
+                sp.traits.suction_radius_bl * bl,
+                sp.traits.suction_speed_bl * bl,
+                dt,
+            );
+        }
+        for p in self.food.particles.iter_mut().filter(|p| p.alive && !p.bait) {
+            let mut v = p.vel;
+            water::resolve_point(&self.tank, &self.rocks, 0.005, &mut p.pos, &mut v);
+            p.vel = v;
+        }
+        let size = self.tank.size;
+        self.food.respawn(dt, size, &mut self.rng);
+
+        // Plants: pushed by the fish nodes that reach into them (one-way: the plants are
+        // light and soft, the fish hardly feels them), then stepped.
+        let fish_grid = SpatialGrid::build(
+            &self.fish.iter().map(|f| f.last_com).collect::<Vec<_>>(),
+            DVec3::ZERO,
+            self.tank.size,
+            1.0,
+        );
+        let (fish, species) = (&self.fish, &self.species);
+        self.plants.par_iter_mut().zip(self.plant_models.par_iter()).for_each(|(st, m)| {
+            let mut push = [DVec3::ZERO; PLANT_NODES];
+            let reach = m.config.height;
+            let mut near = Vec::new();
+            fish_grid.query(m.config.anchor + DVec3::Z * 0.5 * m.config.height, reach + 1.0, &mut near);
+            for &fi in &near {
+                let f = &fish[fi as usize];
+                if !f.alive {
+                    continue;
+                }
+                let bl = species[f.species].body.length;
+                let r = 0.08 * bl;
+                for x in f.body.x.iter() {
+                    for (i, p) in st.x.iter().enumerate().skip(1) {
+                        let d = *p - *x;
+                        let l = d.length();
+                        if l < r && l > 0.0 {
+                            push[i] += d / l * (m.mass[i] * 400.0 * (r - l) / r);
+                        }
+                    }
+                }
+            }
+            m.step(st, |p| current.at(p, time), &push);
+        });
+    }
+
+    fn perceive(&mut self) {
+        let coms: Vec<DVec3> = self.fish.iter().map(|f| f.last_com).collect();
+        let max_r = self
+            .species
+            .iter()
+            .map(|s| (s.traits.vision_radius_bl * s.body.length).min(self.visibility))
+            .fold(0.5, f64::max);
+        self.fish_grid = SpatialGrid::build(&coms, DVec3::ZERO, self.tank.size, max_r);
+        let food_pts: Vec<DVec3> = self.food.particles.iter().map(|p| p.pos).collect();
+        self.food_grid = SpatialGrid::build(&food_pts, DVec3::ZERO, self.tank.size, max_r);
+        self.rock_index = RockIndex::build(&self.rocks, self.tank.size.x, self.tank.size.y, max_r);
+
+        // Read-only views of everything the fishes look at, gathered before the parallel pass.
+        let looks: Vec<Look> = self.fish.iter().map(|f| Look::of(&self.species[f.species], f)).collect();
+        let (species, all_rocks, food, grid, food_grid) =
+            (&self.species, &self.rocks, &self.food, &self.fish_grid, &self.food_grid);
+        let rock_index = &self.rock_index;
+        let (visibility, depth) = (self.visibility, self.tank.depth());
+        let (temperature, light) = (&self.temperature, &self.light);
+        let scratch = || (Vec::new(), Vec::new(), Vec::new());
+        self.fish.par_iter_mut().enumerate().filter(|(_, f)| f.alive).for_each_init(
+            scratch,
+            |(near, rock_ids, rocks), (i, f)| {
+                let sp = &species[f.species];
+                let me = &looks[i];
+                let bl = sp.body.length;
+                let eye = Eye {
+                    pos: me.samples[0],
+                    forward: me.forward,
+                    radius: (sp.traits.vision_radius_bl * bl).min(visibility),
+                };
+                // Only the rocks whose footprint reaches within sight can hide, shade or be seen.
+                rock_ids.clear();
+                rock_index.near(eye.pos.x, eye.pos.y, eye.radius, rock_ids);
+                rocks.clear();
+                rocks.extend(rock_ids.iter().map(|&r| all_rocks[r as usize]));
+                let rocks: &[Rock] = rocks;
+                let senses = &mut f.senses;
+                senses.percepts.clear();
+                senses.obstacles.clear();
+                near.clear();
+                // Fish centres within the radius plus a body length, so a fish whose centre is
+                // just out of range but whose snout is in range is still considered.
+                grid.query(eye.pos, eye.radius + max_body_length(species), near);
+                for &j in near.iter() {
+                    let j = j as usize;
+                    if j == i || !looks[j].alive {
+                        continue;
+                    }
+                    let o = &looks[j];
+                    if let Some(d) = eye.sees(&o.samples, rocks) {
+                        senses.percepts.push(Percept {
+                            kind: PerceptKind::Fish,
+                            sensed: Sensed::Sight,
+                            index: j as u32,
+                            generation: o.generation,
+                            species: o.species as u16,
+                            distance: d,
+                            direction: (o.com - eye.pos).normalize_or_zero(),
+                            position: o.com,
+                            size: o.length,
+                            color: o.color,
+                            velocity: o.velocity,
+                        });
+                    }
+                }
+                near.clear();
+                let smell = sp.traits.smell_radius_bl * bl;
+                food_grid.query(eye.pos, smell.max(eye.radius), near);
+                for &k in near.iter() {
+                    let p = &food.particles[k as usize];
+                    if !p.alive {
+                        continue;
+                    }
+                    let seen = eye.sees(&[p.pos], rocks);
+                    let d = p.pos.distance(eye.pos);
+                    let sensed = match seen {
+                        Some(_) => Sensed::Sight,
+                        None if d <= smell => Sensed::Smell,
+                        None => continue,
+                    };
+                    senses.percepts.push(Percept {
+                        kind: if p.bait { PerceptKind::Bait } else { PerceptKind::Food },
+                        sensed,
+                        index: k,
+                        generation: p.generation,
+                        species: 0,
+                        distance: d,
+                        direction: (p.pos - eye.pos).normalize_or_zero(),
+                        position: p.pos,
+                        size: 0.01,
+                        color: [120, 200, 90],
+                        velocity: p.vel,
+                    });
+                }
+                for (&ri, r) in rock_ids.iter().zip(rocks) {
+                    let (d, n) = r.distance(eye.pos);
+                    if d <= eye.radius {
+                        senses.obstacles.push(ObstaclePercept { rock: ri, distance: d, direction: -n });
+                    }
+                }
+                senses.temperature = temperature.at(me.com, depth);
+                // Shade: the rocks over the eye's column (any height), from the same index.
+                rock_ids.clear();
+                rock_index.near(eye.pos.x, eye.pos.y, 0.0, rock_ids);
+                let above: Vec<Rock> = rock_ids.iter().map(|&r| all_rocks[r as usize]).collect();
+                senses.light = senses::light_at(light, &above, eye.pos, depth);
+            },
+        );
+    }
+
+    fn forces(&mut self) {
+        let species = &self.species;
+        let (current, time) = (&self.current, self.time);
+        let hook = self.hook.as_ref();
+        self.fish.par_iter_mut().enumerate().filter(|(_, f)| f.alive).for_each(|(i, f)| {
+            let sp = &species[f.species];
+            // The current is sampled at the body's centre: it varies over metres, a body is
+            // a fraction of one.
+            let com = BodyFrame::of(&sp.body, &f.body).com;
+            let u = current.at(com, time);
+            fish_forces(&sp.body, &f.body, &f.fins, u, Some(sp.body.integrator.dt), &mut f.forces);
+            if let Some(h) = hook {
+                if h.hooked.is_some_and(|id| id.index as usize == i && id.generation == f.generation) {
+                    // The hook holds the mouth; its pull is shared by the head (the snout and
+                    // ring R1, in proportion to their masses), whose inertia keeps the tie
+                    // stable with forces held over the step.
+                    let m = sp.body.total_mass;
+                    let d = h.pos - f.body.x[SNOUT];
+                    let dv = h.vel - f.body.v[SNOUT];
+                    let pull = (d * h.tie_stiffness + dv * h.tie_damping) * m;
+                    let head = SNOUT..ring(1);
+                    let head_mass: f64 = head.clone().map(|n| sp.body.mass[n]).sum();
+                    for n in head {
+                        f.forces.force[n] += pull * (sp.body.mass[n] / head_mass);
+                    }
+                }
+            }
+        });
+    }
+
+    fn resolve(&mut self) {
+        let species = &self.species;
+        let (tank, rocks) = (&self.tank, &self.rocks);
+        let max_bl = max_body_length(species);
+        self.rock_index = RockIndex::build(rocks, tank.size.x, tank.size.y, 2.0 * max_bl.max(0.1));
+        let rock_index = &self.rock_index;
+        let counts: Vec<(u64, u64, bool)> = self
+            .fish
+            .par_iter_mut()
+            .map(|f| {
+                if !f.alive {
+                    return (0, 0, false);
+                }
+                let sp = &species[f.species];
+                let finite = f.body.x.iter().chain(f.body.v.iter()).all(|p| p.is_finite());
+                if !finite {
+                    let heading = DVec3::X;
+                    let contraction = f.body.contraction;
+                    f.body = sp.body.spawn(f.last_com, heading);
+                    f.body.contraction = contraction;
+                    return (0, 0, true);
+                }
+                let bl = sp.body.length;
+                let margin = CONTACT_MARGIN_BL * bl;
+                let com = BodyFrame::of(&sp.body, &f.body).com;
+                let mut ids = Vec::new();
+                rock_index.near(com.x, com.y, 1.2 * bl, &mut ids);
+                let near: Vec<Rock> = ids
+                    .iter()
+                    .map(|&r| rocks[r as usize])
+                    .filter(|r| {
+                        let (c, rad) = r.bounding_sphere();
+                        c.distance(com) < rad + 1.2 * bl
+                    })
+                    .collect();
+                let mut contacts = 0;
+                for k in 0..NODES {
+                    let (_, rock) =
+                        water::resolve_point(tank, &near, margin, &mut f.body.x[k], &mut f.body.v[k]);
+                    contacts += u64::from(rock);
+                }
+                let inside =
+                    (0..NODES).filter(|&k| near.iter().any(|r| r.distance(f.body.x[k]).0 < 0.0)).count();
+                f.last_com = BodyFrame::of(&sp.body, &f.body).com;
+                (contacts, inside as u64, false)
+            })
+            .collect();
+        for (i, (contacts, inside, reset)) in counts.into_iter().enumerate() {
+            self.health.rock_contacts += contacts;
+            self.health.obstacle_penetrations += inside;
+            if reset {
+                self.health.nonfinite_resets += 1;
+                let id = self.id(i);
+                self.events.push(WorldEvent::NonFiniteReset { fish: id });
+            }
+        }
+        // Eating and hooking, in fish order.
+        for i in 0..self.fish.len() {
+            let f = &self.fish[i];
+            if !f.alive || !f.mouth_open {
+                continue;
+            }
+            let sp = &self.species[f.species];
+            let mouth = f.body.x[SNOUT];
+            let r = sp.traits.eat_radius_bl * sp.body.length;
+            let mut near = Vec::new();
+            self.food_grid.query(mouth, r + 0.5, &mut near);
+            for k in near {
+                let k = k as usize;
+                let p = &self.food.particles[k];
+                if !p.alive || p.pos.distance(mouth) > r {
+                    continue;
+                }
+                let fid = self.id(i);
+                if p.bait {
+                    self.hook_fish(fid);
+                } else {
+                    let food = self.food.id(k);
+                    self.food.remove(food);
+                    self.events.push(WorldEvent::FoodEaten { fish: fid, food });
+                }
+            }
+        }
+    }
+
+    /// Fish nodes are all inside the water and outside every rock.
+    pub fn all_nodes_clear(&self) -> bool {
+        self.fish.iter().filter(|f| f.alive).all(|f| {
+            f.body
+                .x
+                .iter()
+                .all(|&p| self.tank.contains(p) && self.rocks.iter().all(|r| r.distance(p).0 >= 0.0))
+        })
+    }
+}
+
+fn max_body_length(species: &[Species]) -> f64 {
+    species.iter().map(|s| s.body.length).fold(0.0, f64::max)
+}
+
+/// What others can see of a fish: its sample points and identity.
+#[derive(Debug, Clone)]
+struct Look {
+    alive: bool,
+    generation: u32,
+    species: usize,
+    samples: [DVec3; 4],
+    com: DVec3,
+    forward: DVec3,
+    velocity: DVec3,
+    length: f64,
+    color: [u8; 3],
+}
+
+impl Look {
+    fn of(sp: &Species, f: &Fish) -> Self {
+        let x = &f.body.x;
+        let centre = |r: usize| {
+            let o = ring(r);
+            (x[o] + x[o + 1] + x[o + 2] + x[o + 3]) * 0.25
+        };
+        let frame = BodyFrame::of(&sp.body, &f.body);
+        Self {
+            alive: f.alive,
+            generation: f.generation,
+            species: f.species,
+            samples: [x[SNOUT], centre(1), centre(3), (x[TAIL_TOP] + x[TAIL_BOTTOM]) * 0.5],
+            com: frame.com,
+            forward: frame.forward,
+            velocity: body::frame::com_velocity(&sp.body, &f.body),
+            length: sp.body.length,
+            color: sp.traits.color,
+        }
     }
 }
 
@@ -181,7 +772,7 @@ mod tests {
         for i in 0..24 {
             let a = i as f64 * 0.7;
             let f = w.add_fish(0, DVec3::new(i as f64 * 3.0, 0.0, 0.0), DVec3::new(a.cos(), a.sin(), 0.0));
-            w.fish[f].motor.speed = 0.2 + 0.8 * (i % 5) as f64 / 4.0;
+            w.fish[f.index as usize].motor.speed = 0.2 + 0.8 * (i % 5) as f64 / 4.0;
         }
         let motor = w.species[0].motor.clone();
         w.fish[3].motor.request_turn(&motor, 60.0);
@@ -216,6 +807,7 @@ mod tests {
     fn world_fish_swim_like_the_calibration_swimmer() {
         // The world's step and the calibration's single-fish step are the same physics.
         let mut w = World::new(vec![Species::default_species()]);
+        w.physics_only = true;
         w.add_fish(0, DVec3::ZERO, DVec3::X);
         w.fish[0].motor.speed = 0.7;
         let mut s = crate::motor::calibrate::Swimmer::new(Species::default_species());

@@ -1,0 +1,142 @@
+//! Perception (paper §3; DESIGN §5): the vision sensor, smell, the temperature sensor and
+//! ambient light, over a spatial index.
+//!
+//! - **Vision** is cyclopean from the snout: a point is in view if it is within the fish's
+//!   vision radius V_r (its species' radius in body lengths, capped by the water's
+//!   visibility) and makes less than 150° with the forward axis (a 300° view volume). An
+//!   object is seen if any of its sample points is in view and the segment from the eye to it
+//!   crosses no rock. Fishes are sampled at the snout, the centres of rings R2 and R4 and the
+//!   tail tip. Other fishes' bodies do not occlude (a choice: it would make each percept
+//!   cost a test against every fish between, and fishes are thin).
+//! - **Smell** senses food (and bait) within a larger radius, through rocks and behind.
+//! - **Temperature** is the field at the body's centre of mass.
+//! - **Ambient light** is the light field at the eye: the light from above, attenuated with
+//!   depth, reduced to the shade fraction when a rock stands between the eye and the surface.
+
+pub mod grid;
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+pub use grid::SpatialGrid;
+
+use crate::world::obstacles::Rock;
+
+/// Vision half-angle from the forward axis, degrees (§3: a 300° view volume).
+pub const VIEW_HALF_ANGLE_DEG: f64 = 150.0;
+
+/// What kind of thing a percept is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PerceptKind {
+    Fish,
+    Food,
+    Bait,
+}
+
+/// How a percept was sensed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Sensed {
+    Sight,
+    /// Smelled only (food out of sight).
+    Smell,
+}
+
+/// One perceived object (§3: identity, kind, species, distance, direction, size, colour,
+/// velocity).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Percept {
+    pub kind: PerceptKind,
+    pub sensed: Sensed,
+    /// Slot and generation of the fish or food particle.
+    pub index: u32,
+    pub generation: u32,
+    /// Species index (fishes only).
+    pub species: u16,
+    /// Distance from the eye to the object's nearest visible sample point, metres.
+    pub distance: f64,
+    /// Unit direction from the eye to the object's centre.
+    pub direction: DVec3,
+    /// The object's centre, metres.
+    pub position: DVec3,
+    /// Body length of a fish, diameter of food, metres.
+    pub size: f64,
+    pub color: [u8; 3],
+    /// Velocity, metres per second.
+    pub velocity: DVec3,
+}
+
+/// A rock near the fish.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ObstaclePercept {
+    pub rock: u32,
+    /// Distance from the eye to the rock's surface, metres.
+    pub distance: f64,
+    /// Unit direction from the eye to the nearest surface point.
+    pub direction: DVec3,
+}
+
+/// Everything a fish sensed this step. Written by the perceive stage.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Senses {
+    pub percepts: Vec<Percept>,
+    pub obstacles: Vec<ObstaclePercept>,
+    /// Water temperature at the body's centre, °C.
+    pub temperature: f64,
+    /// Ambient light at the eye, in [0, 1].
+    pub light: f64,
+}
+
+/// The geometry of one looking fish.
+#[derive(Debug, Clone, Copy)]
+pub struct Eye {
+    pub pos: DVec3,
+    pub forward: DVec3,
+    /// Vision radius, metres.
+    pub radius: f64,
+}
+
+impl Eye {
+    /// True if `p` is within the view volume (radius and the 300° cone).
+    pub fn in_view(&self, p: DVec3) -> bool {
+        let d = p - self.pos;
+        let l2 = d.length_squared();
+        if l2 > self.radius * self.radius {
+            return false;
+        }
+        if l2 < 1e-18 {
+            return true;
+        }
+        let cos = d.dot(self.forward) / l2.sqrt();
+        cos > VIEW_HALF_ANGLE_DEG.to_radians().cos()
+    }
+
+    /// Distance to the nearest of `samples` that is in view and not hidden by a rock.
+    pub fn sees(&self, samples: &[DVec3], rocks: &[Rock]) -> Option<f64> {
+        let mut best: Option<f64> = None;
+        for &s in samples {
+            if !self.in_view(s) {
+                continue;
+            }
+            let d = s.distance(self.pos);
+            if best.is_some_and(|b| b <= d) {
+                continue;
+            }
+            if rocks.iter().all(|r| !r.blocks(self.pos, s)) {
+                best = Some(d);
+            }
+        }
+        best
+    }
+}
+
+/// Light at `p` in water `depth` deep: the open-water light, shaded if any rock stands
+/// between `p` and the surface above it.
+pub fn light_at(light: &crate::world::fields::LightField, rocks: &[Rock], p: DVec3, depth: f64) -> f64 {
+    let open = light.open_water(p, depth);
+    let above = DVec3::new(p.x, p.y, depth);
+    if rocks.iter().any(|r| r.blocks(p, above)) {
+        open * light.shade
+    } else {
+        open
+    }
+}

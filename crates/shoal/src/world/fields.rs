@@ -1,0 +1,167 @@
+//! Fields of the water (paper §1; DESIGN §8): the current, the temperature and the light.
+//!
+//! The current is a uniform flow plus vortices whose azimuthal velocity depends only on the
+//! distance from their axis, so it is divergence-free; each vortex's strength varies slowly
+//! in time. The temperature is warmer near the surface, with warm vents. The light is
+//! brightest at the surface, attenuated with depth, and shaded under rocks (shading is
+//! evaluated by the world, which knows the rocks).
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// One vortex of the current.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Vortex {
+    /// A point on the axis, metres.
+    pub centre: DVec3,
+    /// Axis direction (normalized on use); the flow turns counter-clockwise about it.
+    pub axis: DVec3,
+    /// Peak azimuthal speed, metres per second (reached near the core radius).
+    pub strength: f64,
+    /// Core radius, metres.
+    pub core_radius: f64,
+    /// Period of the slow variation of the strength, seconds (0: steady).
+    pub period: f64,
+}
+
+/// The water current.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct CurrentField {
+    /// Uniform flow, metres per second.
+    pub uniform: DVec3,
+    pub vortices: Vec<Vortex>,
+}
+
+impl CurrentField {
+    /// A uniform current.
+    pub fn uniform(v: DVec3) -> Self {
+        Self { uniform: v, vortices: Vec::new() }
+    }
+
+    /// Water velocity at `p` and time `t`, metres per second.
+    pub fn at(&self, p: DVec3, t: f64) -> DVec3 {
+        let mut v = self.uniform;
+        for vx in &self.vortices {
+            let a = vx.axis.try_normalize().unwrap_or(DVec3::Z);
+            let d = p - vx.centre;
+            let radial = d - a * d.dot(a);
+            let rho2 = radial.length_squared();
+            if rho2 < 1e-18 || vx.core_radius <= 0.0 {
+                continue;
+            }
+            let rho = rho2.sqrt();
+            let rc = vx.core_radius;
+            // Lamb–Oseen profile: solid-body rotation inside the core, 1/ρ outside; 1.566 scales
+            // its peak (≈ 0.638 at ρ ≈ 1.12 rc) to about the stated strength.
+            let profile = (rc / rho) * (1.0 - (-rho2 / (rc * rc)).exp()) * 1.566;
+            let s =
+                if vx.period > 0.0 { 1.0 + 0.5 * (std::f64::consts::TAU * t / vx.period).sin() } else { 1.0 };
+            v += a.cross(radial / rho) * (vx.strength * s * profile);
+        }
+        v
+    }
+}
+
+/// A warm vent in the temperature field.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Vent {
+    pub position: DVec3,
+    /// Radius of the warm plume, metres (Gaussian e-folding).
+    pub radius: f64,
+    /// Extra degrees at the vent.
+    pub extra: f64,
+}
+
+/// Water temperature, °C: linear from the bottom to the surface, plus vents.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TemperatureField {
+    pub surface: f64,
+    pub bottom: f64,
+    pub vents: Vec<Vent>,
+}
+
+impl Default for TemperatureField {
+    fn default() -> Self {
+        Self { surface: 24.0, bottom: 16.0, vents: Vec::new() }
+    }
+}
+
+impl TemperatureField {
+    /// Temperature at `p` in water of depth `depth` (surface at z = depth).
+    pub fn at(&self, p: DVec3, depth: f64) -> f64 {
+        let f = (p.z / depth.max(1e-9)).clamp(0.0, 1.0);
+        let mut t = self.bottom + (self.surface - self.bottom) * f;
+        for v in &self.vents {
+            let r2 = (p - v.position).length_squared();
+            t += v.extra * (-r2 / (v.radius * v.radius).max(1e-12)).exp();
+        }
+        t
+    }
+}
+
+/// Light from above: brightness in [0, 1] at the surface, attenuated exponentially with depth.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LightField {
+    pub surface: f64,
+    /// Attenuation per metre of depth.
+    pub attenuation: f64,
+    /// Fraction of the light that remains in a rock's shade.
+    pub shade: f64,
+}
+
+impl Default for LightField {
+    fn default() -> Self {
+        Self { surface: 1.0, attenuation: 0.08, shade: 0.3 }
+    }
+}
+
+impl LightField {
+    /// Light at `p` in water of depth `depth`, before shading.
+    pub fn open_water(&self, p: DVec3, depth: f64) -> f64 {
+        self.surface * (-(depth - p.z).max(0.0) * self.attenuation).exp()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vortex_current_is_divergence_free_and_turns_about_its_axis() {
+        let f = CurrentField {
+            uniform: DVec3::new(0.1, 0.0, 0.0),
+            vortices: vec![Vortex {
+                centre: DVec3::new(5.0, 5.0, 0.0),
+                axis: DVec3::Z,
+                strength: 0.3,
+                core_radius: 1.5,
+                period: 0.0,
+            }],
+        };
+        let h = 1e-4;
+        for p in [DVec3::new(5.5, 5.2, 1.0), DVec3::new(7.0, 3.0, 2.0), DVec3::new(4.0, 6.1, 0.5)] {
+            let div = (f.at(p + DVec3::X * h, 0.0).x - f.at(p - DVec3::X * h, 0.0).x
+                + f.at(p + DVec3::Y * h, 0.0).y
+                - f.at(p - DVec3::Y * h, 0.0).y
+                + f.at(p + DVec3::Z * h, 0.0).z
+                - f.at(p - DVec3::Z * h, 0.0).z)
+                / (2.0 * h);
+            assert!(div.abs() < 1e-6, "divergence {div} at {p}");
+        }
+        // East of the centre the flow goes north (counter-clockwise about +z).
+        let v = f.at(DVec3::new(6.5, 5.0, 0.0), 0.0) - f.uniform;
+        assert!(v.y > 0.2 && v.x.abs() < 1e-12, "{v}");
+        assert!((v.length() - 0.3).abs() < 0.05, "peak speed {}", v.length());
+    }
+
+    #[test]
+    fn temperature_and_light_fall_with_depth() {
+        let t = TemperatureField::default();
+        assert!(t.at(DVec3::new(0.0, 0.0, 9.0), 10.0) > t.at(DVec3::new(0.0, 0.0, 1.0), 10.0));
+        let l = LightField::default();
+        assert!(
+            l.open_water(DVec3::new(0.0, 0.0, 9.0), 10.0) > l.open_water(DVec3::new(0.0, 0.0, 1.0), 10.0)
+        );
+        assert_eq!(l.open_water(DVec3::new(0.0, 0.0, 10.0), 10.0), 1.0);
+    }
+}

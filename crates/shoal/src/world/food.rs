@@ -1,0 +1,150 @@
+//! Food (paper §1, §6.1; DESIGN §8): plankton particles that drift with the current and
+//! slowly sink, that an open mouth's suction draws in, that are removed with an event when
+//! eaten, and that respawn at a set rate.
+
+use glam::DVec3;
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+/// A handle to a food particle: its slot and the slot's generation, so that an eaten
+/// particle's handle never resolves to the particle that later takes its slot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct FoodId {
+    pub index: u32,
+    pub generation: u32,
+}
+
+/// One particle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Particle {
+    pub pos: DVec3,
+    pub vel: DVec3,
+    pub generation: u32,
+    pub alive: bool,
+    /// True for the bait on the hook (moved by the hook, never respawned).
+    pub bait: bool,
+}
+
+/// Food settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FoodConfig {
+    /// Particles at the start.
+    pub count: usize,
+    /// New particles per minute (until `count` are alive again).
+    pub respawn_per_minute: f64,
+    /// Settling speed relative to the water, metres per second (negative floats up).
+    pub sink_speed: f64,
+    /// Time for a particle's velocity to follow the water, seconds.
+    pub response_time: f64,
+    /// Particles spawn in the top `spawn_layer` fraction of the water column.
+    pub spawn_layer: f64,
+}
+
+impl Default for FoodConfig {
+    fn default() -> Self {
+        Self { count: 15, respawn_per_minute: 6.0, sink_speed: 0.01, response_time: 0.25, spawn_layer: 0.5 }
+    }
+}
+
+/// All food particles (the bait among them).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Food {
+    pub config: FoodConfig,
+    pub particles: Vec<Particle>,
+    /// Fractional particles owed by the respawn rate.
+    pub respawn_debt: f64,
+}
+
+impl Food {
+    pub fn new(config: FoodConfig) -> Self {
+        Self { config, particles: Vec::new(), respawn_debt: 0.0 }
+    }
+
+    /// Adds a particle at `pos`, reusing a dead slot; returns its handle.
+    pub fn spawn(&mut self, pos: DVec3, bait: bool) -> FoodId {
+        if let Some(i) = self.particles.iter().position(|p| !p.alive && !p.bait) {
+            let p = &mut self.particles[i];
+            p.generation += 1;
+            *p = Particle { pos, vel: DVec3::ZERO, generation: p.generation, alive: true, bait };
+            return FoodId { index: i as u32, generation: p.generation };
+        }
+        self.particles.push(Particle { pos, vel: DVec3::ZERO, generation: 0, alive: true, bait });
+        FoodId { index: self.particles.len() as u32 - 1, generation: 0 }
+    }
+
+    /// The live particle of `id`.
+    pub fn get(&self, id: FoodId) -> Option<&Particle> {
+        self.particles.get(id.index as usize).filter(|p| p.alive && p.generation == id.generation)
+    }
+
+    /// Handle of slot `i`.
+    pub fn id(&self, i: usize) -> FoodId {
+        FoodId { index: i as u32, generation: self.particles[i].generation }
+    }
+
+    /// Number of live particles that are not bait.
+    pub fn live(&self) -> usize {
+        self.particles.iter().filter(|p| p.alive && !p.bait).count()
+    }
+
+    /// Removes a particle (eaten). Returns false if the handle was stale.
+    pub fn remove(&mut self, id: FoodId) -> bool {
+        match self.particles.get_mut(id.index as usize) {
+            Some(p) if p.alive && p.generation == id.generation => {
+                p.alive = false;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Drift: each particle's velocity relaxes towards the water's plus its settling velocity
+    /// (exactly, over the step: `v ← u + (v − u)e^{−dt/τ}`), then it moves.
+    pub fn drift(&mut self, dt: f64, water: impl Fn(DVec3) -> DVec3) {
+        let k = (-dt / self.config.response_time.max(1e-6)).exp();
+        for p in self.particles.iter_mut().filter(|p| p.alive && !p.bait) {
+            let target = water(p.pos) - DVec3::Z * self.config.sink_speed;
+            p.vel = target + (p.vel - target) * k;
+            p.pos += p.vel * dt;
+        }
+    }
+
+    /// Suction of an open mouth (§6.1): particles within `radius` of `mouth` and in front of it
+    /// (within 90° of `forward`) are drawn towards it at up to `speed` metres per second,
+    /// faster the closer they are.
+    pub fn suck(&mut self, mouth: DVec3, forward: DVec3, radius: f64, speed: f64, dt: f64) {
+        for p in self.particles.iter_mut().filter(|p| p.alive) {
+            let d = mouth - p.pos;
+            let l = d.length();
+            if l > radius || l <= 0.0 || (-d).dot(forward) < 0.0 {
+                continue;
+            }
+            let pull = speed * (1.0 - l / radius);
+            if !p.bait {
+                p.pos += d / l * (pull * dt).min(l);
+            }
+        }
+    }
+
+    /// Respawns particles owed by the rate at random places in the spawn layer.
+    pub fn respawn(&mut self, dt: f64, size: DVec3, rng: &mut impl Rng) -> usize {
+        if self.live() >= self.config.count {
+            self.respawn_debt = 0.0;
+            return 0;
+        }
+        self.respawn_debt += self.config.respawn_per_minute / 60.0 * dt;
+        let mut n = 0;
+        while self.respawn_debt >= 1.0 && self.live() < self.config.count {
+            self.respawn_debt -= 1.0;
+            let z0 = size.z * (1.0 - self.config.spawn_layer.clamp(0.0, 1.0));
+            let pos = DVec3::new(
+                rng.random_range(0.05..0.95) * size.x,
+                rng.random_range(0.05..0.95) * size.y,
+                rng.random_range(z0..size.z * 0.98),
+            );
+            self.spawn(pos, false);
+            n += 1;
+        }
+        n
+    }
+}

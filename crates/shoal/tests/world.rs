@@ -1,0 +1,322 @@
+//! The world and the senses (paper §1, §3; DESIGN §5, §8), measured in the real world.
+
+use glam::DVec3;
+use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use shoal::body::topology::{NODES, SNOUT};
+use shoal::body::BodyFrame;
+use shoal::senses::{Eye, PerceptKind, SpatialGrid};
+use shoal::world::fields::{CurrentField, Vent};
+use shoal::world::food::FoodConfig;
+use shoal::world::hook::{Hook, HookAction};
+use shoal::world::obstacles::Rock;
+use shoal::world::plants::{PlantConfig, STEM_NODES};
+use shoal::world::water::Tank;
+use shoal::world::{FishId, Species, World};
+
+const BL: f64 = 0.3;
+
+fn species() -> Species {
+    Species::default_species().with_length(BL)
+}
+
+fn tank_world() -> World {
+    World::with_tank(vec![species()], Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() }, 7)
+}
+
+/// A fish at `pos` heading +x, and whether a second fish placed at `angle_deg` from that
+/// heading at `dist` metres is seen by the first.
+fn seen_at(angle_deg: f64, dist: f64, rocks: Vec<Rock>) -> bool {
+    let mut w = tank_world();
+    w.rocks = rocks;
+    let me = w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::X);
+    let eye = w.get(me).unwrap().body.x[SNOUT];
+    let a = angle_deg.to_radians();
+    // Place the other fish so that its centre of mass is at the given angle and distance.
+    let target = eye + DVec3::new(a.cos(), a.sin(), 0.0) * dist;
+    let other = w.add_fish(0, target, DVec3::Y);
+    let com = BodyFrame::of(&w.species[0].body, &w.get(other).unwrap().body).com;
+    let shift = target - com;
+    for x in w.fish[other.index as usize].body.x.iter_mut() {
+        *x += shift;
+    }
+    w.fish[other.index as usize].last_com = target;
+    w.step();
+    w.get(me).unwrap().senses.percepts.iter().any(|p| p.kind == PerceptKind::Fish && p.index == other.index)
+}
+
+#[test]
+fn vision_covers_300_degrees_within_its_radius() {
+    let vr = species().traits.vision_radius_bl * BL;
+    // A small fish far enough that its whole body is at nearly the same angle.
+    assert!(seen_at(140.0, 0.6 * vr, vec![]), "140° within V_r not seen");
+    assert!(seen_at(-140.0, 0.6 * vr, vec![]), "−140° within V_r not seen");
+    assert!(!seen_at(160.0, 0.6 * vr, vec![]), "160° seen");
+    assert!(!seen_at(-160.0, 0.6 * vr, vec![]), "−160° seen");
+    assert!(seen_at(0.0, 0.9 * vr, vec![]), "ahead within V_r not seen");
+    assert!(!seen_at(0.0, vr + 2.0 * BL, vec![]), "beyond V_r seen");
+    // The cone itself, exactly.
+    let eye = Eye { pos: DVec3::ZERO, forward: DVec3::X, radius: 1.0 };
+    let at = |deg: f64, r: f64| DVec3::new(deg.to_radians().cos(), deg.to_radians().sin(), 0.0) * r;
+    assert!(eye.in_view(at(149.0, 0.5)) && !eye.in_view(at(151.0, 0.5)) && !eye.in_view(at(0.0, 1.01)));
+}
+
+#[test]
+fn a_fish_wholly_behind_a_rock_is_not_seen_and_a_partly_hidden_one_is() {
+    // The other fish 2 m ahead, crossing the line of sight; a rock between.
+    let big = Rock::Sphere { centre: DVec3::new(11.2, 10.0, 5.0), radius: 0.5 };
+    assert!(seen_at(0.0, 2.0, vec![]), "not seen in the open");
+    assert!(!seen_at(0.0, 2.0, vec![big]), "seen through a rock");
+    // A small rock covers the centre of the body but not its snout or tail.
+    let small = Rock::Sphere { centre: DVec3::new(11.2, 10.0, 5.0), radius: 0.06 };
+    assert!(seen_at(0.0, 2.0, vec![small]), "a fish showing its head and tail was not seen");
+}
+
+#[test]
+fn temperature_is_read_at_the_body_centre_and_light_is_lower_in_shade() {
+    let mut w = tank_world();
+    w.temperature.vents.push(Vent { position: DVec3::new(4.0, 4.0, 1.0), radius: 1.5, extra: 6.0 });
+    // A rock roof over (15, 15).
+    w.rocks.push(Rock::Box {
+        centre: DVec3::new(15.0, 15.0, 4.0),
+        half: DVec3::new(1.5, 1.5, 0.3),
+        yaw: 0.0,
+    });
+    let warm = w.add_fish(0, DVec3::new(4.0, 4.0, 1.2), DVec3::X);
+    let open = w.add_fish(0, DVec3::new(8.0, 15.0, 2.0), DVec3::X);
+    let shaded = w.add_fish(0, DVec3::new(15.0, 15.0, 2.0), DVec3::X);
+    w.step();
+    for id in [warm, open, shaded] {
+        let f = w.get(id).unwrap();
+        let com = BodyFrame::of(&w.species[0].body, &f.body).com;
+        let expect = w.temperature.at(com, w.tank.depth());
+        assert!(
+            (f.senses.temperature - expect).abs() < 1e-12,
+            "sensor {} field {}",
+            f.senses.temperature,
+            expect
+        );
+    }
+    assert!(w.get(warm).unwrap().senses.temperature > w.get(open).unwrap().senses.temperature + 3.0);
+    let (lo, ls) = (w.get(open).unwrap().senses.light, w.get(shaded).unwrap().senses.light);
+    assert!(ls < 0.5 * lo, "shade {ls:.3} vs open {lo:.3} at the same depth");
+}
+
+#[test]
+fn a_plant_in_the_world_bends_with_the_current_and_returns_upright() {
+    let mut w = tank_world();
+    let p = w.add_plant(PlantConfig {
+        anchor: DVec3::new(10.0, 10.0, 0.0),
+        height: 1.2,
+        ..PlantConfig::default()
+    });
+    w.current = CurrentField::uniform(DVec3::new(0.25, 0.0, 0.0));
+    for _ in 0..1200 {
+        w.step();
+    }
+    let m = w.plant_models[p].clone();
+    let tip = w.plants[p].x[STEM_NODES - 1] - m.config.anchor;
+    assert!(tip.x > 0.15 * m.config.height, "tip moved {:.3} m downstream", tip.x);
+    w.current = CurrentField::default();
+    for _ in 0..1800 {
+        w.step();
+    }
+    let off = m.tip_offset(&w.plants[p]);
+    assert!(off < 0.05 * m.config.height, "tip {off:.3} m from upright 30 s after the current stopped");
+}
+
+#[test]
+fn food_drifts_with_a_uniform_current() {
+    let mut w = tank_world();
+    w.set_food(FoodConfig { count: 10, respawn_per_minute: 0.0, sink_speed: 0.0, ..FoodConfig::default() });
+    let u = DVec3::new(0.2, -0.1, 0.0);
+    w.current = CurrentField::uniform(u);
+    for _ in 0..60 {
+        w.step();
+    }
+    let start: Vec<DVec3> = w.food.particles.iter().map(|p| p.pos).collect();
+    let steps = 300;
+    for _ in 0..steps {
+        w.step();
+    }
+    let t = steps as f64 * w.dt();
+    for (p, s) in w.food.particles.iter().zip(&start) {
+        let v = (p.pos - *s) / t;
+        assert!((v - u).length() < 0.05 * u.length(), "particle moved at {v}, current {u}");
+    }
+}
+
+#[test]
+fn an_open_mouth_sucks_in_food_and_the_event_is_recorded() {
+    let mut w = tank_world();
+    let f = w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::X);
+    w.set_food(FoodConfig { count: 0, ..FoodConfig::default() });
+    let mouth = w.get(f).unwrap().body.x[SNOUT];
+    let food = w.food.spawn(mouth + DVec3::X * 0.1, false);
+    let far = w.food.spawn(mouth + DVec3::X * 2.0, false);
+    w.fish[0].mouth_open = true;
+    let mut eaten = None;
+    for k in 0..120 {
+        w.step();
+        if let Some(e) = w.events.iter().find(|e| matches!(e, shoal::world::WorldEvent::FoodEaten { .. })) {
+            eaten = Some((k, *e));
+            break;
+        }
+    }
+    let (_, e) = eaten.expect("the food in front of the mouth was not eaten within 2 s");
+    assert_eq!(e, shoal::world::WorldEvent::FoodEaten { fish: f, food });
+    assert!(w.food.get(food).is_none(), "eaten food still alive");
+    assert!(w.food.get(far).is_some(), "food out of reach was eaten");
+}
+
+fn no_penetration_run(mut w: World, fish: FishId, seconds: f64) -> (u64, usize) {
+    let mut worst_inside = 0;
+    let n = (seconds / w.dt()) as usize;
+    for _ in 0..n {
+        w.step();
+        let f = w.get(fish).unwrap();
+        let inside = f
+            .body
+            .x
+            .iter()
+            .filter(|&&p| !w.tank.contains(p) || w.rocks.iter().any(|r| r.distance(p).0 < 0.0))
+            .count();
+        worst_inside = worst_inside.max(inside);
+        assert!(f.body.x.iter().all(|p| p.is_finite()));
+    }
+    (w.health.rock_contacts, worst_inside)
+}
+
+#[test]
+fn a_fish_at_top_speed_never_enters_a_rock_or_the_seabed() {
+    // Straight at a rock, no avoidance.
+    let mut w = tank_world();
+    w.rocks.push(Rock::Sphere { centre: DVec3::new(12.0, 10.0, 5.0), radius: 1.0 });
+    let f = w.add_fish(0, DVec3::new(6.0, 10.0, 5.0), DVec3::X);
+    w.get_mut(f).unwrap().motor.speed = 1.0;
+    let (contacts, inside) = no_penetration_run(w, f, 60.0);
+    assert!(contacts > 0, "the fish never reached the rock");
+    assert_eq!(inside, 0, "nodes inside the rock");
+
+    // A box and a capsule as well.
+    for rock in [
+        Rock::Box { centre: DVec3::new(12.0, 10.0, 5.0), half: DVec3::new(0.5, 2.0, 2.0), yaw: 0.4 },
+        Rock::Capsule { a: DVec3::new(12.0, 8.0, 5.0), b: DVec3::new(12.0, 12.0, 5.0), radius: 0.4 },
+    ] {
+        let mut w = tank_world();
+        w.rocks.push(rock);
+        let f = w.add_fish(0, DVec3::new(9.0, 10.0, 5.0), DVec3::X);
+        w.get_mut(f).unwrap().motor.speed = 1.0;
+        let (contacts, inside) = no_penetration_run(w, f, 60.0);
+        assert!(contacts > 0 && inside == 0, "{rock:?}: contacts {contacts}, inside {inside}");
+    }
+
+    // Diving into the seabed at full speed.
+    let mut w = tank_world();
+    let f = w.add_fish(0, DVec3::new(10.0, 10.0, 1.0), DVec3::X);
+    {
+        let m = &mut w.get_mut(f).unwrap().motor;
+        m.speed = 1.0;
+        m.pitch = -1.0;
+    }
+    let mut lowest = f64::INFINITY;
+    for _ in 0..(60.0 / w.dt()) as usize {
+        w.step();
+        let f = w.get(f).unwrap();
+        for p in &f.body.x {
+            lowest = lowest.min(p.z);
+        }
+    }
+    assert!(lowest >= 0.0, "a node went {lowest} m below the seabed");
+    let z = BodyFrame::of(&w.species[0].body, &w.get(f).unwrap().body).com.z;
+    assert!(z < 0.5, "the fish never reached the seabed (centre at {z:.2} m)");
+}
+
+#[test]
+fn the_hook_drags_a_tied_fish_to_the_surface() {
+    let mut w = tank_world();
+    let depth = w.tank.depth();
+    w.set_hook(Hook::new(
+        10.0,
+        10.0,
+        depth,
+        vec![
+            HookAction::Descend { depth: 6.0, speed: 0.5 },
+            HookAction::Wait { seconds: 2.0 },
+            HookAction::Rise { speed: 0.3 },
+        ],
+    ));
+    // Let the hook reach its depth, put a fish at the bait and tie it there.
+    while w.hook.as_ref().unwrap().stage == 0 {
+        w.step();
+    }
+    let bait = w.hook.as_ref().unwrap().pos;
+    // The centre of mass goes behind the bait by the snout's offset, so the mouth is at it.
+    let snout = w.species[0].body.rest[SNOUT];
+    let f = w.add_fish(0, bait - snout, DVec3::X);
+    let fish_mouth = w.get(f).unwrap().body.x[SNOUT];
+    assert!(fish_mouth.distance(bait) < 0.05);
+    w.hook_fish(f);
+    assert!(w.events.iter().any(|e| *e == shoal::world::WorldEvent::Hooked { fish: f }));
+    assert!(w.food.particles.iter().all(|p| !(p.bait && p.alive)), "the bait is still there");
+    // The fish struggles: full speed and turning.
+    let motor = w.species[0].motor.clone();
+    let mut worst_gap: f64 = 0.0;
+    for k in 0..(40.0 / w.dt()) as usize {
+        {
+            let fish = w.get_mut(f).unwrap();
+            fish.motor.speed = 1.0;
+            if k % 120 == 0 {
+                fish.motor.request_turn(&motor, if k % 240 == 0 { 90.0 } else { -90.0 });
+            }
+        }
+        w.step();
+        let fish = w.get(f).unwrap();
+        assert!(fish.body.x.iter().all(|p| p.is_finite()), "non-finite fish at step {k}");
+        let hook = w.hook.as_ref().unwrap().pos;
+        assert!(hook.is_finite());
+        worst_gap = worst_gap.max(fish.body.x[SNOUT].distance(hook));
+    }
+    let hook = w.hook.as_ref().unwrap();
+    assert!(hook.finished(), "the line has not risen yet");
+    let com = BodyFrame::of(&w.species[0].body, &w.get(f).unwrap().body).com;
+    assert!(
+        w.tank.depth() - com.z < 1.5 * BL,
+        "the fish's centre is {:.2} m below the surface",
+        w.tank.depth() - com.z
+    );
+    // Connected: the mouth stayed near the hook throughout.
+    assert!(worst_gap < 0.5 * BL, "the mouth strayed {worst_gap:.3} m from the hook");
+    let spring_ok = w.species[0]
+        .body
+        .springs
+        .iter()
+        .all(|s| w.get(f).unwrap().body.x[s.a].distance(w.get(f).unwrap().body.x[s.b]) < 2.0 * s.rest);
+    assert!(spring_ok, "the fish's body tore");
+    let _ = NODES;
+}
+
+fn brute_force(points: &[DVec3], p: DVec3, r: f64) -> Vec<u32> {
+    (0..points.len() as u32).filter(|&i| points[i as usize].distance(p) <= r).collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+    #[test]
+    fn spatial_index_matches_brute_force(seed in any::<u64>(), cell in 0.3f64..4.0, r in 0.1f64..5.0) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let size = DVec3::new(30.0, 20.0, 10.0);
+        // 1000 fish, a few of them outside the box (the index must still find them).
+        let pts: Vec<DVec3> = (0..1000)
+            .map(|_| DVec3::new(rng.random_range(-1.0..31.0), rng.random_range(-1.0..21.0), rng.random_range(-0.5..10.5)))
+            .collect();
+        let g = SpatialGrid::build(&pts, DVec3::ZERO, size, cell);
+        for q in pts.iter().step_by(37) {
+            let mut got = Vec::new();
+            g.query(*q, r, &mut got);
+            got.sort_unstable();
+            prop_assert_eq!(got, brute_force(&pts, *q, r));
+        }
+    }
+}
