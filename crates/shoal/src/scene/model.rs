@@ -1,0 +1,688 @@
+//! The scene data model: plain serde structs that describe a world declaratively (DESIGN §9,
+//! issue 4), independent of how the world stores it.
+//!
+//! Units: metres, seconds, degrees Celsius, metres per second. Positions are world
+//! coordinates `[x, y, z]` with the seabed at z = 0 and the surface at z = `world.size[2]`.
+//! Every field's default and range is listed in `docs/scenes.md`; the ranges are enforced by
+//! [`super::validate`].
+
+use glam::DVec3;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+/// A whole scene: the world, who lives in it, and how the run is stepped.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scene {
+    /// A title for viewers and recordings.
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// Time step, seconds. Default 1/60.
+    pub dt: f64,
+    /// Seed of the world's random streams (placement, per-fish streams). Default 0.
+    pub seed: u64,
+    pub world: WorldDef,
+    /// Species defined by the scene; each inherits a built-in species.
+    pub species: Vec<SpeciesDef>,
+    pub population: Vec<Population>,
+    pub rock: Vec<Rock>,
+    pub plant: Vec<Plant>,
+    pub food: Food,
+    /// The fishing hook of Plate 1; absent means no hook.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hook: Option<Hook>,
+    pub camera: Camera,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            name: String::new(),
+            description: String::new(),
+            dt: 1.0 / 60.0,
+            seed: 0,
+            world: WorldDef::default(),
+            species: Vec::new(),
+            population: Vec::new(),
+            rock: Vec::new(),
+            plant: Vec::new(),
+            food: Food::default(),
+            hook: None,
+            camera: Camera::default(),
+        }
+    }
+}
+
+/// The water volume and its fields.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WorldDef {
+    /// Extent `[x, y, z]`, metres: the water fills `[0, x] × [0, y] × [0, z]` above the
+    /// seabed. Default `[10, 10, 6]`.
+    pub size: [f64; 3],
+    pub seabed: Seabed,
+    /// Distance at which a fish of body length 1 m still sees, metres; vision radius scales
+    /// with it and with the fish's size. Default 8.
+    pub visibility: f64,
+    /// Factor on the water coefficient of the face and fin forces (1 = the calibrated water).
+    /// Default 1.
+    pub viscosity: f64,
+    pub current: Current,
+    pub temperature: Temperature,
+    pub light: Light,
+}
+
+impl Default for WorldDef {
+    fn default() -> Self {
+        WorldDef {
+            size: [10.0, 10.0, 6.0],
+            seabed: Seabed::default(),
+            visibility: 8.0,
+            viscosity: 1.0,
+            current: Current::default(),
+            temperature: Temperature::default(),
+            light: Light::default(),
+        }
+    }
+}
+
+impl WorldDef {
+    /// The size as a vector, metres.
+    pub fn extent(&self) -> DVec3 {
+        DVec3::from_array(self.size)
+    }
+
+    /// Whether `p` lies in the closed box `[0, size]`.
+    pub fn contains(&self, p: [f64; 3]) -> bool {
+        (0..3).all(|i| p[i] >= 0.0 && p[i] <= self.size[i])
+    }
+}
+
+/// The seabed: flat at z = 0, or a height field.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Seabed {
+    /// Heights above z = 0, metres, as rows: row j lies at y = j·size.y/(rows − 1), column i
+    /// at x = i·size.x/(columns − 1); bilinear in between. Empty (default) = flat.
+    pub heights: Vec<Vec<f64>>,
+}
+
+impl Seabed {
+    /// The seabed height at (x, y), metres, for a world of the given size; 0 when flat. Points
+    /// outside the grid take the nearest edge's height.
+    pub fn height_at(&self, size: [f64; 3], x: f64, y: f64) -> f64 {
+        let rows = self.heights.len();
+        let cols = self.heights.first().map_or(0, Vec::len);
+        if rows < 2 || cols < 2 || self.heights.iter().any(|r| r.len() != cols) {
+            return 0.0;
+        }
+        let u = (x / size[0]).clamp(0.0, 1.0) * (cols - 1) as f64;
+        let v = (y / size[1]).clamp(0.0, 1.0) * (rows - 1) as f64;
+        let (i, j) = ((u.floor() as usize).min(cols - 2), (v.floor() as usize).min(rows - 2));
+        let (fu, fv) = (u - i as f64, v - j as f64);
+        let h = |j: usize, i: usize| self.heights[j][i];
+        let bottom = h(j, i) * (1.0 - fu) + h(j, i + 1) * fu;
+        let top = h(j + 1, i) * (1.0 - fu) + h(j + 1, i + 1) * fu;
+        bottom * (1.0 - fv) + top * fv
+    }
+
+    /// The lowest point of the seabed, metres.
+    pub fn min_height(&self) -> f64 {
+        self.heights
+            .iter()
+            .flatten()
+            .copied()
+            .fold(None, |m: Option<f64>, h| Some(m.map_or(h, |m| m.min(h))))
+            .unwrap_or(0.0)
+    }
+}
+
+/// The water current: a uniform flow plus vortices.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Current {
+    /// Uniform velocity, m/s. Default `[0, 0, 0]`.
+    pub uniform: [f64; 3],
+    /// Vortices added to the uniform flow.
+    pub vortex: Vec<Vortex>,
+}
+
+/// A vortex: flow circling `axis` through `center`, strongest at `core_radius`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vortex {
+    /// A point on the vortex axis, metres; inside the world. Required.
+    pub center: [f64; 3],
+    /// Direction of the axis (any length but zero); the flow turns counter-clockwise about
+    /// it. Default `[0, 0, 1]`.
+    #[serde(default = "up")]
+    pub axis: [f64; 3],
+    /// Tangential speed at the core radius, m/s; negative turns the other way. Default 0.1.
+    #[serde(default = "default_vortex_strength")]
+    pub strength: f64,
+    /// Radius of the vortex core, metres. Default 1.
+    #[serde(default = "one")]
+    pub core_radius: f64,
+    /// Period of the slow variation of the strength, seconds (strength × cos(2πt/period));
+    /// 0 = steady. Default 0.
+    #[serde(default)]
+    pub period: f64,
+}
+
+fn up() -> [f64; 3] {
+    [0.0, 0.0, 1.0]
+}
+
+fn default_vortex_strength() -> f64 {
+    0.1
+}
+
+/// The temperature field: linear from the bottom to the surface, plus warm vents.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Temperature {
+    /// At the surface, °C. Default 20.
+    pub surface: f64,
+    /// At z = 0, °C. Default 12.
+    pub bottom: f64,
+    pub vent: Vec<Vent>,
+}
+
+impl Default for Temperature {
+    fn default() -> Self {
+        Temperature { surface: 20.0, bottom: 12.0, vent: Vec::new() }
+    }
+}
+
+/// A warm (or cold) vent: `extra` degrees at its centre, fading to none at `radius`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vent {
+    /// Centre, metres; inside the world. Required.
+    pub position: [f64; 3],
+    /// Radius of influence, metres. Default 1.
+    #[serde(default = "one")]
+    pub radius: f64,
+    /// Degrees added at the centre, °C; negative for a cold seep. Default 5.
+    #[serde(default = "default_vent_extra")]
+    pub extra: f64,
+}
+
+fn default_vent_extra() -> f64 {
+    5.0
+}
+
+/// The light field: `surface · exp(−attenuation · depth)`, with shade cast by rocks.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Light {
+    /// Brightness just below the surface, relative (1 = daylight). Default 1.
+    pub surface: f64,
+    /// Attenuation per metre of depth, 1/m. Default 0.15.
+    pub attenuation: f64,
+}
+
+impl Default for Light {
+    fn default() -> Self {
+        Light { surface: 1.0, attenuation: 0.15 }
+    }
+}
+
+/// Predators hunt, prey school and flee, pacifists court (§6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Kind {
+    Predator,
+    Prey,
+    Pacifist,
+}
+
+/// Which constants the body and motor controllers start from (`docs/physics.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyPreset {
+    /// The calibrated Shoal body and controllers.
+    Shoal,
+    /// The paper's exact constants.
+    Paper,
+}
+
+impl From<BodyPreset> for crate::body::Preset {
+    fn from(p: BodyPreset) -> Self {
+        match p {
+            BodyPreset::Shoal => crate::body::Preset::Shoal,
+            BodyPreset::Paper => crate::body::Preset::Paper,
+        }
+    }
+}
+
+/// Texture of the skin (appearance only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Pattern {
+    Plain,
+    Stripes,
+    Spots,
+    Bars,
+}
+
+/// A light preference habit (§4.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LightHabit {
+    Bright,
+    Dark,
+    #[serde(rename = "none")]
+    Indifferent,
+}
+
+/// A temperature preference habit (§4.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TemperatureHabit {
+    Warm,
+    Cold,
+    #[serde(rename = "none")]
+    Indifferent,
+}
+
+/// An sRGB color, written `"#rrggbb"` (or `"#rgb"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Color(pub [u8; 3]);
+
+impl Color {
+    /// Parses `#rrggbb` or `#rgb`.
+    pub fn parse(s: &str) -> Option<Color> {
+        let hex = s.strip_prefix('#')?;
+        if !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
+            return None;
+        }
+        let digit = |i: usize| u8::from_str_radix(&hex[i..i + 1], 16).ok();
+        match hex.len() {
+            6 => {
+                let byte = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).ok();
+                Some(Color([byte(0)?, byte(2)?, byte(4)?]))
+            }
+            3 => Some(Color([digit(0)? * 17, digit(1)? * 17, digit(2)? * 17])),
+            _ => None,
+        }
+    }
+
+    /// Components in [0, 1].
+    pub fn to_unit(self) -> [f32; 3] {
+        self.0.map(|c| c as f32 / 255.0)
+    }
+}
+
+impl std::fmt::Display for Color {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "#{:02x}{:02x}{:02x}", self.0[0], self.0[1], self.0[2])
+    }
+}
+
+impl Serialize for Color {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+impl<'de> Deserialize<'de> for Color {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        Color::parse(&s).ok_or_else(|| {
+            serde::de::Error::invalid_value(serde::de::Unexpected::Str(&s), &"a hex color like \"#3a7bd5\"")
+        })
+    }
+}
+
+/// Skin colors.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Colors {
+    pub body: Color,
+    pub belly: Color,
+    pub fin: Color,
+}
+
+/// Habits (§4.1): the innate character the intention generator reads.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Habits {
+    pub likes_light: LightHabit,
+    pub likes_temperature: TemperatureHabit,
+    /// Whether the fish schools (prey only, §6).
+    pub schools: bool,
+}
+
+/// Mental-state constants and intention thresholds (§4.2, §5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mind {
+    /// Digestion rate p₀ of R(x) = 1 − p₀x, per step (paper: 0.00067).
+    pub p0: f64,
+    /// Libido rate p₁ of s(x) = p₁x, per step (paper: 0.0025).
+    pub p1: f64,
+    /// Fear distance constant D₀ of Fⁱ = min(D₀/dⁱ, 1), paper units (paper: 100).
+    pub d0: f64,
+    /// Appetite α: bigger fishes have a bigger one.
+    pub alpha: f64,
+    /// Fear threshold f₀ for evasive action, 0.1 ≤ f₀ ≤ 0.5.
+    pub f0: f64,
+    /// Fear threshold f₁ > f₀ above which a schooling fish escapes instead of schooling.
+    pub f1: f64,
+    /// Hunger/libido threshold r for eat or mate, 0 < r < 0.5.
+    pub r: f64,
+    /// Persistence: switch to a new target only if it is this much closer, body lengths
+    /// (near 0 = fickle, large = devoted).
+    pub persistence: f64,
+}
+
+/// A species as resolved: a built-in species with the scene's overrides applied.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpeciesDef {
+    /// Unique name, referenced by populations.
+    pub name: String,
+    /// The built-in species this one starts from.
+    pub inherits: String,
+    pub kind: Kind,
+    pub preset: BodyPreset,
+    /// Body length, metres (the unit of the fish model).
+    pub body_length: f64,
+    pub colors: Colors,
+    pub pattern: Pattern,
+    pub habits: Habits,
+    pub mind: Mind,
+    /// Half extents of the collision sensitivity box around the body `[forward, sideways,
+    /// vertical]`, body lengths (§5: large = timid, tight = courageous).
+    pub sensitivity_box: [f64; 3],
+}
+
+/// An axis-aligned box, metres.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Region {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+impl Region {
+    /// The whole water volume of `world`.
+    pub fn whole(world: &WorldDef) -> Region {
+        Region { min: [0.0; 3], max: world.size }
+    }
+
+    /// Volume, m³.
+    pub fn volume(&self) -> f64 {
+        (0..3).map(|i| (self.max[i] - self.min[i]).max(0.0)).product()
+    }
+}
+
+/// Fishes of one species placed at random in a region.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Population {
+    /// A species of the scene, or a built-in one.
+    pub species: String,
+    /// How many fishes.
+    pub count: u64,
+    /// Where they start; absent = the whole water volume.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub region: Option<Region>,
+    /// Fraction of males; `round(count × sex_ratio)` of them are male. Default 0.5.
+    #[serde(default = "half")]
+    pub sex_ratio: f64,
+    /// Scale on the species' body length for these fishes. Default 1.
+    #[serde(default = "one")]
+    pub size: f64,
+}
+
+impl Population {
+    /// The start region, the whole water volume when none is given.
+    pub fn region_in(&self, world: &WorldDef) -> Region {
+        self.region.unwrap_or_else(|| Region::whole(world))
+    }
+
+    /// How many of the fishes are male.
+    pub fn males(&self) -> u64 {
+        (self.count as f64 * self.sex_ratio).round() as u64
+    }
+}
+
+fn half() -> f64 {
+    0.5
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// Rock shapes (DESIGN §8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Shape {
+    Sphere,
+    Capsule,
+    Box,
+}
+
+/// A static obstacle. Which fields apply depends on `shape`: sphere — `center`, `radius`;
+/// capsule (a cylinder with round ends) — `a`, `b`, `radius`; box — `center`,
+/// `half_extents`, `yaw_deg`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rock {
+    pub shape: Shape,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub a: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_extents: Option<[f64; 3]>,
+    /// Rotation of a box about the vertical axis, degrees. Default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub yaw_deg: Option<f64>,
+}
+
+/// A rock's geometry, with only the fields its shape has.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RockGeometry {
+    Sphere {
+        center: DVec3,
+        radius: f64,
+    },
+    Capsule {
+        a: DVec3,
+        b: DVec3,
+        radius: f64,
+    },
+    /// `yaw` in radians about +z.
+    Box {
+        center: DVec3,
+        half_extents: DVec3,
+        yaw: f64,
+    },
+}
+
+impl Rock {
+    /// The geometry, or `None` if a field its shape needs is missing (never for a validated
+    /// scene).
+    pub fn geometry(&self) -> Option<RockGeometry> {
+        let v = DVec3::from_array;
+        Some(match self.shape {
+            Shape::Sphere => RockGeometry::Sphere { center: v(self.center?), radius: self.radius? },
+            Shape::Capsule => RockGeometry::Capsule { a: v(self.a?), b: v(self.b?), radius: self.radius? },
+            Shape::Box => RockGeometry::Box {
+                center: v(self.center?),
+                half_extents: v(self.half_extents?),
+                yaw: self.yaw_deg.unwrap_or(0.0).to_radians(),
+            },
+        })
+    }
+
+    /// A sphere rock.
+    pub fn sphere(center: [f64; 3], radius: f64) -> Rock {
+        Rock {
+            shape: Shape::Sphere,
+            center: Some(center),
+            radius: Some(radius),
+            a: None,
+            b: None,
+            half_extents: None,
+            yaw_deg: None,
+        }
+    }
+}
+
+/// A plant anchored on the seabed: a stem of segments with fronds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plant {
+    /// Anchor `[x, y]`, metres; the plant stands on the seabed there.
+    pub position: [f64; 2],
+    /// Height of the stem at rest, metres. Default 1.
+    #[serde(default = "one")]
+    pub height: f64,
+    /// Segments of the stem. Default 8.
+    #[serde(default = "default_segments")]
+    pub segments: u32,
+    /// Fronds (leaves) along the stem. Default 3.
+    #[serde(default = "default_fronds")]
+    pub fronds: u32,
+    /// Factor on the stem's spring stiffness (1 = a kelp-like stem). Default 1.
+    #[serde(default = "one")]
+    pub stiffness: f64,
+}
+
+fn default_segments() -> u32 {
+    8
+}
+
+fn default_fronds() -> u32 {
+    3
+}
+
+/// Floating plankton.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Food {
+    /// Particles at the start; eaten ones are replaced up to this many. Default 0.
+    pub count: u64,
+    /// Particles respawned per simulated minute while fewer than `count` are alive.
+    /// Default 0.
+    pub respawn_per_minute: f64,
+    /// Sinking speed in still water, m/s; negative floats up. Default 0.01.
+    pub sink_speed: f64,
+    /// Where particles start and respawn; absent = the whole water volume.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub region: Option<Region>,
+}
+
+impl Default for Food {
+    fn default() -> Self {
+        Food { count: 0, respawn_per_minute: 0.0, sink_speed: 0.01, region: None }
+    }
+}
+
+/// The fishing hook and line (Plate 1), hanging from the surface at (x, y).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Hook {
+    /// Where the line enters the water, metres.
+    pub x: f64,
+    pub y: f64,
+    /// Whether the hook carries bait (sensed like food). Default true.
+    #[serde(default = "yes")]
+    pub bait: bool,
+    /// Steps run in order from t = 0; the hook starts at the surface.
+    #[serde(default)]
+    pub script: Vec<HookStep>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// What a hook step does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HookAction {
+    Descend,
+    Wait,
+    Rise,
+}
+
+/// One step of the hook's script: `{ action = "descend", depth = 2.5, speed = 0.3 }`,
+/// `{ action = "wait", seconds = 20 }`, `{ action = "rise", speed = 0.5 }`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HookStep {
+    pub action: HookAction,
+    /// descend: depth of the hook below the surface at the end of the step, metres.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth: Option<f64>,
+    /// descend, rise: line speed, m/s. Default 0.25.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
+    /// wait: how long, seconds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seconds: Option<f64>,
+}
+
+/// Default line speed of a hook step, m/s.
+pub const DEFAULT_HOOK_SPEED: f64 = 0.25;
+
+/// A hook step with only the fields its action has.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum HookMove {
+    /// Lower the hook to `depth` metres below the surface at `speed` m/s.
+    Descend { depth: f64, speed: f64 },
+    /// Hold still for `seconds`.
+    Wait { seconds: f64 },
+    /// Reel in to the surface at `speed` m/s.
+    Rise { speed: f64 },
+}
+
+impl HookStep {
+    /// The move, or `None` if a field its action needs is missing (never for a validated
+    /// scene).
+    pub fn to_move(&self) -> Option<HookMove> {
+        let speed = self.speed.unwrap_or(DEFAULT_HOOK_SPEED);
+        Some(match self.action {
+            HookAction::Descend => HookMove::Descend { depth: self.depth?, speed },
+            HookAction::Wait => HookMove::Wait { seconds: self.seconds? },
+            HookAction::Rise => HookMove::Rise { speed },
+        })
+    }
+}
+
+/// The scripted camera: keyframes interpolated in time.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Camera {
+    /// Keyframes in increasing time; empty = the viewer's own camera.
+    pub script: Vec<CameraKey>,
+}
+
+/// A camera keyframe.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraKey {
+    /// Seconds from the start.
+    pub time: f64,
+    /// Eye position, metres (may be outside the water).
+    pub position: [f64; 3],
+    /// Point looked at, metres.
+    pub look_at: [f64; 3],
+    /// Vertical field of view, degrees. Default 50.
+    #[serde(default = "default_fov")]
+    pub fov_deg: f64,
+}
+
+fn default_fov() -> f64 {
+    50.0
+}
