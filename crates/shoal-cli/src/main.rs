@@ -2,6 +2,7 @@
 
 mod bench;
 mod calibrate;
+mod check;
 mod plot;
 
 use clap::{Parser, Subcommand};
@@ -20,6 +21,8 @@ enum Command {
     Calibrate(calibrate::Args),
     /// Measure simulation throughput.
     Bench(bench::Args),
+    /// Validate scene files: `ok: …` or each error with file:line:column; exit 2 if invalid.
+    Check(check::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -27,6 +30,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Calibrate(a) => calibrate::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Check(a) => check::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
