@@ -61,8 +61,8 @@ pub struct WorldDef {
     /// seabed. Default `[10, 10, 6]`.
     pub size: [f64; 3],
     pub seabed: Seabed,
-    /// Distance at which a fish of body length 1 m still sees, metres; vision radius scales
-    /// with it and with the fish's size. Default 8.
+    /// Water visibility, metres: no fish sees farther than this, whatever its size (§3).
+    /// Default 8.
     pub visibility: f64,
     /// Factor on the water coefficient of the face and fin forces (1 = the calibrated water).
     /// Default 1.
@@ -163,8 +163,8 @@ pub struct Vortex {
     /// Radius of the vortex core, metres. Default 1.
     #[serde(default = "one")]
     pub core_radius: f64,
-    /// Period of the slow variation of the strength, seconds (strength × cos(2πt/period));
-    /// 0 = steady. Default 0.
+    /// Period of the slow variation of the strength, seconds: the strength swings between
+    /// 0.5 and 1.5 times its value, as 1 + 0.5·sin(2πt/period); 0 = steady. Default 0.
     #[serde(default)]
     pub period: f64,
 }
@@ -181,26 +181,26 @@ fn default_vortex_strength() -> f64 {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Temperature {
-    /// At the surface, °C. Default 20.
+    /// At the surface, °C. Default 24.
     pub surface: f64,
-    /// At z = 0, °C. Default 12.
+    /// At z = 0, °C. Default 16.
     pub bottom: f64,
     pub vent: Vec<Vent>,
 }
 
 impl Default for Temperature {
     fn default() -> Self {
-        Temperature { surface: 20.0, bottom: 12.0, vent: Vec::new() }
+        Temperature { surface: 24.0, bottom: 16.0, vent: Vec::new() }
     }
 }
 
-/// A warm (or cold) vent: `extra` degrees at its centre, fading to none at `radius`.
+/// A warm (or cold) vent: `extra` degrees at its centre, fading as exp(−r²/radius²).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Vent {
     /// Centre, metres; inside the world. Required.
     pub position: [f64; 3],
-    /// Radius of influence, metres. Default 1.
+    /// Radius of the plume (Gaussian e-folding distance), metres. Default 1.
     #[serde(default = "one")]
     pub radius: f64,
     /// Degrees added at the centre, °C; negative for a cold seep. Default 5.
@@ -218,13 +218,15 @@ fn default_vent_extra() -> f64 {
 pub struct Light {
     /// Brightness just below the surface, relative (1 = daylight). Default 1.
     pub surface: f64,
-    /// Attenuation per metre of depth, 1/m. Default 0.15.
+    /// Attenuation per metre of depth, 1/m. Default 0.08.
     pub attenuation: f64,
+    /// Fraction of the light that remains in a rock's shade. Default 0.3.
+    pub shade: f64,
 }
 
 impl Default for Light {
     fn default() -> Self {
-        Light { surface: 1.0, attenuation: 0.15 }
+        Light { surface: 1.0, attenuation: 0.08, shade: 0.3 }
     }
 }
 

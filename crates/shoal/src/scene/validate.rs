@@ -334,6 +334,7 @@ impl Checker {
         }
         self.range("world.light.surface", w.light.surface, B::In(0.0), B::In(10.0));
         self.range("world.light.attenuation", w.light.attenuation, B::In(0.0), B::In(10.0));
+        self.range("world.light.shade", w.light.shade, B::In(0.0), B::In(1.0));
     }
 
     fn species(&mut self, s: &Scene) {
