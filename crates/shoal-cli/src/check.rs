@@ -1,6 +1,6 @@
 //! `shoal check SCENE…`: validate scene files without running them (issue 4).
 //!
-//! Prints `ok: …` with what each valid scene holds, or every problem as
+//! Prints `ok: N fishes of K species, …` with what each valid scene holds, or every problem as
 //! `file:line:column: kind in `field`: expected …`. Exit codes: 0 when every scene is valid,
 //! 2 when any is invalid, 1 when a file cannot be read (the path is named).
 
@@ -24,7 +24,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut unreadable = false;
     for path in &args.scenes {
         match scene::load(path) {
-            Ok(s) => println!("ok: {}: {} (dt = {} s, seed = {})", path.display(), s.summary(), s.dt, s.seed),
+            Ok(s) => {
+                println!("ok: {} (dt = {:.4} s, seed = {}) in {}", s.summary(), s.dt, s.seed, path.display())
+            }
             Err(e @ SceneError::Invalid(_)) => {
                 eprintln!("{e}");
                 invalid = true;

@@ -17,8 +17,11 @@ fn a_good_scene_passes_with_a_summary() {
     let out = check(&[&repo("scenes/tank.toml")]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(stdout.starts_with("ok: "), "{stdout}");
-    assert!(stdout.contains("10 fishes of 1 species, 5 rocks, 0 plants, 15 food particles"), "{stdout}");
+    assert!(
+        stdout.starts_with("ok: 10 fishes of 1 species, 5 rocks, 0 plants, 15 food particles"),
+        "{stdout}"
+    );
+    assert!(stdout.trim_end().ends_with("scenes/tank.toml"), "{stdout}");
 }
 
 #[test]
