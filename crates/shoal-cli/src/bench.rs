@@ -5,11 +5,18 @@ use std::time::Instant;
 use anyhow::bail;
 use glam::DVec3;
 use serde::Serialize;
+use shoal::world::fields::{CurrentField, Vortex};
+use shoal::world::food::FoodConfig;
+use shoal::world::obstacles::Rock;
+use shoal::world::plants::PlantConfig;
+use shoal::world::water::Tank;
 use shoal::world::{Species, StageTimes, World};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Bench only the physics: independent swimming fishes (motor, forces, integrate).
+    /// Without it, the whole world at reef density: environment (food, plants, hook, fields),
+    /// perception, motor, forces, integration and contacts.
     #[arg(long)]
     physics_only: bool,
     /// Number of fishes.
@@ -35,24 +42,17 @@ struct Report {
     fish_steps_per_s: f64,
     realtime_fish: f64,
     stage_seconds: StageTimes,
+    /// Each stage's cost per fish per step, microseconds.
+    stage_us_per_fish_step: StageTimes,
+    /// Mean number of things each fish perceived in the last step (0 with --physics-only).
+    percepts_per_fish: f64,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     if a.fish == 0 || a.steps == 0 || a.threads == 0 {
         bail!("--fish, --steps and --threads must be at least 1");
     }
-    if !a.physics_only {
-        bail!("only --physics-only is available so far: the full world (senses, minds) is not built yet");
-    }
-    let mut world = World::new(vec![Species::default_species()]);
-    // Fishes on a grid two body lengths apart, headings and speeds varied.
-    let side = (a.fish as f64).cbrt().ceil() as usize;
-    for i in 0..a.fish {
-        let p = DVec3::new((i % side) as f64, ((i / side) % side) as f64, (i / (side * side)) as f64) * 2.0;
-        let ang = i as f64 * 2.399;
-        let f = world.add_fish(0, p, DVec3::new(ang.cos(), ang.sin(), 0.0));
-        world.fish[f.index as usize].motor.speed = 0.3 + 0.7 * ((i * 7919) % 100) as f64 / 99.0;
-    }
+    let mut world = if a.physics_only { physics_world(a.fish) } else { reef_world(a.fish) };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
     let motor = world.species[0].motor.clone();
     let turn_every = (2.0 / world.dt()) as usize;
@@ -74,7 +74,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let t = Instant::now();
     run(&mut world, a.steps);
     let secs = t.elapsed().as_secs_f64();
+    let percepts: usize = world.fish.iter().map(|f| f.senses.percepts.len()).sum();
     let fsps = (a.fish * a.steps) as f64 / secs;
+    let per = |t: f64| t / (a.fish * a.steps) as f64 * 1e6;
+    let st = world.stage_times;
     let r = Report {
         fish: a.fish,
         steps: a.steps,
@@ -82,7 +85,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         dt: world.dt(),
         fish_steps_per_s: fsps,
         realtime_fish: fsps * world.dt(),
-        stage_seconds: world.stage_times,
+        stage_seconds: st,
+        stage_us_per_fish_step: StageTimes {
+            environment: per(st.environment),
+            perceive: per(st.perceive),
+            motor: per(st.motor),
+            forces: per(st.forces),
+            integrate: per(st.integrate),
+            resolve: per(st.resolve),
+        },
+        percepts_per_fish: percepts as f64 / a.fish as f64,
     };
     if a.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
@@ -91,8 +103,81 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "{} fish × {} steps on {} thread(s): {:.0} fish-steps/s, {:.0} fish at real time (dt {:.4} s)",
             r.fish, r.steps, r.threads, r.fish_steps_per_s, r.realtime_fish, r.dt
         );
-        let s = r.stage_seconds;
-        println!("stages (s): motor {:.3}, forces {:.3}, integrate {:.3}", s.motor, s.forces, s.integrate);
+        let s = r.stage_us_per_fish_step;
+        println!(
+            "µs per fish-step: environment {:.2}, perceive {:.2}, motor {:.2}, forces {:.2}, integrate {:.2}, resolve {:.2}",
+            s.environment, s.perceive, s.motor, s.forces, s.integrate, s.resolve
+        );
     }
     Ok(())
+}
+
+/// Independent fishes on a grid two body lengths apart in open water, headings and speeds
+/// varied.
+fn physics_world(n: usize) -> World {
+    let side = (n as f64).cbrt().ceil() as usize;
+    let extent = side as f64 * 2.0 + 4.0;
+    let tank = Tank { size: DVec3::splat(extent), ..Tank::default() };
+    let mut world = World::with_tank(vec![Species::default_species()], tank, 1);
+    world.physics_only = true;
+    for i in 0..n {
+        let p = DVec3::new((i % side) as f64, ((i / side) % side) as f64, (i / (side * side)) as f64) * 2.0
+            + DVec3::splat(2.0);
+        let ang = i as f64 * 2.399;
+        let f = world.add_fish(0, p, DVec3::new(ang.cos(), ang.sin(), 0.0));
+        world.fish[f.index as usize].motor.speed = 0.3 + 0.7 * ((i * 7919) % 100) as f64 / 99.0;
+    }
+    world
+}
+
+/// A reef at a fixed density, whatever the number of fishes: 0.3 m fishes, one per 16 m³
+/// of water 10 m deep; a rock per 160 m² of floor, a plant per 32 m², a food particle per
+/// ten fishes, and a current with four slow vortices. The floor grows with the fish count.
+fn reef_world(n: usize) -> World {
+    let depth = 10.0;
+    let side = (n as f64 * 16.0 / depth).sqrt();
+    let tank = Tank { size: DVec3::new(side, side, depth), ..Tank::default() };
+    let mut world = World::with_tank(vec![Species::default_species().with_length(0.3)], tank, 1);
+    // A deterministic scatter (golden-ratio sequences) so every size is the same reef.
+    let frac = |k: usize, a: f64| (k as f64 * a).fract();
+    let area = side * side;
+    for k in 0..(area / 160.0).ceil() as usize {
+        let c = DVec3::new(frac(k, 0.618_034) * side, frac(k, 0.754_878) * side, 0.0);
+        world.rocks.push(match k % 3 {
+            0 => Rock::Sphere { centre: c + DVec3::Z * 0.6, radius: 1.2 },
+            1 => Rock::Box { centre: c + DVec3::Z * 0.8, half: DVec3::new(1.5, 0.8, 0.8), yaw: k as f64 },
+            _ => Rock::Capsule { a: c + DVec3::Z * 0.5, b: c + DVec3::new(2.0, 0.5, 0.5), radius: 0.5 },
+        });
+    }
+    for k in 0..(area / 32.0).ceil() as usize {
+        let anchor = DVec3::new(frac(k, 0.569_840) * side, frac(k, 0.362_547) * side, 0.0);
+        world.add_plant(PlantConfig { anchor, height: 1.0 + frac(k, 0.3), ..PlantConfig::default() });
+    }
+    world.current = CurrentField {
+        uniform: DVec3::new(0.02, 0.01, 0.0),
+        vortices: (0..4)
+            .map(|k| Vortex {
+                centre: DVec3::new(frac(k, 0.414_213) * side, frac(k, 0.732_050) * side, 0.0),
+                axis: DVec3::Z,
+                strength: 0.05,
+                core_radius: 3.0,
+                period: 60.0,
+            })
+            .collect(),
+    };
+    world.set_food(FoodConfig {
+        count: n / 10,
+        respawn_per_minute: n as f64 / 20.0,
+        ..FoodConfig::default()
+    });
+    for i in 0..n {
+        let p =
+            DVec3::new(frac(i, 0.618_034) * side, frac(i, 0.754_878) * side, 2.0 + frac(i, 0.569_840) * 7.0);
+        let ang = i as f64 * 2.399;
+        let f = world.add_fish(0, p, DVec3::new(ang.cos(), ang.sin(), 0.0));
+        let fish = &mut world.fish[f.index as usize];
+        fish.motor.speed = 0.3 + 0.7 * ((i * 7919) % 100) as f64 / 99.0;
+        fish.mouth_open = i % 3 == 0;
+    }
+    world
 }

@@ -258,7 +258,7 @@ fn the_hook_drags_a_tied_fish_to_the_surface() {
     let fish_mouth = w.get(f).unwrap().body.x[SNOUT];
     assert!(fish_mouth.distance(bait) < 0.05);
     w.hook_fish(f);
-    assert!(w.events.iter().any(|e| *e == shoal::world::WorldEvent::Hooked { fish: f }));
+    assert!(w.events.contains(&shoal::world::WorldEvent::Hooked { fish: f }));
     assert!(w.food.particles.iter().all(|p| !(p.bait && p.alive)), "the bait is still there");
     // The fish struggles: full speed and turning.
     let motor = w.species[0].motor.clone();

@@ -12,8 +12,10 @@ pub struct SpatialGrid {
     dims: [usize; 3],
     /// `starts[c]..starts[c + 1]` are the entries of cell c in `items`.
     starts: Vec<u32>,
+    /// Original index of each entry ("slot"), cell by cell.
     items: Vec<u32>,
-    points: Vec<DVec3>,
+    /// Each slot's point, in slot order (so a cell's points are contiguous in memory).
+    sorted: Vec<DVec3>,
 }
 
 impl SpatialGrid {
@@ -28,7 +30,7 @@ impl SpatialGrid {
             ((ext.z / cell).ceil() as usize).max(1),
         ];
         let mut g =
-            Self { origin: lo, cell, dims, starts: Vec::new(), items: Vec::new(), points: points.to_vec() };
+            Self { origin: lo, cell, dims, starts: Vec::new(), items: Vec::new(), sorted: Vec::new() };
         let ncell = dims[0] * dims[1] * dims[2];
         let keys: Vec<usize> = points.iter().map(|p| g.cell_of(*p)).collect();
         let mut counts = vec![0u32; ncell + 1];
@@ -45,6 +47,7 @@ impl SpatialGrid {
             items[fill[k] as usize] = i as u32;
             fill[k] += 1;
         }
+        g.sorted = items.iter().map(|&i| points[i as usize]).collect();
         g.starts = counts;
         g.items = items;
         g
@@ -67,7 +70,18 @@ impl SpatialGrid {
     /// Appends to `out` the indices of all points within `radius` of `p`, in increasing
     /// cell order and index order within a cell.
     pub fn query(&self, p: DVec3, radius: f64, out: &mut Vec<u32>) {
-        if self.points.is_empty() {
+        let start = out.len();
+        self.query_slots(p, radius, out);
+        for o in &mut out[start..] {
+            *o = self.items[*o as usize];
+        }
+    }
+
+    /// Like [`query`](Self::query) but appends slots (positions in cell order); map a slot to
+    /// its point's index with [`item`](Self::item). Data laid out in slot order
+    /// ([`slot_order`](Self::slot_order)) is then read contiguously, cell by cell.
+    pub fn query_slots(&self, p: DVec3, radius: f64, out: &mut Vec<u32>) {
+        if self.sorted.is_empty() {
             return;
         }
         let lo = self.coords(p - DVec3::splat(radius));
@@ -77,17 +91,32 @@ impl SpatialGrid {
             for y in lo[1]..=hi[1] {
                 let row = (z * self.dims[1] + y) * self.dims[0];
                 let (a, b) = (self.starts[row + lo[0]] as usize, self.starts[row + hi[0] + 1] as usize);
-                for &i in &self.items[a..b] {
-                    if self.points[i as usize].distance_squared(p) <= r2 {
-                        out.push(i);
+                for slot in a..b {
+                    if self.sorted[slot].distance_squared(p) <= r2 {
+                        out.push(slot as u32);
                     }
                 }
             }
         }
     }
 
-    /// The binned points.
-    pub fn points(&self) -> &[DVec3] {
-        &self.points
+    /// The original index of the point in `slot`.
+    pub fn item(&self, slot: u32) -> usize {
+        self.items[slot as usize] as usize
+    }
+
+    /// Original indices in slot order.
+    pub fn slot_order(&self) -> &[u32] {
+        &self.items
+    }
+
+    /// Number of binned points.
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+
+    /// True if no points are binned.
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
     }
 }

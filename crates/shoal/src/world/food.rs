@@ -109,20 +109,30 @@ impl Food {
         }
     }
 
-    /// Suction of an open mouth (§6.1): particles within `radius` of `mouth` and in front of it
-    /// (within 90° of `forward`) are drawn towards it at up to `speed` metres per second,
-    /// faster the closer they are.
-    pub fn suck(&mut self, mouth: DVec3, forward: DVec3, radius: f64, speed: f64, dt: f64) {
-        for p in self.particles.iter_mut().filter(|p| p.alive) {
+    /// Suction of an open mouth (§6.1): of the particles `candidates` (slots), those within
+    /// `radius` of `mouth` and in front of it (within 90° of `forward`) are drawn towards it at
+    /// up to `speed` metres per second, faster the closer they are. The bait stays on its hook.
+    pub fn suck(
+        &mut self,
+        candidates: &[u32],
+        mouth: DVec3,
+        forward: DVec3,
+        radius: f64,
+        speed: f64,
+        dt: f64,
+    ) {
+        for &k in candidates {
+            let Some(p) = self.particles.get_mut(k as usize) else { continue };
+            if !p.alive || p.bait {
+                continue;
+            }
             let d = mouth - p.pos;
             let l = d.length();
             if l > radius || l <= 0.0 || (-d).dot(forward) < 0.0 {
                 continue;
             }
             let pull = speed * (1.0 - l / radius);
-            if !p.bait {
-                p.pos += d / l * (pull * dt).min(l);
-            }
+            p.pos += d / l * (pull * dt).min(l);
         }
     }
 

@@ -412,14 +412,22 @@ impl World {
         }
         let (current, time) = (&self.current, self.time);
         self.food.drift(dt, |p| current.at(p, time));
+        // Suction of open mouths, through an index of the food (never fish × food).
+        let food_pts: Vec<DVec3> = self.food.particles.iter().map(|p| p.pos).collect();
+        let food_grid = SpatialGrid::build(&food_pts, DVec3::ZERO, self.tank.size, 1.0);
+        let mut near = Vec::new();
         for f in self.fish.iter().filter(|f| f.alive && f.mouth_open) {
             let sp = &self.species[f.species];
             let frame = BodyFrame::of(&sp.body, &f.body);
             let bl = sp.body.length;
+            let radius = sp.traits.suction_radius_bl * bl;
+            near.clear();
+            food_grid.query(f.body.x[SNOUT], radius, &mut near);
             self.food.suck(
+                &near,
                 f.body.x[SNOUT],
                 frame.forward,
-                sp.traits.suction_radius_bl * bl,
+                radius,
                 sp.traits.suction_speed_bl * bl,
                 dt,
             );
@@ -467,6 +475,7 @@ impl World {
         });
     }
 
+    #[inline(never)]
     fn perceive(&mut self) {
         let coms: Vec<DVec3> = self.fish.iter().map(|f| f.last_com).collect();
         let max_r = self
@@ -477,21 +486,32 @@ impl World {
         self.fish_grid = SpatialGrid::build(&coms, DVec3::ZERO, self.tank.size, max_r);
         let food_pts: Vec<DVec3> = self.food.particles.iter().map(|p| p.pos).collect();
         self.food_grid = SpatialGrid::build(&food_pts, DVec3::ZERO, self.tank.size, max_r);
-        self.rock_index = RockIndex::build(&self.rocks, self.tank.size.x, self.tank.size.y, max_r);
+        self.rock_index = RockIndex::build(&self.rocks, self.tank.size.x, self.tank.size.y, 0.5 * max_r);
 
         // Read-only views of everything the fishes look at, gathered before the parallel pass.
         let looks: Vec<Look> = self.fish.iter().map(|f| Look::of(&self.species[f.species], f)).collect();
+        // The same, in the grid's cell order: neighbours are then read from contiguous memory.
+        let sorted: Vec<Look> =
+            self.fish_grid.slot_order().iter().map(|&i| looks[i as usize].clone()).collect();
+        let sorted = &sorted;
         let (species, all_rocks, food, grid, food_grid) =
             (&self.species, &self.rocks, &self.food, &self.fish_grid, &self.food_grid);
         let rock_index = &self.rock_index;
         let (visibility, depth) = (self.visibility, self.tank.depth());
         let (temperature, light) = (&self.temperature, &self.light);
         let scratch = || (Vec::new(), Vec::new(), Vec::new());
-        self.fish.par_iter_mut().enumerate().filter(|(_, f)| f.alive).for_each_init(
+        // Eyes are visited in the grid's cell order too, so consecutive eyes look at the same
+        // neighbours while they are in cache; each fish's senses are taken out, filled and put
+        // back, keeping their allocations.
+        let order: Vec<usize> = grid.slot_order().iter().map(|&i| i as usize).collect();
+        let mut taken: Vec<(usize, Senses)> =
+            order.iter().map(|&i| (i, std::mem::take(&mut self.fish[i].senses))).collect();
+        taken.par_iter_mut().filter(|(i, _)| looks[*i].alive).for_each_init(
             scratch,
-            |(near, rock_ids, rocks), (i, f)| {
-                let sp = &species[f.species];
+            |(near, rock_ids, rocks), (i, senses)| {
+                let i = *i;
                 let me = &looks[i];
+                let sp = &species[me.species];
                 let bl = sp.body.length;
                 let eye = Eye {
                     pos: me.samples[0],
@@ -501,22 +521,25 @@ impl World {
                 // Only the rocks whose footprint reaches within sight can hide, shade or be seen.
                 rock_ids.clear();
                 rock_index.near(eye.pos.x, eye.pos.y, eye.radius, rock_ids);
+                rock_ids.retain(|&r| {
+                    let (c, rad) = all_rocks[r as usize].bounding_sphere();
+                    c.distance(eye.pos) - rad <= eye.radius
+                });
                 rocks.clear();
                 rocks.extend(rock_ids.iter().map(|&r| all_rocks[r as usize]));
                 let rocks: &[Rock] = rocks;
-                let senses = &mut f.senses;
                 senses.percepts.clear();
                 senses.obstacles.clear();
                 near.clear();
                 // Fish centres within the radius plus a body length, so a fish whose centre is
                 // just out of range but whose snout is in range is still considered.
-                grid.query(eye.pos, eye.radius + max_body_length(species), near);
-                for &j in near.iter() {
-                    let j = j as usize;
-                    if j == i || !looks[j].alive {
+                grid.query_slots(eye.pos, eye.radius + max_body_length(species), near);
+                for &slot in near.iter() {
+                    let j = grid.item(slot);
+                    let o = &sorted[slot as usize];
+                    if j == i || !o.alive {
                         continue;
                     }
-                    let o = &looks[j];
                     if let Some(d) = eye.sees(&o.samples, rocks) {
                         senses.percepts.push(Percept {
                             kind: PerceptKind::Fish,
@@ -576,6 +599,9 @@ impl World {
                 senses.light = senses::light_at(light, &above, eye.pos, depth);
             },
         );
+        for (i, senses) in taken {
+            self.fish[i].senses = senses;
+        }
     }
 
     fn forces(&mut self) {
