@@ -74,7 +74,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let t = Instant::now();
     run(&mut world, a.steps);
     let secs = t.elapsed().as_secs_f64();
-    let percepts: usize = world.fish.iter().map(|f| f.senses.percepts.len()).sum();
+    let percepts: usize = world.senses.iter().map(|s| s.percepts.len()).sum();
     let fsps = (a.fish * a.steps) as f64 / secs;
     let per = |t: f64| t / (a.fish * a.steps) as f64 * 1e6;
     let st = world.stage_times;

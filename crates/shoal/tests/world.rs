@@ -43,7 +43,7 @@ fn seen_at(angle_deg: f64, dist: f64, rocks: Vec<Rock>) -> bool {
     }
     w.fish[other.index as usize].last_com = target;
     w.step();
-    w.get(me).unwrap().senses.percepts.iter().any(|p| p.kind == PerceptKind::Fish && p.index == other.index)
+    w.senses[me.index as usize].percepts.iter().any(|p| p.kind == PerceptKind::Fish && p.index == other.index)
 }
 
 #[test]
@@ -91,15 +91,17 @@ fn temperature_is_read_at_the_body_centre_and_light_is_lower_in_shade() {
         let f = w.get(id).unwrap();
         let com = BodyFrame::of(&w.species[0].body, &f.body).com;
         let expect = w.temperature.at(com, w.tank.depth());
+        let sensed = &w.senses[id.index as usize];
         assert!(
-            (f.senses.temperature - expect).abs() < 1e-12,
+            (sensed.temperature - expect).abs() < 1e-12,
             "sensor {} field {}",
-            f.senses.temperature,
+            sensed.temperature,
             expect
         );
     }
-    assert!(w.get(warm).unwrap().senses.temperature > w.get(open).unwrap().senses.temperature + 3.0);
-    let (lo, ls) = (w.get(open).unwrap().senses.light, w.get(shaded).unwrap().senses.light);
+    let sensed = |id: FishId| &w.senses[id.index as usize];
+    assert!(sensed(warm).temperature > sensed(open).temperature + 3.0);
+    let (lo, ls) = (sensed(open).light, sensed(shaded).light);
     assert!(ls < 0.5 * lo, "shade {ls:.3} vs open {lo:.3} at the same depth");
 }
 

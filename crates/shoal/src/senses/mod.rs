@@ -15,7 +15,7 @@
 
 pub mod grid;
 
-use glam::DVec3;
+use glam::{DVec3, Vec3};
 use serde::{Deserialize, Serialize};
 
 pub use grid::SpatialGrid;
@@ -42,27 +42,29 @@ pub enum Sensed {
 }
 
 /// One perceived object (§3: identity, kind, species, distance, direction, size, colour,
-/// velocity).
+/// velocity). Compact (single-precision direction and velocity, 72 bytes): a fish perceives
+/// tens of things every step, and at ten thousand fishes the percepts are the perceive
+/// stage's largest memory traffic.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Percept {
     pub kind: PerceptKind,
     pub sensed: Sensed,
+    /// Species index (fishes only).
+    pub species: u16,
     /// Slot and generation of the fish or food particle.
     pub index: u32,
     pub generation: u32,
-    /// Species index (fishes only).
-    pub species: u16,
     /// Distance from the eye to the object's nearest visible sample point, metres.
-    pub distance: f64,
+    pub distance: f32,
+    /// Body length of a fish, diameter of food, metres.
+    pub size: f32,
+    pub color: [u8; 3],
     /// Unit direction from the eye to the object's centre.
-    pub direction: DVec3,
+    pub direction: Vec3,
+    /// Velocity, metres per second.
+    pub velocity: Vec3,
     /// The object's centre, metres.
     pub position: DVec3,
-    /// Body length of a fish, diameter of food, metres.
-    pub size: f64,
-    pub color: [u8; 3],
-    /// Velocity, metres per second.
-    pub velocity: DVec3,
 }
 
 /// A rock near the fish.

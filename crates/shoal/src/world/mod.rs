@@ -125,8 +125,6 @@ pub struct Fish {
     pub forces: External,
     /// Fin command of this step. Written by the motor stage.
     pub fins: FinCommand,
-    /// What the fish sensed this step. Written by the perceive stage.
-    pub senses: Senses,
     /// Centre of mass at the end of the last finite step. Written by the resolve stage.
     pub last_com: DVec3,
 }
@@ -173,6 +171,10 @@ pub struct StageTimes {
 pub struct World {
     pub species: Vec<Species>,
     pub fish: Vec<Fish>,
+    /// What each fish sensed this step, by fish slot. Written by the perceive stage. (Kept
+    /// beside the fishes rather than in them: the perceive stage visits fishes in spatial
+    /// order, and this small array stays in cache where the fishes would not.)
+    pub senses: Vec<Senses>,
     pub tank: Tank,
     pub rocks: Vec<Rock>,
     pub plant_models: Vec<PlantModel>,
@@ -198,6 +200,8 @@ pub struct World {
     fish_grid: SpatialGrid,
     food_grid: SpatialGrid,
     rock_index: RockIndex,
+    /// What each fish shows the others, computed at the end of each step.
+    looks: Vec<Look>,
 }
 
 /// Distance kept between a node and any surface, as a fraction of the body length.
@@ -214,6 +218,7 @@ impl World {
         Self {
             species,
             fish: Vec::new(),
+            senses: Vec::new(),
             tank,
             rocks: Vec::new(),
             plant_models: Vec::new(),
@@ -235,6 +240,7 @@ impl World {
             fish_grid: SpatialGrid::default(),
             food_grid: SpatialGrid::default(),
             rock_index: RockIndex::default(),
+            looks: Vec::new(),
         }
     }
 
@@ -251,9 +257,9 @@ impl World {
             mouth_open: false,
             forces: External::default(),
             fins: FinCommand::default(),
-            senses: Senses::default(),
         };
         self.fish.push(fish);
+        self.senses.push(Senses::default());
         FishId { index: self.fish.len() as u32 - 1, generation: 0 }
     }
 
@@ -489,7 +495,11 @@ impl World {
         self.rock_index = RockIndex::build(&self.rocks, self.tank.size.x, self.tank.size.y, 0.5 * max_r);
 
         // Read-only views of everything the fishes look at, gathered before the parallel pass.
-        let looks: Vec<Look> = self.fish.iter().map(|f| Look::of(&self.species[f.species], f)).collect();
+        if self.looks.len() != self.fish.len() {
+            // Fishes added since the last resolve stage (or the first step).
+            self.looks = self.fish.iter().map(|f| Look::of(&self.species[f.species], f)).collect();
+        }
+        let looks = &self.looks;
         // The same, in the grid's cell order: neighbours are then read from contiguous memory.
         let sorted: Vec<Look> =
             self.fish_grid.slot_order().iter().map(|&i| looks[i as usize].clone()).collect();
@@ -505,12 +515,12 @@ impl World {
         // back, keeping their allocations.
         let order: Vec<usize> = grid.slot_order().iter().map(|&i| i as usize).collect();
         let mut taken: Vec<(usize, Senses)> =
-            order.iter().map(|&i| (i, std::mem::take(&mut self.fish[i].senses))).collect();
-        taken.par_iter_mut().filter(|(i, _)| looks[*i].alive).for_each_init(
+            order.iter().map(|&i| (i, std::mem::take(&mut self.senses[i]))).collect();
+        taken.par_iter_mut().enumerate().filter(|(slot, _)| sorted[*slot].alive).for_each_init(
             scratch,
-            |(near, rock_ids, rocks), (i, senses)| {
+            |(near, rock_ids, rocks), (my_slot, (i, senses))| {
                 let i = *i;
-                let me = &looks[i];
+                let me = &sorted[my_slot];
                 let sp = &species[me.species];
                 let bl = sp.body.length;
                 let eye = Eye {
@@ -547,12 +557,12 @@ impl World {
                             index: j as u32,
                             generation: o.generation,
                             species: o.species as u16,
-                            distance: d,
-                            direction: (o.com - eye.pos).normalize_or_zero(),
+                            distance: d as f32,
+                            direction: (o.com - eye.pos).normalize_or_zero().as_vec3(),
                             position: o.com,
-                            size: o.length,
+                            size: o.length as f32,
                             color: o.color,
-                            velocity: o.velocity,
+                            velocity: o.velocity.as_vec3(),
                         });
                     }
                 }
@@ -577,12 +587,12 @@ impl World {
                         index: k,
                         generation: p.generation,
                         species: 0,
-                        distance: d,
-                        direction: (p.pos - eye.pos).normalize_or_zero(),
+                        distance: d as f32,
+                        direction: (p.pos - eye.pos).normalize_or_zero().as_vec3(),
                         position: p.pos,
                         size: 0.01,
                         color: [120, 200, 90],
-                        velocity: p.vel,
+                        velocity: p.vel.as_vec3(),
                     });
                 }
                 for (&ri, r) in rock_ids.iter().zip(rocks) {
@@ -600,7 +610,7 @@ impl World {
             },
         );
         for (i, senses) in taken {
-            self.fish[i].senses = senses;
+            self.senses[i] = senses;
         }
     }
 
@@ -640,12 +650,12 @@ impl World {
         let max_bl = max_body_length(species);
         self.rock_index = RockIndex::build(rocks, tank.size.x, tank.size.y, 2.0 * max_bl.max(0.1));
         let rock_index = &self.rock_index;
-        let counts: Vec<(u64, u64, bool)> = self
+        let counts: Vec<(u64, u64, bool, Look)> = self
             .fish
             .par_iter_mut()
             .map(|f| {
                 if !f.alive {
-                    return (0, 0, false);
+                    return (0, 0, false, Look::of(&species[f.species], f));
                 }
                 let sp = &species[f.species];
                 let finite = f.body.x.iter().chain(f.body.v.iter()).all(|p| p.is_finite());
@@ -654,7 +664,7 @@ impl World {
                     let contraction = f.body.contraction;
                     f.body = sp.body.spawn(f.last_com, heading);
                     f.body.contraction = contraction;
-                    return (0, 0, true);
+                    return (0, 0, true, Look::of(sp, f));
                 }
                 let bl = sp.body.length;
                 let margin = CONTACT_MARGIN_BL * bl;
@@ -678,10 +688,13 @@ impl World {
                 let inside =
                     (0..NODES).filter(|&k| near.iter().any(|r| r.distance(f.body.x[k]).0 < 0.0)).count();
                 f.last_com = BodyFrame::of(&sp.body, &f.body).com;
-                (contacts, inside as u64, false)
+                // What others will see of this fish next step, while its nodes are in cache.
+                (contacts, inside as u64, false, Look::of(sp, f))
             })
             .collect();
-        for (i, (contacts, inside, reset)) in counts.into_iter().enumerate() {
+        self.looks.clear();
+        for (i, (contacts, inside, reset, look)) in counts.into_iter().enumerate() {
+            self.looks.push(look);
             self.health.rock_contacts += contacts;
             self.health.obstacle_penetrations += inside;
             if reset {
