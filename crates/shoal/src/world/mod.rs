@@ -481,6 +481,7 @@ impl World {
         });
     }
 
+    // Out of line so that profilers can attribute the stage (benches/results/world-reef.md).
     #[inline(never)]
     fn perceive(&mut self) {
         let coms: Vec<DVec3> = self.fish.iter().map(|f| f.last_com).collect();
