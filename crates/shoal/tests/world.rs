@@ -322,3 +322,56 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn plants_bend_around_rocks_not_into_them() {
+    let mut w = tank_world();
+    // A blade just upstream of a rock, in a strong current that would lay it across the rock.
+    w.rocks.push(Rock::Sphere { centre: DVec3::new(10.6, 10.0, 0.5), radius: 0.45 });
+    let first = w.add_plant(PlantConfig {
+        anchor: DVec3::new(10.0, 10.0, 0.0),
+        height: 1.2,
+        ..PlantConfig::default()
+    });
+    w.current = CurrentField::uniform(DVec3::new(0.5, 0.0, 0.0));
+    let mut touched = false;
+    for _ in 0..1200 {
+        w.step();
+        for st in &w.plants[first..] {
+            for p in &st.x[1..] {
+                let d = w.rocks[0].distance(*p).0;
+                assert!(d >= 0.0, "a plant node is {:.4} m inside the rock", -d);
+                touched |= d < 0.02;
+            }
+        }
+    }
+    assert!(touched, "the plant never reached the rock");
+}
+
+#[test]
+fn a_height_field_seabed_holds_fish_above_its_slope() {
+    use shoal::world::water::Seabed;
+    // A floor rising from 0 m at x = 0 to 3 m at x = 20.
+    let heights: Vec<f64> = (0..3).flat_map(|_| [0.0, 1.5, 3.0]).collect();
+    let tank = Tank {
+        size: DVec3::new(20.0, 20.0, 10.0),
+        seabed: Seabed::Heights { nx: 3, ny: 3, heights },
+        ..Tank::default()
+    };
+    let (z, n) = tank.seabed_at(10.0, 7.0);
+    assert!((z - 1.5).abs() < 1e-12 && n.x < 0.0 && (n.length() - 1.0).abs() < 1e-12);
+    let mut w = World::with_tank(vec![species()], tank, 3);
+    let f = w.add_fish(0, DVec3::new(6.0, 10.0, 1.6), DVec3::X);
+    {
+        let m = &mut w.get_mut(f).unwrap().motor;
+        m.speed = 1.0;
+        m.pitch = -1.0;
+    }
+    for _ in 0..(30.0 / w.dt()) as usize {
+        w.step();
+        for p in &w.get(f).unwrap().body.x {
+            let (floor, _) = w.tank.seabed_at(p.x, p.y);
+            assert!(p.z >= floor - 1e-9, "a node at {p} is under the sloping seabed ({floor:.3} m)");
+        }
+    }
+}

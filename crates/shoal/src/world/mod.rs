@@ -455,6 +455,7 @@ impl World {
             1.0,
         );
         let (fish, species) = (&self.fish, &self.species);
+        let (tank, rocks) = (&self.tank, &self.rocks);
         self.plants.par_iter_mut().zip(self.plant_models.par_iter()).for_each(|(st, m)| {
             let mut push = [DVec3::ZERO; PLANT_NODES];
             let reach = m.config.height;
@@ -478,6 +479,18 @@ impl World {
                 }
             }
             m.step(st, |p| current.at(p, time), &push);
+            // Blades never end up inside a rock, the seabed or the walls.
+            let near: Vec<Rock> = rocks
+                .iter()
+                .filter(|r| {
+                    let (c, rad) = r.bounding_sphere();
+                    c.distance(m.config.anchor) < rad + m.config.height
+                })
+                .copied()
+                .collect();
+            for k in 1..PLANT_NODES {
+                water::resolve_point(tank, &near, 0.005, &mut st.x[k], &mut st.v[k]);
+            }
         });
     }
 
