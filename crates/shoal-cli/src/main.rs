@@ -4,6 +4,7 @@ mod bench;
 mod calibrate;
 mod check;
 mod plot;
+mod run;
 
 use clap::{Parser, Subcommand};
 
@@ -21,6 +22,14 @@ enum Command {
     Calibrate(calibrate::Args),
     /// Measure simulation throughput.
     Bench(bench::Args),
+    /// Run a scene headless: record it, summarize it, snapshot it.
+    Run(run::RunArgs),
+    /// Continue a run from a snapshot.
+    Resume(run::ResumeArgs),
+    /// What a recording holds.
+    Info(run::InfoArgs),
+    /// The run summary's events, school and health figures, from a recording alone.
+    Metrics(run::MetricsArgs),
     /// Validate scene files: `ok: …` or each error with file:line:column; exit 2 if invalid.
     Check(check::Args),
 }
@@ -31,12 +40,22 @@ fn main() -> std::process::ExitCode {
         Command::Calibrate(a) => calibrate::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Check(a) => check::run(a),
+        Command::Run(a) => run::run(a),
+        Command::Resume(a) => run::resume(a),
+        Command::Info(a) => run::info(a),
+        Command::Metrics(a) => run::metrics(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            std::process::ExitCode::FAILURE
+            // Invalid input (a bad scene, recording or snapshot) is exit code 2; anything else
+            // (a file that cannot be read or written) is 1.
+            if e.downcast_ref::<run::Invalid>().is_some() {
+                std::process::ExitCode::from(2)
+            } else {
+                std::process::ExitCode::FAILURE
+            }
         }
     }
 }

@@ -21,7 +21,7 @@ use super::topology::NODES;
 
 /// External forces on one body for one step, with what the integrator needs to treat the
 /// water's drag on the caudal-fin tips implicitly. Written by the forces stage.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct External {
     /// Water (and later contact) force on each node, held over the step.
     pub force: [DVec3; NODES],

@@ -246,7 +246,7 @@ impl BodyModel {
 }
 
 /// The part of a fish's body that changes every step.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BodyState {
     /// Node positions, world units. Written by the integrate stage.
     pub x: [DVec3; NODES],

@@ -59,6 +59,12 @@ impl TrajectoryHasher {
     }
 
     /// The hash so far.
+    /// A hasher that continues from `state` (a previous [`finish`](Self::finish)), so a resumed
+    /// run ends with the hash of the uninterrupted one.
+    pub fn from_state(state: u64) -> Self {
+        Self { state }
+    }
+
     pub fn finish(&self) -> u64 {
         self.state
     }

@@ -13,6 +13,7 @@
 //! `events`, `school` and `health` figures from frames, and [`TrajectoryHasher`] is the
 //! determinism fingerprint (`trajectory_hash`).
 
+pub mod capture;
 mod codec;
 mod error;
 mod hash;
@@ -253,4 +254,13 @@ pub enum Event {
         a: u32,
         b: u32,
     },
+}
+
+/// `frame` as a recording holds it: encoded and decoded again, so its fish and plant nodes
+/// carry the format's quantization. A run computes its summary from these, so that
+/// `shoal metrics` on the recording gives exactly the same figures.
+pub fn as_recorded(frame: &Frame) -> Frame {
+    let mut bytes = Vec::new();
+    codec::encode_frame(frame, &mut bytes);
+    codec::decode_frame(&bytes).unwrap_or_else(|_| frame.clone())
 }

@@ -9,11 +9,14 @@
 //! [`Diagnostic`] with file, line, column and dotted field path; nothing on any input
 //! panics.
 
+pub mod build;
 mod de;
 pub mod error;
 pub mod model;
 pub mod species;
 mod validate;
+
+pub use build::build_world;
 
 use std::collections::HashMap;
 use std::ops::Range;

@@ -36,13 +36,23 @@ pub struct FoodConfig {
     pub sink_speed: f64,
     /// Time for a particle's velocity to follow the water, seconds.
     pub response_time: f64,
-    /// Particles spawn in the top `spawn_layer` fraction of the water column.
+    /// Particles spawn in the top `spawn_layer` fraction of the water column...
     pub spawn_layer: f64,
+    /// ...or, when set, anywhere in this box (min and max corners, metres).
+    #[serde(default)]
+    pub region: Option<(DVec3, DVec3)>,
 }
 
 impl Default for FoodConfig {
     fn default() -> Self {
-        Self { count: 15, respawn_per_minute: 6.0, sink_speed: 0.01, response_time: 0.25, spawn_layer: 0.5 }
+        Self {
+            count: 15,
+            respawn_per_minute: 6.0,
+            sink_speed: 0.01,
+            response_time: 0.25,
+            spawn_layer: 0.5,
+            region: None,
+        }
     }
 }
 
@@ -146,12 +156,15 @@ impl Food {
         let mut n = 0;
         while self.respawn_debt >= 1.0 && self.live() < self.config.count {
             self.respawn_debt -= 1.0;
-            let z0 = size.z * (1.0 - self.config.spawn_layer.clamp(0.0, 1.0));
-            let pos = DVec3::new(
-                rng.random_range(0.05..0.95) * size.x,
-                rng.random_range(0.05..0.95) * size.y,
-                rng.random_range(z0..size.z * 0.98),
-            );
+            let (lo, hi) = self.config.region.unwrap_or_else(|| {
+                let z0 = size.z * (1.0 - self.config.spawn_layer.clamp(0.0, 1.0));
+                (
+                    DVec3::new(0.05 * size.x, 0.05 * size.y, z0),
+                    DVec3::new(0.95 * size.x, 0.95 * size.y, 0.98 * size.z),
+                )
+            });
+            let u = DVec3::new(rng.random::<f64>(), rng.random::<f64>(), rng.random::<f64>());
+            let pos = lo + (hi - lo) * u;
             self.spawn(pos, false);
             n += 1;
         }

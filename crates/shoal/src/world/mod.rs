@@ -111,11 +111,13 @@ pub struct FishId {
 }
 
 /// One fish: body, motor and senses.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Fish {
     pub species: usize,
     pub generation: u32,
     pub alive: bool,
+    /// Sex (§4.1 habits): true for a male.
+    pub male: bool,
     pub body: BodyState,
     pub motor: MotorState,
     /// Mouth open: its suction draws food in and food at the mouth is swallowed (§6.1).
@@ -141,6 +143,10 @@ pub enum WorldEvent {
     },
     /// A fish whose state went non-finite was reset to rest at its last good position.
     NonFiniteReset {
+        fish: FishId,
+    },
+    /// Nodes of a fish were still inside a rock after the contacts were resolved.
+    ObstaclePenetration {
         fish: FishId,
     },
 }
@@ -204,6 +210,30 @@ pub struct World {
     looks: Vec<Look>,
 }
 
+/// Everything about a world that changes while it runs — what a snapshot stores. The rest
+/// (species models, the tank) is rebuilt from the scene; caches (spatial indexes, what the
+/// fishes show each other) are recomputed from this state, so a restored world continues
+/// bit for bit as the original would have.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WorldState {
+    pub fish: Vec<Fish>,
+    pub senses: Vec<Senses>,
+    pub rocks: Vec<Rock>,
+    pub plants: Vec<PlantState>,
+    pub food: Food,
+    pub hook: Option<Hook>,
+    pub current: CurrentField,
+    pub temperature: TemperatureField,
+    pub light: LightField,
+    pub visibility: f64,
+    pub time: f64,
+    pub steps: u64,
+    pub events: Vec<WorldEvent>,
+    pub health: Health,
+    pub seed: u64,
+    pub rng: ChaCha8Rng,
+}
+
 /// Distance kept between a node and any surface, as a fraction of the body length.
 const CONTACT_MARGIN_BL: f64 = 0.01;
 
@@ -251,6 +281,7 @@ impl World {
             species,
             generation: 0,
             alive: true,
+            male: false,
             last_com: BodyFrame::of(&self.species[species].body, &body).com,
             body,
             motor: MotorState::default(),
@@ -711,6 +742,10 @@ impl World {
             self.looks.push(look);
             self.health.rock_contacts += contacts;
             self.health.obstacle_penetrations += inside;
+            if inside > 0 {
+                let id = self.id(i);
+                self.events.push(WorldEvent::ObstaclePenetration { fish: id });
+            }
             if reset {
                 self.health.nonfinite_resets += 1;
                 let id = self.id(i);
@@ -744,6 +779,65 @@ impl World {
                 }
             }
         }
+    }
+
+    /// A copy of everything that changes while the world runs.
+    pub fn state(&self) -> WorldState {
+        WorldState {
+            fish: self.fish.clone(),
+            senses: self.senses.clone(),
+            rocks: self.rocks.clone(),
+            plants: self.plants.clone(),
+            food: self.food.clone(),
+            hook: self.hook.clone(),
+            current: self.current.clone(),
+            temperature: self.temperature.clone(),
+            light: self.light,
+            visibility: self.visibility,
+            time: self.time,
+            steps: self.steps,
+            events: self.events.clone(),
+            health: self.health,
+            seed: self.seed,
+            rng: self.rng.clone(),
+        }
+    }
+
+    /// Puts a world built from the same scene into `state`. Fails if the state does not fit
+    /// (a fish of a species this world lacks, a different number of plants).
+    pub fn restore(&mut self, state: WorldState) -> Result<(), String> {
+        if let Some(f) = state.fish.iter().find(|f| f.species >= self.species.len()) {
+            return Err(format!("a fish of species {} but the scene has {}", f.species, self.species.len()));
+        }
+        if state.plants.len() != self.plant_models.len() {
+            return Err(format!(
+                "{} plant blades but the scene has {}",
+                state.plants.len(),
+                self.plant_models.len()
+            ));
+        }
+        if state.senses.len() != state.fish.len() {
+            return Err("senses and fishes differ in number".into());
+        }
+        let s = state;
+        self.fish = s.fish;
+        self.senses = s.senses;
+        self.rocks = s.rocks;
+        self.plants = s.plants;
+        self.food = s.food;
+        self.hook = s.hook;
+        self.current = s.current;
+        self.temperature = s.temperature;
+        self.light = s.light;
+        self.visibility = s.visibility;
+        self.time = s.time;
+        self.steps = s.steps;
+        self.events = s.events;
+        self.health = s.health;
+        self.seed = s.seed;
+        self.rng = s.rng;
+        self.looks.clear();
+        Ok(())
     }
 
     /// Fish nodes are all inside the water and outside every rock.

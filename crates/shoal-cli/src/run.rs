@@ -1,0 +1,427 @@
+//! `shoal run`, `shoal resume`, `shoal info`, `shoal metrics`: running scenes headless,
+//! recording them, snapshots, and what a recording holds.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{bail, Context};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::{Deserialize, Serialize};
+use shoal::record::capture;
+use shoal::record::{
+    RecordingReader, RecordingWriter, SchoolingSpecies, Summary, SummaryBuilder, TrajectoryHasher,
+};
+use shoal::scene::{self, Scene};
+use shoal::world::{World, WorldEvent, WorldState};
+
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Scene file (TOML); the built-in default scene when absent.
+    scene: Option<PathBuf>,
+    /// Steps to run.
+    #[arg(long, conflicts_with = "duration")]
+    steps: Option<u64>,
+    /// Simulated seconds to run (default 60 when neither this nor --steps is given).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Seed, replacing the scene's.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads (the result does not depend on it).
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Record to this `.shoal` file, streaming a frame every `--record-every` steps.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Record every K-th step.
+    #[arg(long, default_value_t = 1)]
+    record_every: u64,
+    /// Write the run summary (events, school, health, trajectory hash) as JSON to this file.
+    #[arg(long)]
+    summary_json: Option<PathBuf>,
+    /// Write a snapshot of the world after this many steps (with --snapshot).
+    #[arg(long, requires = "snapshot")]
+    snapshot_at: Option<u64>,
+    /// Snapshot file to write at --snapshot-at.
+    #[arg(long, requires = "snapshot_at")]
+    snapshot: Option<PathBuf>,
+    /// No progress bar or closing line.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ResumeArgs {
+    /// A snapshot written by `shoal run --snapshot-at N --snapshot FILE`.
+    snapshot: PathBuf,
+    /// Steps to run from the snapshot.
+    #[arg(long)]
+    steps: u64,
+    /// Worker threads.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Write the summary of the resumed steps (its trajectory hash continues the original
+    /// run's) as JSON to this file.
+    #[arg(long)]
+    summary_json: Option<PathBuf>,
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct InfoArgs {
+    /// A `.shoal` recording.
+    recording: PathBuf,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct MetricsArgs {
+    /// A `.shoal` recording.
+    recording: PathBuf,
+    /// Print JSON (the only format so far; accepted for scripts).
+    #[arg(long)]
+    json: bool,
+}
+
+/// The run summary (issue fields first; these names are read by other tools).
+#[derive(Debug, Serialize, Deserialize)]
+pub struct RunSummary {
+    pub steps: u64,
+    pub fish: usize,
+    pub seed: u64,
+    #[serde(flatten)]
+    pub summary: Summary,
+    pub trajectory_hash: String,
+    /// True if the run was stopped early (Ctrl-C).
+    pub interrupted: bool,
+}
+
+/// A snapshot: the scene and everything that changed, plus the hash so far.
+#[derive(Debug, Serialize, Deserialize)]
+struct Snapshot {
+    format: String,
+    version: u32,
+    scene: String,
+    seed: u64,
+    hash_state: u64,
+    state: WorldState,
+}
+
+const SNAPSHOT_FORMAT: &str = "shoal-snapshot";
+
+fn load_scene(path: Option<&Path>) -> anyhow::Result<Scene> {
+    match path {
+        None => Ok(scene::default_scene()),
+        Some(p) => scene::load(p).map_err(|e| match e {
+            scene::error::SceneError::Invalid(_) => anyhow::Error::new(Invalid(e.to_string())),
+            other => anyhow::Error::new(other),
+        }),
+    }
+}
+
+/// An invalid scene: reported as it is, exit code 2.
+#[derive(Debug)]
+pub struct Invalid(pub String);
+
+impl std::fmt::Display for Invalid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Invalid {}
+
+fn schooling(scene: &Scene, world: &World) -> Vec<SchoolingSpecies> {
+    world
+        .species
+        .iter()
+        .enumerate()
+        .filter(|(_, sp)| {
+            scene
+                .species
+                .iter()
+                .chain(scene::species::builtin_species().iter())
+                .find(|d| d.name == sp.name)
+                .is_some_and(|d| d.habits.schools)
+        })
+        .map(|(i, sp)| SchoolingSpecies { species: i as u16, body_length: sp.body.length })
+        .collect()
+}
+
+/// Feeds one step into the trajectory hash: the step number, every live fish's nodes, then
+/// every plant node and live food particle, all as exact f64 bits (`docs/recording.md`).
+fn hash_step(h: &mut TrajectoryHasher, world: &World) {
+    h.begin_step(world.steps);
+    for f in world.fish.iter().filter(|f| f.alive) {
+        for p in &f.body.x {
+            h.add_position(p.to_array());
+        }
+    }
+    for p in world.plants.iter().flat_map(|p| p.x.iter()) {
+        h.add_position(p.to_array());
+    }
+    for p in world.food.particles.iter().filter(|p| p.alive) {
+        h.add_position(p.pos.to_array());
+    }
+}
+
+fn progress(total: u64, quiet: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new(total);
+    pb.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  {msg}  ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    pb
+}
+
+fn stop_flag() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    // Ctrl-C ends the loop after the current step; the recording is then closed cleanly. A
+    // second handler cannot be installed (tests run many commands in one process), so its
+    // failure is ignored.
+    let _ = ctrlc::set_handler(move || s.store(true, Ordering::SeqCst));
+    stop
+}
+
+struct Loop<'a> {
+    world: World,
+    hasher: TrajectoryHasher,
+    summary: SummaryBuilder,
+    writer: Option<RecordingWriter<std::io::BufWriter<std::fs::File>>>,
+    record_every: u64,
+    pending: Vec<WorldEvent>,
+    snapshot: Option<(u64, &'a Path, String)>,
+}
+
+impl Loop<'_> {
+    fn run(&mut self, steps: u64, threads: usize, quiet: bool) -> anyhow::Result<bool> {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build()?;
+        let stop = stop_flag();
+        let pb = progress(steps, quiet);
+        let start = Instant::now();
+        let mut interrupted = false;
+        for k in 0..steps {
+            if stop.load(Ordering::SeqCst) {
+                interrupted = true;
+                break;
+            }
+            pool.install(|| self.world.step());
+            hash_step(&mut self.hasher, &self.world);
+            self.pending.extend_from_slice(&self.world.events);
+            if (k + 1) % self.record_every == 0 || k + 1 == steps {
+                let frame = capture::frame(&self.world, &self.pending);
+                self.pending.clear();
+                self.summary.add_frame(&shoal::record::as_recorded(&frame));
+                if let Some(w) = self.writer.as_mut() {
+                    w.write_frame(&frame)?;
+                }
+            }
+            if let Some((at, path, scene)) = &self.snapshot {
+                if self.world.steps == *at {
+                    write_snapshot(path, scene, &self.world, self.hasher.finish())?;
+                }
+            }
+            if k % 16 == 0 {
+                pb.set_position(k + 1);
+                pb.set_message(format!("t = {:.1} s", self.world.time));
+            }
+        }
+        pb.finish_and_clear();
+        if let Some(w) = self.writer.take() {
+            w.finish()?;
+        }
+        if !quiet {
+            let secs = start.elapsed().as_secs_f64();
+            eprintln!(
+                "{} {} steps ({:.1} s simulated) in {:.1} s{}",
+                if interrupted { "stopped after" } else { "ran" },
+                self.world.steps,
+                self.world.time,
+                secs,
+                if interrupted { " (interrupted; the recording is complete up to here)" } else { "" }
+            );
+        }
+        Ok(interrupted)
+    }
+}
+
+fn write_snapshot(path: &Path, scene: &str, world: &World, hash_state: u64) -> anyhow::Result<()> {
+    let snap = Snapshot {
+        format: SNAPSHOT_FORMAT.into(),
+        version: 1,
+        scene: scene.to_string(),
+        seed: world.seed,
+        hash_state,
+        state: world.state(),
+    };
+    let text = serde_json::to_string(&snap)?;
+    std::fs::write(path, text).with_context(|| format!("writing snapshot {}", path.display()))
+}
+
+fn write_summary(path: Option<&Path>, s: &RunSummary) -> anyhow::Result<()> {
+    if let Some(p) = path {
+        std::fs::write(p, serde_json::to_string_pretty(s)?)
+            .with_context(|| format!("writing {}", p.display()))?;
+    }
+    Ok(())
+}
+
+pub fn run(a: RunArgs) -> anyhow::Result<()> {
+    let mut scene = load_scene(a.scene.as_deref())?;
+    if let Some(seed) = a.seed {
+        scene.seed = seed;
+    }
+    if a.record_every == 0 {
+        bail!("--record-every must be at least 1");
+    }
+    let world = scene::build_world(&scene);
+    let steps = match (a.steps, a.duration) {
+        (Some(n), _) => n,
+        (None, Some(d)) if d.is_finite() && d >= 0.0 => (d / world.dt()).round() as u64,
+        (None, Some(d)) => bail!("--duration must be a finite number of seconds ≥ 0, got {d}"),
+        (None, None) => (60.0 / world.dt()).round() as u64,
+    };
+    let scene_text = scene.to_toml().context("writing the resolved scene")?;
+    let writer = match &a.out {
+        Some(p) => Some(
+            RecordingWriter::create(p, &capture::header(&scene, &world))
+                .with_context(|| format!("creating {}", p.display()))?,
+        ),
+        None => None,
+    };
+    let schooling = schooling(&scene, &world);
+    let fish = world.fish.len();
+    let mut lp = Loop {
+        world,
+        hasher: TrajectoryHasher::new(),
+        summary: SummaryBuilder::new(&schooling),
+        writer,
+        record_every: a.record_every,
+        pending: Vec::new(),
+        snapshot: a.snapshot_at.zip(a.snapshot.as_deref()).map(|(n, p)| (n, p, scene_text.clone())),
+    };
+    let interrupted = lp.run(steps, a.threads, a.quiet)?;
+    let s = RunSummary {
+        steps: lp.world.steps,
+        fish,
+        seed: scene.seed,
+        summary: lp.summary.finish(),
+        trajectory_hash: lp.hasher.hex(),
+        interrupted,
+    };
+    write_summary(a.summary_json.as_deref(), &s)
+}
+
+pub fn resume(a: ResumeArgs) -> anyhow::Result<()> {
+    let text =
+        std::fs::read_to_string(&a.snapshot).with_context(|| format!("reading {}", a.snapshot.display()))?;
+    let snap: Snapshot = serde_json::from_str(&text)
+        .map_err(|e| Invalid(format!("{}: not a Shoal snapshot: {e}", a.snapshot.display())))?;
+    if snap.format != SNAPSHOT_FORMAT || snap.version != 1 {
+        return Err(Invalid(format!(
+            "{}: unsupported snapshot {} v{}",
+            a.snapshot.display(),
+            snap.format,
+            snap.version
+        ))
+        .into());
+    }
+    let scene = scene::parse(&snap.scene, &format!("{} (scene)", a.snapshot.display()))
+        .map_err(|e| Invalid(e.to_string()))?;
+    let mut world = scene::build_world(&scene);
+    world.restore(snap.state).map_err(|e| Invalid(format!("{}: {e}", a.snapshot.display())))?;
+    let schooling = schooling(&scene, &world);
+    let fish = world.fish.len();
+    let mut lp = Loop {
+        world,
+        hasher: TrajectoryHasher::from_state(snap.hash_state),
+        summary: SummaryBuilder::new(&schooling),
+        writer: None,
+        record_every: 1,
+        pending: Vec::new(),
+        snapshot: None,
+    };
+    let interrupted = lp.run(a.steps, a.threads, a.quiet)?;
+    let s = RunSummary {
+        steps: lp.world.steps,
+        fish,
+        seed: snap.seed,
+        summary: lp.summary.finish(),
+        trajectory_hash: lp.hasher.hex(),
+        interrupted,
+    };
+    write_summary(a.summary_json.as_deref(), &s)
+}
+
+fn open(path: &Path) -> anyhow::Result<RecordingReader<std::io::BufReader<std::fs::File>>> {
+    RecordingReader::open(path).map_err(|e| match e {
+        shoal::record::RecordError::Io { .. } => {
+            anyhow::Error::new(e).context(format!("reading {}", path.display()))
+        }
+        other => anyhow::Error::new(Invalid(format!("{}: {other}", path.display()))),
+    })
+}
+
+pub fn info(a: InfoArgs) -> anyhow::Result<()> {
+    let mut r = open(&a.recording)?;
+    let info = r.info().map_err(|e| Invalid(format!("{}: {e}", a.recording.display())))?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&info)?);
+        return Ok(());
+    }
+    println!("{}: {} (format v{})", a.recording.display(), info.software, info.format_version);
+    println!("seed {}, dt {:.4} s", info.seed, info.dt);
+    println!(
+        "{} frames, steps {}–{}, {:.1} s",
+        info.frames,
+        info.first_step.map_or("-".into(), |s| s.to_string()),
+        info.last_step.map_or("-".into(), |s| s.to_string()),
+        info.duration
+    );
+    for s in &info.species {
+        println!("  {:<16} {:<9} {} fishes at the start, {} at the end", s.name, s.kind, s.first, s.last);
+    }
+    if info.truncated {
+        println!("cut off: {} bytes after the last whole frame were ignored", info.bytes_ignored);
+    }
+    Ok(())
+}
+
+pub fn metrics(a: MetricsArgs) -> anyhow::Result<()> {
+    let mut r = open(&a.recording)?;
+    let header = r.header().clone();
+    let scene = scene::parse(&header.scene, &format!("{} (scene)", a.recording.display()))
+        .map_err(|e| Invalid(e.to_string()))?;
+    let world = scene::build_world(&scene);
+    let mut b = SummaryBuilder::new(&schooling(&scene, &world));
+    let mut frames = 0u64;
+    let mut last_step = 0;
+    while let Some(f) = r.next_frame().map_err(|e| Invalid(format!("{}: {e}", a.recording.display())))? {
+        b.add_frame(&f);
+        frames += 1;
+        last_step = f.step;
+    }
+    let read = r.summary();
+    #[derive(Serialize)]
+    struct Out {
+        steps: u64,
+        frames: u64,
+        truncated: bool,
+        #[serde(flatten)]
+        summary: Summary,
+    }
+    let out = Out { steps: last_step, frames, truncated: read.truncated, summary: b.finish() };
+    let _ = a.json;
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
+}

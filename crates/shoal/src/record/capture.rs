@@ -1,0 +1,121 @@
+//! From a running [`World`] to recording frames: what a run records each step.
+
+use super::{
+    CodeNames, Event, FishFrame, FoodFrame, Frame, Header, HookFrame, PlantFrame, SpeciesAppearance,
+};
+use crate::body::topology::NODES;
+use crate::motor::ActiveMc;
+use crate::scene::Scene;
+use crate::world::{World, WorldEvent};
+
+/// Names of the motor codes in [`FishFrame::motor`].
+pub const MOTOR_CODES: [&str; 4] = ["idle", "swim", "turn-left", "turn-right"];
+
+/// The header of a recording of `world`, built from `scene` (its resolved text is stored).
+pub fn header(scene: &Scene, world: &World) -> Header {
+    let species = world
+        .species
+        .iter()
+        .map(|sp| {
+            let def = scene
+                .species
+                .iter()
+                .chain(crate::scene::species::builtin_species().iter())
+                .find(|d| d.name == sp.name)
+                .cloned();
+            let (kind, colors, pattern) = match def {
+                Some(d) => (
+                    format!("{:?}", d.kind).to_lowercase(),
+                    vec![d.colors.body.0, d.colors.belly.0, d.colors.fin.0],
+                    format!("{:?}", d.pattern).to_lowercase(),
+                ),
+                None => ("pacifist".into(), vec![sp.traits.color; 3], "plain".into()),
+            };
+            SpeciesAppearance { name: sp.name.clone(), kind, body_length: sp.body.length, colors, pattern }
+        })
+        .collect();
+    Header {
+        scene: scene.to_toml().unwrap_or_default(),
+        scene_format: "toml".into(),
+        species,
+        dt: world.dt(),
+        seed: scene.seed,
+        fish_count: world.fish.len() as u32,
+        has_plants: !world.plants.is_empty(),
+        has_food: world.food.config.count > 0,
+        has_hook: world.hook.is_some(),
+        codes: CodeNames {
+            intentions: vec!["none".into()],
+            behaviors: vec!["none".into()],
+            motors: MOTOR_CODES.iter().map(|s| s.to_string()).collect(),
+        },
+        ..Header::default()
+    }
+}
+
+fn f32x3(p: glam::DVec3) -> [f32; 3] {
+    [p.x as f32, p.y as f32, p.z as f32]
+}
+
+/// The frame of `world` after its last step, with `events` (everything since the previous
+/// recorded frame).
+pub fn frame(world: &World, events: &[WorldEvent]) -> Frame {
+    let fishes = world
+        .fish
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f.alive)
+        .map(|(i, f)| {
+            let mut nodes = [[0.0f32; 3]; NODES];
+            for (n, p) in nodes.iter_mut().zip(&f.body.x) {
+                *n = f32x3(*p);
+            }
+            FishFrame {
+                id: i as u32,
+                generation: f.generation,
+                species: f.species as u16,
+                nodes,
+                intention: 0,
+                behavior: 0,
+                motor: match f.motor.active() {
+                    ActiveMc::Idle => 0,
+                    ActiveMc::Swim => 1,
+                    ActiveMc::TurnLeft => 2,
+                    ActiveMc::TurnRight => 3,
+                },
+                hunger: 0.0,
+                libido: 0.0,
+                fear: 0.0,
+            }
+        })
+        .collect();
+    let plants = world
+        .plants
+        .iter()
+        .enumerate()
+        .map(|(i, p)| PlantFrame { id: i as u32, nodes: p.x.iter().map(|x| f32x3(*x)).collect() })
+        .collect();
+    let food = world
+        .food
+        .particles
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.alive && !p.bait)
+        .map(|(i, p)| FoodFrame { id: i as u32, pos: f32x3(p.pos) })
+        .collect();
+    let hook = world.hook.as_ref().map(|h| HookFrame {
+        line_top: f32x3(h.line_top(world.tank.depth())),
+        hook: f32x3(h.pos),
+        hooked_fish: h.hooked.map(|f| f.index),
+    });
+    let events = events
+        .iter()
+        .map(|e| match *e {
+            WorldEvent::FoodEaten { fish, food } => Event::FoodEaten { fish: fish.index, food: food.index },
+            WorldEvent::Hooked { fish } => Event::Hooked { fish: fish.index },
+            WorldEvent::NonFiniteReset { fish } => Event::NonfiniteReset { fish: fish.index },
+            WorldEvent::ObstaclePenetration { fish } => Event::ObstaclePenetration { fish: fish.index },
+        })
+        .collect();
+    Frame { step: world.steps, time: world.time, fishes, plants, food, hook, events }
+}

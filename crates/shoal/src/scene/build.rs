@@ -1,0 +1,180 @@
+//! Building a [`World`] from a validated [`Scene`].
+//!
+//! Choices where the scene and the world differ in grain: a plant's `fronds` are the blades
+//! of its clump and its `stiffness` multiplies the blades' default spring constant (blades
+//! have a fixed 8 nodes, so `segments` shapes nothing yet); fishes start at rest, heading a
+//! random horizontal direction, at random places in their region clear of rocks, drawn from a
+//! generator seeded by the scene's seed (separate from the world's own).
+
+use glam::DVec3;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::model::{HookMove, RockGeometry, Scene};
+use crate::body::{IntegratorConfig, Preset};
+use crate::world::fields::{CurrentField, LightField, TemperatureField, Vent, Vortex};
+use crate::world::food::FoodConfig;
+use crate::world::hook::{Hook, HookAction};
+use crate::world::obstacles::Rock;
+use crate::world::plants::PlantConfig;
+use crate::world::water::{Seabed, Tank};
+use crate::world::{Species, World};
+
+/// Distinguishes the placement generator's stream from the world's.
+const PLACEMENT_STREAM: u64 = 0x5041_4345_4d45_4e54;
+
+/// The world a scene describes, at step 0. The scene must have passed validation
+/// ([`super::parse`] and [`super::load`] return only valid scenes).
+pub fn build_world(scene: &Scene) -> World {
+    let w = &scene.world;
+    let size = DVec3::from_array(w.size);
+    let seabed = if w.seabed.heights.len() >= 2 {
+        let ny = w.seabed.heights.len();
+        let nx = w.seabed.heights[0].len();
+        Seabed::Heights { nx, ny, heights: w.seabed.heights.iter().flatten().copied().collect() }
+    } else {
+        Seabed::Flat { z: 0.0 }
+    };
+    let tank = Tank { size, seabed, ..Tank::default() };
+
+    // One world species per (scene species, size) pair met in the populations, in order.
+    let mut keys: Vec<(String, u64)> = Vec::new();
+    let mut species = Vec::new();
+    let mut fish_species = Vec::new();
+    for p in &scene.population {
+        let def = scene.population_species(p).expect("validated: the species exists");
+        let key = (def.name.clone(), p.size.to_bits());
+        let index = match keys.iter().position(|k| *k == key) {
+            Some(i) => i,
+            None => {
+                let preset: Preset = def.preset.into();
+                let integrator = IntegratorConfig { dt: scene.dt, ..IntegratorConfig::for_preset(preset) };
+                let mut sp = Species::from_preset(&def.name, preset, def.body_length * p.size, integrator);
+                sp.traits.color = def.colors.body.0;
+                keys.push(key);
+                species.push(sp);
+                species.len() - 1
+            }
+        };
+        fish_species.push(index);
+    }
+    if species.is_empty() {
+        // A world with no fishes still needs the time step.
+        let integrator = IntegratorConfig { dt: scene.dt, ..IntegratorConfig::default() };
+        species.push(Species::from_preset("default", Preset::Shoal, 1.0, integrator));
+    }
+
+    let mut world = World::with_tank(species, tank, scene.seed);
+    world.visibility = w.visibility;
+    world.current = CurrentField {
+        uniform: DVec3::from_array(w.current.uniform),
+        vortices: w
+            .current
+            .vortex
+            .iter()
+            .map(|v| Vortex {
+                centre: DVec3::from_array(v.center),
+                axis: DVec3::from_array(v.axis),
+                strength: v.strength,
+                core_radius: v.core_radius,
+                period: v.period,
+            })
+            .collect(),
+    };
+    world.temperature = TemperatureField {
+        surface: w.temperature.surface,
+        bottom: w.temperature.bottom,
+        vents: w
+            .temperature
+            .vent
+            .iter()
+            .map(|v| Vent { position: DVec3::from_array(v.position), radius: v.radius, extra: v.extra })
+            .collect(),
+    };
+    world.light =
+        LightField { surface: w.light.surface, attenuation: w.light.attenuation, shade: w.light.shade };
+
+    for r in &scene.rock {
+        if let Some(g) = r.geometry() {
+            world.rocks.push(match g {
+                RockGeometry::Sphere { center, radius } => Rock::Sphere { centre: center, radius },
+                RockGeometry::Capsule { a, b, radius } => Rock::Capsule { a, b, radius },
+                RockGeometry::Box { center, half_extents, yaw } => {
+                    Rock::Box { centre: center, half: half_extents, yaw }
+                }
+            });
+        }
+    }
+    for p in &scene.plant {
+        let (x, y) = (p.position[0], p.position[1]);
+        let (floor, _) = world.tank.seabed_at(x, y);
+        world.add_plant(PlantConfig {
+            anchor: DVec3::new(x, y, floor),
+            height: p.height,
+            blades: p.fronds.max(1) as usize,
+            stiffness: PlantConfig::default().stiffness * p.stiffness,
+            ..PlantConfig::default()
+        });
+    }
+
+    let mut rng = ChaCha8Rng::seed_from_u64(scene.seed ^ PLACEMENT_STREAM);
+    for (p, &si) in scene.population.iter().zip(&fish_species) {
+        let region = p.region_in(w);
+        let (lo, hi) = (DVec3::from_array(region.min), DVec3::from_array(region.max));
+        let bl = world.species[si].body.length;
+        let males = p.males();
+        for k in 0..p.count {
+            let pos = place(&world, lo, hi, bl, &mut rng);
+            let a = rng.random_range(0.0..std::f64::consts::TAU);
+            let id = world.add_fish(si, pos, DVec3::new(a.cos(), a.sin(), 0.0));
+            world.fish[id.index as usize].male = k < males;
+        }
+    }
+
+    if let Some(h) = &scene.hook {
+        let script = h
+            .script
+            .iter()
+            .filter_map(|s| s.to_move())
+            .map(|m| match m {
+                HookMove::Descend { depth, speed } => HookAction::Descend { depth, speed },
+                HookMove::Wait { seconds } => HookAction::Wait { seconds },
+                HookMove::Rise { speed } => HookAction::Rise { speed },
+            })
+            .collect();
+        let hook = Hook::new(h.x, h.y, size.z, script);
+        if h.bait {
+            world.set_hook(hook);
+        } else {
+            world.hook = Some(hook);
+        }
+    }
+    let f = &scene.food;
+    world.set_food(FoodConfig {
+        count: f.count as usize,
+        respawn_per_minute: f.respawn_per_minute,
+        sink_speed: f.sink_speed,
+        region: f.region.map(|r| (DVec3::from_array(r.min), DVec3::from_array(r.max))),
+        ..FoodConfig::default()
+    });
+    world
+}
+
+/// A random place in the box from `lo` to `hi`, a body length inside the water and clear of
+/// every rock by a body length (up to 64 tries; the last try is used if none is clear).
+fn place(world: &World, lo: DVec3, hi: DVec3, bl: f64, rng: &mut ChaCha8Rng) -> DVec3 {
+    let size = world.tank.size;
+    let lo = lo.max(DVec3::splat(bl * 0.7));
+    let hi = hi.min(size - DVec3::splat(bl * 0.7)).max(lo);
+    let mut p = (lo + hi) * 0.5;
+    for _ in 0..64 {
+        let u = DVec3::new(rng.random::<f64>(), rng.random::<f64>(), rng.random::<f64>());
+        p = lo + (hi - lo) * u;
+        let (floor, _) = world.tank.seabed_at(p.x, p.y);
+        let clear = p.z > floor + 0.7 * bl && world.rocks.iter().all(|r| r.distance(p).0 > bl);
+        if clear {
+            break;
+        }
+    }
+    p
+}
