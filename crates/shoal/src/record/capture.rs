@@ -45,8 +45,8 @@ pub fn header(scene: &Scene, world: &World) -> Header {
         has_food: world.food.config.count > 0,
         has_hook: world.hook.is_some(),
         codes: CodeNames {
-            intentions: vec!["none".into()],
-            behaviors: vec!["none".into()],
+            intentions: crate::mind::INTENTION_CODES.iter().map(|s| s.to_string()).collect(),
+            behaviors: crate::behavior::BEHAVIOR_CODES.iter().map(|s| s.to_string()).collect(),
             motors: MOTOR_CODES.iter().map(|s| s.to_string()).collect(),
         },
         ..Header::default()
@@ -70,22 +70,23 @@ pub fn frame(world: &World, events: &[WorldEvent]) -> Frame {
             for (n, p) in nodes.iter_mut().zip(&f.body.x) {
                 *n = f32x3(*p);
             }
+            let mind = world.minds.get(i).filter(|_| world.autonomous);
             FishFrame {
                 id: i as u32,
                 generation: f.generation,
                 species: f.species as u16,
                 nodes,
-                intention: 0,
-                behavior: 0,
+                intention: mind.map_or(0, |m| m.intention.code()),
+                behavior: mind.map_or(0, |m| m.behavior),
                 motor: match f.motor.active() {
                     ActiveMc::Idle => 0,
                     ActiveMc::Swim => 1,
                     ActiveMc::TurnLeft => 2,
                     ActiveMc::TurnRight => 3,
                 },
-                hunger: 0.0,
-                libido: 0.0,
-                fear: 0.0,
+                hunger: mind.map_or(0.0, |m| m.hunger as f32),
+                libido: mind.map_or(0.0, |m| m.libido as f32),
+                fear: mind.map_or(0.0, |m| m.fear as f32),
             }
         })
         .collect();

@@ -17,10 +17,12 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::behavior::{self, Actuators, BodyView};
 use crate::body::integrate::External;
 use crate::body::topology::{ring, NODES, SNOUT, TAIL_BOTTOM, TAIL_TOP};
 use crate::body::{self, BodyFrame, BodyModel, BodyParams, BodyState, IntegratorConfig, Preset, StepScratch};
 use crate::hydro::{self, FinCommand};
+use crate::mind::{self, Habits, MindState, SelfView, SpeciesMind, Surroundings};
 use crate::motor::{self, MotorParams, MotorState};
 use crate::senses::{self, Eye, ObstaclePercept, Percept, PerceptKind, Sensed, Senses, SpatialGrid};
 use fields::{CurrentField, LightField, TemperatureField};
@@ -172,6 +174,14 @@ pub struct StageTimes {
     pub resolve: f64,
 }
 
+/// Wall-clock seconds of the mind and behavior stages (§4–§6), summed over steps; kept beside
+/// [`StageTimes`], whose fields the bench reports one by one.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+pub struct MindStageTimes {
+    pub mind: f64,
+    pub behave: f64,
+}
+
 /// The simulated world.
 #[derive(Debug, Clone)]
 pub struct World {
@@ -196,6 +206,17 @@ pub struct World {
     pub time: f64,
     pub steps: u64,
     pub stage_times: StageTimes,
+    pub mind_stage_times: MindStageTimes,
+    /// Each fish's mind, by fish slot. Written by the mind stage (mental state, intention,
+    /// focus), the behavior stage (its clocks) and the resolve stage (meals).
+    pub minds: Vec<MindState>,
+    /// Each species' mind, by species index; a species without one (a world built by hand)
+    /// gets the built-in species of its name, or the built-in pacifist.
+    pub species_minds: Vec<SpeciesMind>,
+    /// Whether the mind and behavior stages run: the fishes are autonomous. Off in a world
+    /// built with [`World::new`] or [`World::with_tank`] (the caller drives the motor
+    /// controllers); [`World::enable_minds`] turns it on.
+    pub autonomous: bool,
     /// Events of the last step.
     pub events: Vec<WorldEvent>,
     pub health: Health,
@@ -232,6 +253,11 @@ pub struct WorldState {
     pub health: Health,
     pub seed: u64,
     pub rng: ChaCha8Rng,
+    /// Each fish's mind (absent in snapshots written before minds existed).
+    #[serde(default)]
+    pub minds: Vec<MindState>,
+    #[serde(default)]
+    pub autonomous: bool,
 }
 
 /// Distance kept between a node and any surface, as a fraction of the body length.
@@ -262,6 +288,10 @@ impl World {
             time: 0.0,
             steps: 0,
             stage_times: StageTimes::default(),
+            mind_stage_times: MindStageTimes::default(),
+            minds: Vec::new(),
+            species_minds: Vec::new(),
+            autonomous: false,
             events: Vec::new(),
             health: Health::default(),
             physics_only: false,
@@ -291,7 +321,37 @@ impl World {
         };
         self.fish.push(fish);
         self.senses.push(Senses::default());
-        FishId { index: self.fish.len() as u32 - 1, generation: 0 }
+        self.fill_species_minds();
+        let index = self.fish.len() as u64 - 1;
+        let seed = self.seed.wrapping_mul(0x2545_f491_4f6c_dd1d) ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        self.minds.push(MindState::new(Habits::of(&self.species_minds[species]), seed));
+        FishId { index: index as u32, generation: 0 }
+    }
+
+    /// Gives every species without a mind the built-in one of its name.
+    fn fill_species_minds(&mut self) {
+        while self.species_minds.len() < self.species.len() {
+            let name = &self.species[self.species_minds.len()].name;
+            self.species_minds.push(SpeciesMind::builtin(name));
+        }
+    }
+
+    /// Sets the mind of species `i` and the habits of its fishes.
+    pub fn set_species_mind(&mut self, i: usize, m: SpeciesMind) {
+        self.fill_species_minds();
+        for (f, st) in self.fish.iter().zip(self.minds.iter_mut()) {
+            if f.species == i {
+                st.habits = Habits::of(&m);
+            }
+        }
+        self.species_minds[i] = m;
+    }
+
+    /// Makes the fishes autonomous: the mind and behavior stages drive their motor
+    /// controllers from now on.
+    pub fn enable_minds(&mut self) {
+        self.fill_species_minds();
+        self.autonomous = true;
     }
 
     /// The live fish of `id`.
@@ -387,7 +447,10 @@ impl World {
     /// 6. **resolve**: contacts with seabed, surface, walls and rocks; non-finite bodies reset;
     ///    eating and hooking; events.
     ///
-    /// (The mind and behavior stages of DESIGN §1 go between perceive and motor.) Fishes are
+    /// Between perceive and motor, when the fishes are autonomous ([`World::autonomous`]):
+    /// **mind** (§4, §5: mental state, intention, focus) and **behave** (§5.1: the routines
+    /// command the motor controllers and mouths), timed in [`World::mind_stage_times`]; after
+    /// resolve, meals go into the eaters' stomachs. Fishes are
     /// independent within each parallel stage and collected in index order; everything that
     /// couples them (eating, hooking) runs serially in index order, so the result does not
     /// depend on the thread count.
@@ -400,6 +463,15 @@ impl World {
         let t1 = Instant::now();
         if !self.physics_only {
             self.perceive();
+        }
+        let tm = Instant::now();
+        let minds_on = self.autonomous && !self.physics_only;
+        if minds_on {
+            self.think();
+        }
+        let tb = Instant::now();
+        if minds_on {
+            self.behave();
         }
         let t2 = Instant::now();
         let species = &self.species;
@@ -421,18 +493,85 @@ impl World {
         let t5 = Instant::now();
         if !self.physics_only {
             self.resolve();
+            if minds_on {
+                self.digest_meals();
+            }
         }
         let t6 = Instant::now();
 
         let st = &mut self.stage_times;
         st.environment += (t1 - t0).as_secs_f64();
-        st.perceive += (t2 - t1).as_secs_f64();
+        st.perceive += (tm - t1).as_secs_f64();
+        self.mind_stage_times.mind += (tb - tm).as_secs_f64();
+        self.mind_stage_times.behave += (t2 - tb).as_secs_f64();
         st.motor += (t3 - t2).as_secs_f64();
         st.forces += (t4 - t3).as_secs_f64();
         st.integrate += (t5 - t4).as_secs_f64();
         st.resolve += (t6 - t5).as_secs_f64();
         self.steps += 1;
         self.time = self.steps as f64 * self.dt();
+    }
+
+    /// The mind stage (§4, §5): each fish's mental state, intention and focus, from its
+    /// senses of this step. Parallel over fishes; each reads only its own state and senses.
+    fn think(&mut self) {
+        self.fill_species_minds();
+        let dt = self.dt();
+        let males: Vec<bool> = self.fish.iter().map(|f| f.male).collect();
+        let (species, species_minds, tank) = (&self.species, &self.species_minds, &self.tank);
+        let (fish, senses) = (&self.fish, &self.senses);
+        self.minds.par_iter_mut().enumerate().for_each(|(i, st)| {
+            let f = &fish[i];
+            if !f.alive {
+                return;
+            }
+            let sp = &species[f.species];
+            let frame = BodyFrame::of(&sp.body, &f.body);
+            let me = SelfView {
+                index: i as u32,
+                frame: &frame,
+                snout: f.body.x[SNOUT],
+                velocity: body::frame::com_velocity(&sp.body, &f.body),
+                length: sp.body.length,
+                male: f.male,
+                species: f.species,
+            };
+            let around = Surroundings { senses: &senses[i], species: species_minds, tank, males: &males };
+            mind::think(st, &me, &species_minds[f.species], &around, dt);
+        });
+    }
+
+    /// The behavior stage (§5.1, §6): each fish's routine commands its motor controllers
+    /// and mouth. Parallel over fishes.
+    fn behave(&mut self) {
+        let dt = self.dt();
+        let species = &self.species;
+        self.fish.par_iter_mut().zip(self.minds.par_iter_mut()).filter(|(f, _)| f.alive).for_each(
+            |(f, st)| {
+                let sp = &species[f.species];
+                let frame = BodyFrame::of(&sp.body, &f.body);
+                let view = BodyView {
+                    frame: &frame,
+                    snout: f.body.x[SNOUT],
+                    velocity: body::frame::com_velocity(&sp.body, &f.body),
+                    length: sp.body.length,
+                };
+                let mut act =
+                    Actuators { params: &sp.motor, motor: &mut f.motor, mouth_open: &mut f.mouth_open };
+                behavior::behave(st, &view, &sp.traits, &mut act, dt);
+            },
+        );
+    }
+
+    /// Meals of this step into the eaters' stomachs (nₑ of §4.2), in event order.
+    fn digest_meals(&mut self) {
+        for e in &self.events {
+            if let WorldEvent::FoodEaten { fish, .. } = *e {
+                let i = fish.index as usize;
+                let c = self.species_minds[self.fish[i].species].constants;
+                self.minds[i].eat(&c, 1.0);
+            }
+        }
     }
 
     fn environment(&mut self) {
@@ -800,6 +939,8 @@ impl World {
             health: self.health,
             seed: self.seed,
             rng: self.rng.clone(),
+            minds: self.minds.clone(),
+            autonomous: self.autonomous,
         }
     }
 
@@ -836,6 +977,18 @@ impl World {
         self.health = s.health;
         self.seed = s.seed;
         self.rng = s.rng;
+        self.autonomous = s.autonomous;
+        self.fill_species_minds();
+        self.minds = if s.minds.len() == self.fish.len() {
+            s.minds
+        } else {
+            (0..self.fish.len())
+                .map(|i| {
+                    let sm = &self.species_minds[self.fish[i].species];
+                    MindState::new(Habits::of(sm), self.seed ^ i as u64)
+                })
+                .collect()
+        };
         self.looks.clear();
         Ok(())
     }

@@ -1,0 +1,264 @@
+//! Behavior routines (paper §5.1, §6; DESIGN §7): each step, the routine of the fish's
+//! intention moves it one step closer to fulfilling it, and acts **only** through the motor
+//! controllers — the swim-MC speed, turn-MC requests, the pectoral fins' pitch and brake —
+//! and the mouth. Nothing here moves or turns a body, or pushes it towards a goal.
+//!
+//! `chasing-target` steers by the heading error to the target: a turn-MC when the error in
+//! the horizontal plane exceeds [`TURN_THRESHOLD_DEG`], else the swim-MC alone; the fins pitch
+//! up or down towards the target's elevation, and the brake slows a fast approach.
+
+use glam::{DVec2, DVec3};
+
+use crate::body::topology::Side;
+use crate::body::BodyFrame;
+use crate::mind::{Constraints, Focus, Intention, MindState};
+use crate::motor::{MotorParams, MotorState};
+use crate::world::SpeciesTraits;
+
+/// Behavior routine codes, in code order (for recordings).
+pub const BEHAVIOR_CODES: [&str; 9] = [
+    "none",
+    "avoiding-static-obstacle",
+    "avoiding-fish",
+    "eating-food",
+    "mating",
+    "leaving",
+    "wandering",
+    "escaping",
+    "schooling",
+];
+
+/// The routines of §5.1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Behavior {
+    None = 0,
+    AvoidingStaticObstacle = 1,
+    AvoidingFish = 2,
+    EatingFood = 3,
+    Mating = 4,
+    Leaving = 5,
+    Wandering = 6,
+    Escaping = 7,
+    Schooling = 8,
+}
+
+/// Heading error above which chasing-target calls a turn-MC, degrees.
+pub const TURN_THRESHOLD_DEG: f64 = 15.0;
+/// Cruising swim-MC parameter of wandering.
+pub const WANDER_SPEED: f64 = 0.5;
+/// Swim-MC parameter of leaving.
+pub const LEAVE_SPEED: f64 = 0.9;
+
+/// What a routine knows of the fish's own body.
+#[derive(Debug, Clone, Copy)]
+pub struct BodyView<'a> {
+    pub frame: &'a BodyFrame,
+    /// The snout (mouth), metres.
+    pub snout: DVec3,
+    /// Centre-of-mass velocity, m/s.
+    pub velocity: DVec3,
+    /// Body length, metres.
+    pub length: f64,
+}
+
+/// The motor controllers and the mouth: everything a routine may command.
+#[derive(Debug)]
+pub struct Actuators<'a> {
+    pub params: &'a MotorParams,
+    pub motor: &'a mut MotorState,
+    pub mouth_open: &'a mut bool,
+}
+
+/// Signed heading error to `d` in the horizontal plane, degrees, positive to the left.
+pub fn heading_error_deg(forward: DVec3, d: DVec3) -> f64 {
+    let f = DVec2::new(forward.x, forward.y).normalize_or_zero();
+    let t = DVec2::new(d.x, d.y);
+    if t.length_squared() < 1e-18 || f.length_squared() < 1e-18 {
+        return 0.0;
+    }
+    f.perp_dot(t).atan2(f.dot(t)).to_degrees()
+}
+
+/// Pitch command towards a target `d` away: the fins tilt by the elevation (full at 0.4 rad),
+/// nothing under 0.05 rad (the balance controller then holds the fish level).
+pub fn pitch_towards(d: DVec3) -> f64 {
+    let elev = d.z.atan2(DVec2::new(d.x, d.y).length());
+    if elev.abs() < 0.05 {
+        0.0
+    } else {
+        (elev / 0.4).clamp(-1.0, 1.0)
+    }
+}
+
+/// Requests a turn of `angle` degrees unless one is already under way to the same side.
+fn turn(a: &mut Actuators, angle: f64) {
+    let side = if angle >= 0.0 { Side::Left } else { Side::Right };
+    if a.motor.turn.is_some_and(|t| t.side == side) {
+        return;
+    }
+    a.motor.request_turn(a.params, angle);
+}
+
+/// chasing-target: swim at `speed` towards `target`, turning when the heading error exceeds
+/// the threshold; returns the distance from the snout to the target.
+pub fn chasing_target(b: &BodyView, a: &mut Actuators, target: DVec3, speed: f64) -> f64 {
+    let d = target - b.snout;
+    let err = heading_error_deg(b.frame.forward, d);
+    if err.abs() > TURN_THRESHOLD_DEG && !a.motor.turning() {
+        a.motor.request_turn(a.params, err);
+    }
+    a.motor.speed = speed;
+    a.motor.pitch = pitch_towards(d);
+    d.length()
+}
+
+/// The routine for the fish's intention and focus, for one step. The mouth closes, the brake
+/// is released and the fins level unless the routine says otherwise.
+pub fn behave(st: &mut MindState, b: &BodyView, traits: &SpeciesTraits, a: &mut Actuators, dt: f64) {
+    *a.mouth_open = false;
+    a.motor.brake = 0.0;
+    a.motor.pitch = 0.0;
+    let focus = st.focus;
+    let routine = match (st.intention, focus) {
+        (Intention::Avoid, Focus::Avoid { point, velocity, fish, constraints }) => {
+            avoiding(b, a, point, velocity, fish, constraints);
+            if fish {
+                Behavior::AvoidingFish
+            } else {
+                Behavior::AvoidingStaticObstacle
+            }
+        }
+        (Intention::Eat, Focus::Food { position, velocity, .. }) => {
+            eating_food(b, a, traits, position, velocity);
+            Behavior::EatingFood
+        }
+        (Intention::Mate, Focus::Mate { position, .. }) => {
+            // Case 1 of §6.3: follow the partner with chasing-target (courtship to come).
+            let d = chasing_target(b, a, position, 0.6);
+            if d < 1.0 * b.length {
+                a.motor.speed = 0.2;
+            }
+            Behavior::Mating
+        }
+        (Intention::Escape, Focus::Escape { predator, .. }) => {
+            escaping(b, a, predator);
+            Behavior::Escaping
+        }
+        (Intention::School, Focus::School { centre, heading, nearest, .. }) => {
+            schooling(b, a, centre, heading, nearest);
+            Behavior::Schooling
+        }
+        (Intention::Leave, _) => {
+            roaming(st, a, LEAVE_SPEED, 6.0, 30.0, dt);
+            Behavior::Leaving
+        }
+        (Intention::Wander, _) => {
+            roaming(st, a, WANDER_SPEED, 3.0, 80.0, dt);
+            Behavior::Wandering
+        }
+        _ => Behavior::None,
+    };
+    st.behavior = routine as u8;
+}
+
+/// avoiding-static-obstacle and avoiding-fish: turn away from the obstacle's side (a turn of
+/// 90° if it is ahead, 45° if beside), subject to the focuser's constraints; pitch away from
+/// one above or below; slow down for a fish ahead, brake if boxed in.
+pub fn avoiding(b: &BodyView, a: &mut Actuators, point: DVec3, _velocity: DVec3, fish: bool, c: Constraints) {
+    let f = b.frame;
+    let r = point - f.com;
+    let l = DVec3::new(r.dot(f.forward), r.dot(f.left), r.dot(f.up));
+    a.motor.speed = if fish && l.x > 0.0 { 0.3 } else { 0.5 };
+    let vertical = l.z.abs() > l.y.abs().max(l.x);
+    if vertical {
+        a.motor.pitch = if l.z < 0.0 && !c.no_up {
+            1.0
+        } else if l.z > 0.0 && !c.no_down {
+            -1.0
+        } else {
+            0.0
+        };
+        return;
+    }
+    // Turn away: right (negative) from an obstacle on the left.
+    let mut left = l.y < 0.0;
+    if l.y.abs() < 0.1 * b.length {
+        // Dead ahead: whichever side is open, left if both are.
+        left = !c.no_left || c.no_right;
+    }
+    if left && c.no_left && !c.no_right {
+        left = false;
+    } else if !left && c.no_right && !c.no_left {
+        left = true;
+    }
+    if c.no_left && c.no_right {
+        a.motor.brake = 1.0;
+    }
+    let angle = if l.x > 0.0 { 90.0 } else { 45.0 };
+    turn(a, if left { angle } else { -angle });
+}
+
+/// eating-food: chasing-target while the food is beyond the suction's reach, then suck-in: the
+/// mouth opens (the world's suction draws the food in and swallows it) and the fish slows,
+/// braking a fast approach.
+pub fn eating_food(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, food: DVec3, _velocity: DVec3) {
+    let bl = b.length;
+    let reach = traits.suction_radius_bl * bl;
+    let d = food.distance(b.snout);
+    let speed = if d > 3.0 * bl { 0.8 } else { 0.4 };
+    chasing_target(b, a, food, speed);
+    if d < reach {
+        *a.mouth_open = true;
+        a.motor.speed = 0.3;
+    }
+    let forward_speed = b.velocity.dot(b.frame.forward);
+    if d < 1.5 * bl && forward_speed > 0.6 * bl {
+        a.motor.brake = 0.5;
+    }
+}
+
+/// escaping: swim at full speed straight away from the predator.
+pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3) {
+    let away = (b.frame.com - predator).normalize_or_zero();
+    let away = if away == DVec3::ZERO { b.frame.forward } else { away };
+    chasing_target(b, a, b.frame.com + away * 5.0 * b.length, 1.0);
+}
+
+/// schooling (Fig. 8): match the schoolmates' mean heading, close up on their centre when
+/// over 1.5 body lengths from it, keep off the nearest when under 0.7; speed up towards a
+/// centre ahead, slow down behind a close neighbour.
+pub fn schooling(b: &BodyView, a: &mut Actuators, centre: DVec3, heading: DVec3, nearest: DVec3) {
+    let bl = b.length;
+    let com = b.frame.com;
+    let to_c = centre - com;
+    let to_n = nearest - com;
+    let mut dir = heading;
+    if to_c.length() > 1.5 * bl {
+        dir += to_c.normalize_or_zero() * 0.7;
+    }
+    if to_n.length() < 0.7 * bl {
+        dir -= to_n.normalize_or_zero() * 0.7;
+    }
+    let dir = if dir.length_squared() < 1e-12 { b.frame.forward } else { dir.normalize() };
+    let fwd = b.frame.forward;
+    let speed = if to_n.dot(fwd) > 0.0 && to_n.length() < 0.7 * bl {
+        0.3
+    } else if to_c.dot(fwd) > 1.5 * bl {
+        0.9
+    } else {
+        0.6
+    };
+    chasing_target(b, a, b.snout + dir * 3.0 * bl, speed);
+}
+
+/// wandering and leaving: swim at `speed`, sending a random turn of up to `max_turn` degrees
+/// to a turn-MC every `period` to twice `period` seconds.
+pub fn roaming(st: &mut MindState, a: &mut Actuators, speed: f64, period: f64, max_turn: f64, dt: f64) {
+    a.motor.speed = speed;
+    st.wander_timer -= dt;
+    if st.wander_timer <= 0.0 && !a.motor.turning() {
+        let angle = (st.random() * 2.0 - 1.0) * max_turn;
+        a.motor.request_turn(a.params, angle);
+        st.wander_timer = period * (1.0 + st.random());
+    }
+}

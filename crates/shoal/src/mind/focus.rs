@@ -1,0 +1,257 @@
+//! The perception focuser (§5): passes the behavior routines only what the intention needs —
+//! the most dangerous obstacle with qualitative constraints ("obstacle to the left ⇒ no left
+//! turn"), the chosen food or prey, the chosen mate, the most threatening predator, the
+//! school around the fish.
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+use super::{Habits, SelfView, Surroundings, Target, BETA1, BETA2};
+use crate::scene::model::Kind;
+use crate::senses::{Percept, PerceptKind};
+
+/// Seconds of travel at the current speed added in front of the sensitivity box for static
+/// obstacles (rocks, walls, seabed, surface): a 90° turn takes about 4 s, so a box that
+/// reached only half a body length past the snout would see a rock too late to turn.
+pub const LOOKAHEAD_S: f64 = 3.0;
+
+/// Qualitative constraints on the avoiding routines: which ways are blocked.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Constraints {
+    pub no_left: bool,
+    pub no_right: bool,
+    pub no_up: bool,
+    pub no_down: bool,
+}
+
+/// What the focuser passes to the behavior routines.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub enum Focus {
+    #[default]
+    None,
+    /// The most dangerous obstacle: a point of a rock, wall, seabed or surface (`fish` false)
+    /// or another fish's centre (`fish` true), with its velocity.
+    Avoid { point: DVec3, velocity: DVec3, fish: bool, constraints: Constraints },
+    /// The most threatening predator.
+    Escape { predator: DVec3, velocity: DVec3 },
+    /// Schoolmates in sight: their mean position and mean unit heading, and the nearest.
+    School { centre: DVec3, heading: DVec3, nearest: DVec3, count: u32 },
+    /// The food particle, bait or prey to eat.
+    Food { position: DVec3, velocity: DVec3, fish: bool },
+    /// The chosen mate.
+    Mate { position: DVec3, velocity: DVec3 },
+}
+
+/// The body-frame coordinates (forward, left, up) of `p` relative to the centre of mass.
+fn local(me: &SelfView, p: DVec3) -> DVec3 {
+    let r = p - me.frame.com;
+    DVec3::new(r.dot(me.frame.forward), r.dot(me.frame.left), r.dot(me.frame.up))
+}
+
+/// The *avoid* focus if anything is inside the collision sensitivity box: the nearest such
+/// thing, and constraints from all of them (one off to the left forbids a left turn, below
+/// forbids diving, and so on).
+pub fn collision(me: &SelfView, h: &Habits, world: &Surroundings) -> Option<Focus> {
+    let bl = me.length;
+    let [bx, by, bz] = h.sensitivity_box.map(|b| b * bl);
+    let ahead = bx + me.velocity.dot(me.frame.forward).max(0.0) * LOOKAHEAD_S;
+    let com = me.frame.com;
+    let tank = world.tank;
+    let (floor, _) = tank.seabed_at(com.x, com.y);
+    let size = tank.size;
+    let walls = [
+        DVec3::new(0.0, com.y, com.z),
+        DVec3::new(size.x, com.y, com.z),
+        DVec3::new(com.x, 0.0, com.z),
+        DVec3::new(com.x, size.y, com.z),
+        DVec3::new(com.x, com.y, floor),
+        DVec3::new(com.x, com.y, size.z),
+    ];
+    let rocks = world.senses.obstacles.iter().map(|o| me.snout + o.direction * o.distance);
+    let mut best: Option<(f64, Focus)> = None;
+    let mut cons = Constraints::default();
+    let mut consider = |p: DVec3, v: DVec3, fish: bool, front: f64| {
+        let l = local(me, p);
+        if l.x < -bx || l.x > front || l.y.abs() > by || l.z.abs() > bz {
+            return;
+        }
+        if l.y > 0.25 * by {
+            cons.no_left = true;
+        }
+        if l.y < -0.25 * by {
+            cons.no_right = true;
+        }
+        if l.z > 0.25 * bz {
+            cons.no_up = true;
+        }
+        if l.z < -0.25 * bz {
+            cons.no_down = true;
+        }
+        let d = l.length();
+        if best.as_ref().is_none_or(|(b, _)| d < *b) {
+            let f = Focus::Avoid { point: p, velocity: v, fish, constraints: Constraints::default() };
+            best = Some((d, f));
+        }
+    };
+    for p in walls.into_iter().chain(rocks) {
+        consider(p, DVec3::ZERO, false, ahead);
+    }
+    for p in world.senses.percepts.iter().filter(|p| p.kind == PerceptKind::Fish) {
+        consider(p.position, p.velocity.as_dvec3(), true, bx);
+    }
+    best.map(|(_, f)| match f {
+        Focus::Avoid { point, velocity, fish, .. } => {
+            Focus::Avoid { point, velocity, fish, constraints: cons }
+        }
+        other => other,
+    })
+}
+
+fn is_fish(p: &Percept) -> bool {
+    p.kind == PerceptKind::Fish
+}
+
+fn is_food(p: &Percept) -> bool {
+    matches!(p.kind, PerceptKind::Food | PerceptKind::Bait)
+}
+
+fn target_of(p: &Percept) -> Target {
+    if is_fish(p) {
+        Target::Fish { index: p.index, generation: p.generation }
+    } else {
+        Target::Food { index: p.index, generation: p.generation }
+    }
+}
+
+fn matches(p: &Percept, t: Target) -> bool {
+    match t {
+        Target::Fish { index, generation } => is_fish(p) && p.index == index && p.generation == generation,
+        Target::Food { index, generation } => is_food(p) && p.index == index && p.generation == generation,
+    }
+}
+
+fn food_focus(p: &Percept) -> Focus {
+    Focus::Food { position: p.position, velocity: p.velocity.as_dvec3(), fish: is_fish(p) }
+}
+
+/// The focus on `target` if it is still perceived (for resuming a remembered intention):
+/// food for a food particle or bait, food (prey) or a mate for a fish, by `mate`.
+pub fn locate(world: &Surroundings, target: Target, mate: bool) -> Option<Focus> {
+    let p = world.senses.percepts.iter().find(|p| matches(p, target))?;
+    Some(if mate {
+        Focus::Mate { position: p.position, velocity: p.velocity.as_dvec3() }
+    } else {
+        food_focus(p)
+    })
+}
+
+/// Picks the candidate of least cost, keeping `current` unless another is cheaper by more
+/// than `threshold` (§5's persistence: l_c − l_n > threshold switches target).
+fn choose<'a>(
+    candidates: impl Iterator<Item = (&'a Percept, f64)>,
+    current: Option<Target>,
+    threshold: f64,
+) -> Option<&'a Percept> {
+    let mut best: Option<(&Percept, f64)> = None;
+    let mut cur: Option<(&Percept, f64)> = None;
+    for (p, c) in candidates {
+        if current.is_some_and(|t| matches(p, t)) {
+            cur = Some((p, c));
+        }
+        if best.is_none_or(|(_, b)| c < b) {
+            best = Some((p, c));
+        }
+    }
+    match (cur, best) {
+        (Some((cp, cc)), Some((_, bc))) if cc - bc <= threshold => Some(cp),
+        (_, b) => b.map(|(p, _)| p),
+    }
+}
+
+/// Predator's cost of prey k (§6.1): C_k = d_k(1 + β₁S_k + β₂E_k/π), d_k from the mouth to
+/// the prey's centre, S_k = 1 if another fish of its species is within two of its body
+/// lengths (it is in a school), E_k the angle between the predator's heading and the prey.
+pub fn prey_cost(me: &SelfView, p: &Percept, all: &[Percept]) -> f64 {
+    let to = p.position - me.snout;
+    let d = to.length();
+    let school = all.iter().any(|q| {
+        is_fish(q)
+            && q.species == p.species
+            && (q.index, q.generation) != (p.index, p.generation)
+            && q.position.distance(p.position) < 2.0 * p.size as f64
+    });
+    let e = me.frame.forward.angle_between(to.normalize_or_zero()).clamp(0.0, std::f64::consts::PI);
+    d * (1.0 + BETA1 * f64::from(u8::from(school)) + BETA2 * e / std::f64::consts::PI)
+}
+
+/// The *eat* focus: for a predator the prey of least cost C_k; for others the nearest food
+/// particle or bait, by mouth distance. Persistence applies (`current`).
+pub fn food(
+    me: &SelfView,
+    h: &Habits,
+    kind: Kind,
+    world: &Surroundings,
+    current: Option<Target>,
+) -> Option<(Target, Focus)> {
+    let all = &world.senses.percepts;
+    let threshold = h.persistence * me.length;
+    let chosen = if kind == Kind::Predator {
+        let prey = all.iter().filter(|p| {
+            is_fish(p) && world.species.get(p.species as usize).is_some_and(|s| s.kind != Kind::Predator)
+        });
+        choose(prey.map(|p| (p, prey_cost(me, p, all))), current, threshold)
+    } else {
+        let food = all.iter().filter(|p| is_food(p));
+        choose(food.map(|p| (p, p.position.distance(me.snout))), current, threshold)
+    }?;
+    Some((target_of(chosen), food_focus(chosen)))
+}
+
+/// The *mate* focus (§6.3): a male prefers females of his own species (others cost double)
+/// and closer ones; a female prefers larger males, then closer ones. `males` gives each
+/// fish slot's sex. Persistence applies.
+pub fn mate(
+    me: &SelfView,
+    h: &Habits,
+    world: &Surroundings,
+    males: &[bool],
+    current: Option<Target>,
+) -> Option<(Target, Focus)> {
+    let all = &world.senses.percepts;
+    let candidates = all.iter().filter(|p| {
+        is_fish(p)
+            && males.get(p.index as usize).is_some_and(|&m| m != me.male)
+            && world.species.get(p.species as usize).is_some_and(|s| s.kind != Kind::Predator)
+    });
+    let cost = |p: &Percept| {
+        let d = p.position.distance(me.frame.com);
+        let species = if p.species as usize == me.species { 1.0 } else { 2.0 };
+        if me.male {
+            d * species
+        } else {
+            // Size dominates: a male twice as large is preferred from eight times as far.
+            d * species * (me.length / p.size.max(1e-3) as f64).powi(3)
+        }
+    };
+    let chosen = choose(candidates.map(|p| (p, cost(p))), current, h.persistence * me.length)?;
+    Some((target_of(chosen), Focus::Mate { position: chosen.position, velocity: chosen.velocity.as_dvec3() }))
+}
+
+/// The *school* focus: the fishes of the same species in sight, or none.
+pub fn school(me: &SelfView, world: &Surroundings) -> Option<Focus> {
+    let mut n = 0u32;
+    let mut centre = DVec3::ZERO;
+    let mut heading = DVec3::ZERO;
+    let mut nearest: Option<(f64, DVec3)> = None;
+    for p in world.senses.percepts.iter().filter(|p| is_fish(p) && p.species as usize == me.species) {
+        n += 1;
+        centre += p.position;
+        heading += p.velocity.as_dvec3().normalize_or_zero();
+        let d = p.position.distance(me.frame.com);
+        if nearest.is_none_or(|(b, _)| d < b) {
+            nearest = Some((d, p.position));
+        }
+    }
+    let (_, nearest) = nearest?;
+    Some(Focus::School { centre: centre / n as f64, heading: heading.normalize_or_zero(), nearest, count: n })
+}

@@ -1,0 +1,445 @@
+//! The mind (paper §4, §5; DESIGN §6): habits, the mental state H, L, F, the intention
+//! generator of Fig. 5 with its single-item memory and persistence, and the focuser.
+//!
+//! Everything here is a pure function of a fish's [`Senses`], its body frame and a small
+//! [`MindState`]; the world's mind stage calls [`think`] once per fish per step.
+//!
+//! **Units of the paper's constants.** The paper states its formulas per simulation step and
+//! its distances in unnamed units. Shoal reads them as follows (the constants themselves are
+//! kept exactly as the paper gives them, in [`crate::scene::model::Mind`]):
+//!
+//! - **Time**: Δt_H and Δt_L are counted in *paper steps* of [`PAPER_STEP_S`] = 0.055 s,
+//!   the paper's own time step and the only time scale it states, whatever Shoal's `dt`. So
+//!   p₀ = 0.00067 per paper step is 0.0122 per second: a fish that ate its fill (nₑ = α) is
+//!   hungry again (H > r = 0.3) after 25 s and fully hungry after 82 s; p₁ = 0.0025 is
+//!   0.045 per second, libido saturating 22 s after mating for a sated fish. Counting Shoal
+//!   steps instead (1/60 s) would make every fish 3.3 times as ravenous, and would change its
+//!   appetite with the time step.
+//! - **Distance**: D₀ = 100 is read in centimetres ([`PAPER_LENGTH_M`] = 0.01 m), so D₀ is
+//!   one metre: a predator within 1 m makes fear saturate (Fⁱ = 1, 2 body lengths of the
+//!   0.5 m built-in predator, 5 of the 0.2 m prey); the built-in prey's f₁ = 0.5 is crossed at
+//!   2 m and its f₀ = 0.2 at 5 m, beyond its 2.4 m sight, so any predator it sees makes it
+//!   take evasive action, schooling while the predator is over 2 m away and escaping when it
+//!   closes in (a school scatters). Read in metres, D₀ would saturate fear across the whole
+//!   tank; in millimetres, fear would reach f₀ only at half a metre, too late to flee.
+//!
+//! **Hunger's nₑ.** The paper's nₑ(t) is "the amount of food consumed"; Shoal keeps it as the
+//! food still in the stomach at the last meal: each particle (or prey) eaten sets
+//! nₑ ← nₑ·R(Δt_H) + 1 and Δt_H ← 0, so H = 1 − nₑR(Δt_H)/α with R clamped to [0, 1]. A fish
+//! starts with an empty stomach (nₑ = 0, H = 1), as the paper's nₑ(0) = 0.
+
+pub mod focus;
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+use crate::body::BodyFrame;
+use crate::scene::model::{Kind, LightHabit, Mind as Constants, SpeciesDef, TemperatureHabit};
+use crate::senses::{PerceptKind, Senses};
+use crate::world::water::Tank;
+pub use focus::{Constraints, Focus};
+
+/// The paper's time step, seconds: Δt_H and Δt_L are counted in these.
+pub const PAPER_STEP_S: f64 = 0.055;
+/// The paper's unit of length, metres (read as centimetres).
+pub const PAPER_LENGTH_M: f64 = 0.01;
+/// Predator target cost weights of §6.1: C_k = d_k(1 + β₁S_k + β₂E_k/π).
+pub const BETA1: f64 = 0.5;
+pub const BETA2: f64 = 0.2;
+
+/// The set of intentions (Fig. 5), with their recording codes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Intention {
+    #[default]
+    None = 0,
+    Avoid = 1,
+    Escape = 2,
+    School = 3,
+    Eat = 4,
+    Mate = 5,
+    Leave = 6,
+    Wander = 7,
+}
+
+/// Names of the intention codes, in code order (for recordings).
+pub const INTENTION_CODES: [&str; 8] =
+    ["none", "avoid", "escape", "school", "eat", "mate", "leave", "wander"];
+
+impl Intention {
+    /// The recording code.
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+}
+
+/// What an intention is aimed at: a food particle (or the bait) or a fish, by handle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Target {
+    Food { index: u32, generation: u32 },
+    Fish { index: u32, generation: u32 },
+}
+
+/// The single-item short-term memory (§5): an interrupted eat or mate intention and its
+/// target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Memory {
+    pub intention: Intention,
+    pub target: Target,
+}
+
+/// Species-level mind: kind, habits, constants and the collision sensitivity box.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpeciesMind {
+    pub kind: Kind,
+    pub likes_light: LightHabit,
+    pub likes_temperature: TemperatureHabit,
+    pub schools: bool,
+    pub constants: Constants,
+    /// Half extents of the collision sensitivity box `[forward, sideways, vertical]`, body
+    /// lengths, about the centre of mass.
+    pub sensitivity_box: [f64; 3],
+    /// Ambient light below which the water counts as dark, in [0, 1].
+    pub dark_below: f64,
+    /// Temperature below which the water counts as cold, °C.
+    pub cold_below: f64,
+}
+
+impl SpeciesMind {
+    /// The mind of a scene species.
+    pub fn from_def(def: &SpeciesDef) -> Self {
+        Self {
+            kind: def.kind,
+            likes_light: def.habits.likes_light,
+            likes_temperature: def.habits.likes_temperature,
+            schools: def.habits.schools,
+            constants: def.mind,
+            sensitivity_box: def.sensitivity_box,
+            dark_below: 0.5,
+            cold_below: 20.0,
+        }
+    }
+
+    /// The mind of the built-in species called `name`, or of the built-in pacifist `default`
+    /// when no built-in has that name.
+    pub fn builtin(name: &str) -> Self {
+        let def = crate::scene::species::builtin(name)
+            .or_else(|| crate::scene::species::builtin("default"))
+            .expect("the default built-in exists");
+        Self::from_def(&def)
+    }
+}
+
+/// Habits of one fish (§4.1), copied from its species when it is added and free to differ
+/// per fish. (Sex is `Fish::male` and size the species' body length.)
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Habits {
+    pub likes_light: LightHabit,
+    pub likes_temperature: TemperatureHabit,
+    pub schools: bool,
+    /// Switch to a new target only if it is this much closer, body lengths (§5: near 0 =
+    /// fickle, large = devoted).
+    pub persistence: f64,
+    /// Half extents of the collision sensitivity box, body lengths.
+    pub sensitivity_box: [f64; 3],
+}
+
+impl Habits {
+    pub fn of(sm: &SpeciesMind) -> Self {
+        Self {
+            likes_light: sm.likes_light,
+            likes_temperature: sm.likes_temperature,
+            schools: sm.schools,
+            persistence: sm.constants.persistence,
+            sensitivity_box: sm.sensitivity_box,
+        }
+    }
+}
+
+/// One fish's mind between steps. Written by the mind stage (mental state, intention, focus)
+/// and the behavior stage (its clocks and random stream).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MindState {
+    pub habits: Habits,
+    /// nₑ: food in the stomach at the last meal, particles (or prey).
+    pub stomach: f64,
+    /// Δt_H: seconds since the last meal.
+    pub since_meal: f64,
+    /// Δt_L: seconds since the last mating.
+    pub since_mating: f64,
+    pub hunger: f64,
+    pub libido: f64,
+    pub fear: f64,
+    pub intention: Intention,
+    /// Target of the current eat or mate intention.
+    pub target: Option<Target>,
+    pub memory: Option<Memory>,
+    /// What the focuser passed to the behavior routines this step.
+    pub focus: Focus,
+    /// Behavior routine code of this step (see [`crate::behavior::BEHAVIOR_CODES`]).
+    pub behavior: u8,
+    /// Seconds until the wandering routine picks a new random turn.
+    pub wander_timer: f64,
+    /// The fish's own random stream (splitmix64 state), so behavior is deterministic and
+    /// independent of the thread count.
+    pub rng: u64,
+}
+
+impl MindState {
+    /// A fresh mind: an empty stomach (H = 1), no intention, a random stream from `seed`.
+    pub fn new(habits: Habits, seed: u64) -> Self {
+        Self {
+            habits,
+            stomach: 0.0,
+            since_meal: 0.0,
+            since_mating: 0.0,
+            hunger: 1.0,
+            libido: 0.0,
+            fear: 0.0,
+            intention: Intention::None,
+            target: None,
+            memory: None,
+            focus: Focus::None,
+            behavior: 0,
+            wander_timer: 0.0,
+            rng: seed ^ 0x9e37_79b9_7f4a_7c15,
+        }
+    }
+
+    /// A uniform number in [0, 1) from the fish's own stream.
+    pub fn random(&mut self) -> f64 {
+        self.rng = self.rng.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.rng;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The fish ate `amount` (particles or prey): nₑ ← nₑR(Δt_H) + amount, Δt_H ← 0.
+    pub fn eat(&mut self, c: &Constants, amount: f64) {
+        self.stomach = self.stomach * digestion(c, self.since_meal) + amount;
+        self.since_meal = 0.0;
+        self.hunger = hunger(c, self.stomach, self.since_meal);
+    }
+
+    /// The fish mated: Δt_L ← 0.
+    pub fn mated(&mut self) {
+        self.since_mating = 0.0;
+    }
+}
+
+/// R(Δt) = 1 − p₀Δt with Δt in paper steps, clamped to [0, 1]: the fraction of a meal still
+/// undigested `seconds` after it.
+pub fn digestion(c: &Constants, seconds: f64) -> f64 {
+    (1.0 - c.p0 * seconds / PAPER_STEP_S).clamp(0.0, 1.0)
+}
+
+/// H = min[1 − nₑR(Δt_H)/α, 1], clamped below at 0.
+pub fn hunger(c: &Constants, stomach: f64, since_meal: f64) -> f64 {
+    (1.0 - stomach * digestion(c, since_meal) / c.alpha).clamp(0.0, 1.0)
+}
+
+/// L = min[s(Δt_L)(1 − H), 1] with s(x) = p₁x, x in paper steps.
+pub fn libido(c: &Constants, since_mating: f64, hunger: f64) -> f64 {
+    (c.p1 * since_mating / PAPER_STEP_S * (1.0 - hunger)).clamp(0.0, 1.0)
+}
+
+/// Fear of one predator at `distance` metres: Fⁱ = min(D₀/dⁱ, 1), D₀ in paper units.
+pub fn fear_of(c: &Constants, distance: f64) -> f64 {
+    let d0 = c.d0 * PAPER_LENGTH_M;
+    if distance <= d0 {
+        1.0
+    } else {
+        d0 / distance
+    }
+}
+
+/// F = min[Σ Fⁱ, 1] over the distances to sighted predators, with the index and fear Fᵐ of
+/// the most dangerous (the largest Fⁱ, the first among equals).
+pub fn fear(c: &Constants, distances: impl IntoIterator<Item = f64>) -> (f64, Option<(usize, f64)>) {
+    let mut sum = 0.0;
+    let mut most: Option<(usize, f64)> = None;
+    for (i, d) in distances.into_iter().enumerate() {
+        let f = fear_of(c, d);
+        sum += f;
+        if most.is_none_or(|(_, m)| f > m) {
+            most = Some((i, f));
+        }
+    }
+    (sum.min(1.0), most)
+}
+
+/// Whether the ambient light and temperature suit the habits (§5: wander if content,
+/// otherwise leave).
+pub fn content(h: &Habits, sm: &SpeciesMind, light: f64, temperature: f64) -> bool {
+    let light_ok = match h.likes_light {
+        LightHabit::Bright => light >= sm.dark_below,
+        LightHabit::Dark => light < sm.dark_below,
+        LightHabit::Indifferent => true,
+    };
+    let temp_ok = match h.likes_temperature {
+        TemperatureHabit::Warm => temperature >= sm.cold_below,
+        TemperatureHabit::Cold => temperature < sm.cold_below,
+        TemperatureHabit::Indifferent => true,
+    };
+    light_ok && temp_ok
+}
+
+/// What the mind knows of the fish's own body this step.
+#[derive(Debug, Clone, Copy)]
+pub struct SelfView<'a> {
+    /// Slot of this fish (its own percepts never include itself).
+    pub index: u32,
+    pub frame: &'a BodyFrame,
+    /// The snout (eye and mouth), metres.
+    pub snout: DVec3,
+    /// Centre-of-mass velocity, m/s.
+    pub velocity: DVec3,
+    /// Body length, metres.
+    pub length: f64,
+    pub male: bool,
+    pub species: usize,
+}
+
+/// Everything the mind reads besides the fish's own state.
+#[derive(Debug, Clone, Copy)]
+pub struct Surroundings<'a> {
+    pub senses: &'a Senses,
+    /// Minds of every species of the world, by species index.
+    pub species: &'a [SpeciesMind],
+    pub tank: &'a Tank,
+    /// Sex of every fish slot (true for a male), for mate choice.
+    pub males: &'a [bool],
+}
+
+/// Which intentions a kind of fish can have (§6): predators have no fear, school, mate or
+/// leave; pacifists mate but neither school nor escape; prey do all.
+pub fn allows(kind: Kind, i: Intention) -> bool {
+    match kind {
+        Kind::Predator => {
+            !matches!(i, Intention::Escape | Intention::School | Intention::Mate | Intention::Leave)
+        }
+        Kind::Pacifist => !matches!(i, Intention::Escape | Intention::School),
+        Kind::Prey => true,
+    }
+}
+
+/// One step of the mind: advances the clocks by `dt`, updates H, L, F, chooses the intention
+/// (Fig. 5, specialized by kind, §6) and focuses perception on what it needs.
+///
+/// The order: *avoid* if anything is in the collision sensitivity box; else, if F > f₀,
+/// *school* (F_m < f₁ and the fish schools) or *escape*; else, if max(H, L) > r, *eat* or
+/// *mate* (only with a target in sight: a hungry fish that perceives no food goes on); else a
+/// schooling fish that sees a schoolmate *schools* (the inceptive school of §6.2, which
+/// Fig. 5 leaves to the prey's own generator); else *wander* when content with the light and
+/// temperature, *leave* when not.
+pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surroundings, dt: f64) {
+    let c = &sm.constants;
+    st.since_meal += dt;
+    st.since_mating += dt;
+    let kind = sm.kind;
+    st.hunger = hunger(c, st.stomach, st.since_meal);
+    st.libido = if allows(kind, Intention::Mate) { libido(c, st.since_mating, st.hunger) } else { 0.0 };
+
+    // Fear of sighted predators (predators fear none).
+    let predators: Vec<usize> = if kind == Kind::Predator {
+        Vec::new()
+    } else {
+        world
+            .senses
+            .percepts
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| {
+                p.kind == PerceptKind::Fish
+                    && world.species.get(p.species as usize).is_some_and(|s| s.kind == Kind::Predator)
+            })
+            .map(|(i, _)| i)
+            .collect()
+    };
+    let (f, most) = fear(c, predators.iter().map(|&i| world.senses.percepts[i].distance as f64));
+    st.fear = f;
+
+    let previous = st.intention;
+    let previous_target = st.target;
+
+    // 1. Avoid.
+    if let Some(avoid) = focus::collision(me, &st.habits, world) {
+        if matches!(previous, Intention::Eat | Intention::Mate) {
+            if let Some(t) = previous_target {
+                st.memory = Some(Memory { intention: previous, target: t });
+            }
+        }
+        st.intention = Intention::Avoid;
+        st.focus = avoid;
+        return;
+    }
+
+    // 2. Escape or school.
+    if allows(kind, Intention::Escape) && f > c.f0 {
+        let (m, fm) = most.expect("fear above f0 needs a predator");
+        let p = &world.senses.percepts[predators[m]];
+        if matches!(previous, Intention::Eat | Intention::Mate) {
+            if let Some(t) = previous_target {
+                st.memory = Some(Memory { intention: previous, target: t });
+            }
+        }
+        if fm < c.f1 && st.habits.schools {
+            if let Some(school) = focus::school(me, world) {
+                st.intention = Intention::School;
+                st.focus = school;
+                return;
+            }
+        }
+        st.intention = Intention::Escape;
+        st.focus = Focus::Escape { predator: p.position, velocity: p.velocity.as_dvec3() };
+        return;
+    }
+
+    // 3. Eat or mate: resume the remembered intention if its target is still perceived.
+    let urge = st.hunger.max(st.libido);
+    if urge > c.r {
+        let want = if st.hunger >= st.libido { Intention::Eat } else { Intention::Mate };
+        if let Some(mem) = st.memory.take() {
+            if mem.intention == want {
+                if let Some(fc) = focus::locate(world, mem.target, want == Intention::Mate) {
+                    st.intention = want;
+                    st.target = Some(mem.target);
+                    st.focus = fc;
+                    return;
+                }
+            }
+        }
+        let current = if previous == want { previous_target } else { None };
+        let chosen = match want {
+            Intention::Eat => focus::food(me, &st.habits, kind, world, current),
+            _ => focus::mate(me, &st.habits, world, world.males, current),
+        };
+        if let Some((t, fc)) = chosen {
+            st.intention = want;
+            st.target = Some(t);
+            st.focus = fc;
+            return;
+        }
+    } else {
+        st.memory = None;
+    }
+    st.target = None;
+
+    // 4. School with schoolmates in sight.
+    if allows(kind, Intention::School) && st.habits.schools {
+        if let Some(school) = focus::school(me, world) {
+            st.intention = Intention::School;
+            st.focus = school;
+            return;
+        }
+    }
+
+    // 5. Wander or leave.
+    let ok = content(&st.habits, sm, world.senses.light, world.senses.temperature);
+    st.intention = if ok || !allows(kind, Intention::Leave) { Intention::Wander } else { Intention::Leave };
+    st.focus = Focus::None;
+}
+
+#[cfg(test)]
+mod tests;
