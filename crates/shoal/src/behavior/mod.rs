@@ -79,14 +79,17 @@ pub fn heading_error_deg(forward: DVec3, d: DVec3) -> f64 {
     f.perp_dot(t).atan2(f.dot(t)).to_degrees()
 }
 
-/// Pitch command towards a target `d` away: the fins tilt by the elevation (full at 0.4 rad),
-/// nothing under 0.05 rad (the balance controller then holds the fish level).
-pub fn pitch_towards(d: DVec3) -> f64 {
-    let elev = d.z.atan2(DVec2::new(d.x, d.y).length());
+/// Pitch command towards a target `d` away for a body pitched `pitch` radians (nose up):
+/// the fins tilt by the difference between the target's elevation (at most 0.4 rad) and the
+/// body's pitch, full at 0.2 rad, so that a body already nose-up is not pitched further;
+/// nothing when the target is within 0.05 rad of level (the balance controller then holds
+/// the fish level).
+pub fn pitch_towards(d: DVec3, pitch: f64) -> f64 {
+    let elev = d.z.atan2(DVec2::new(d.x, d.y).length()).clamp(-0.4, 0.4);
     if elev.abs() < 0.05 {
         0.0
     } else {
-        (elev / 0.4).clamp(-1.0, 1.0)
+        ((elev - pitch) / 0.2).clamp(-1.0, 1.0)
     }
 }
 
@@ -108,7 +111,7 @@ pub fn chasing_target(b: &BodyView, a: &mut Actuators, target: DVec3, speed: f64
         a.motor.request_turn(a.params, err);
     }
     a.motor.speed = speed;
-    a.motor.pitch = pitch_towards(d);
+    a.motor.pitch = pitch_towards(d, b.frame.pitch());
     d.length()
 }
 

@@ -1,0 +1,179 @@
+//! The minds (paper §4–§6; DESIGN §6, §7), measured in the real world, headless: the mind
+//! and behavior stages drive the fishes only through their motor controllers and mouths.
+
+use glam::DVec3;
+use shoal::body::BodyFrame;
+use shoal::mind::{Intention, Target};
+use shoal::world::food::FoodConfig;
+use shoal::world::obstacles::Rock;
+use shoal::world::water::Tank;
+use shoal::world::{Species, World, WorldEvent};
+
+const BL: f64 = 0.3;
+
+/// A world of one pacifist species (the built-in `default` mind), autonomous, no food.
+fn world(seed: u64) -> World {
+    let sp = Species::default_species().with_length(BL);
+    let mut w =
+        World::with_tank(vec![sp], Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() }, seed);
+    w.set_food(FoodConfig { count: 0, respawn_per_minute: 0.0, sink_speed: 0.0, ..FoodConfig::default() });
+    w.enable_minds();
+    w
+}
+
+fn com(w: &World, i: usize) -> DVec3 {
+    BodyFrame::of(&w.species[w.fish[i].species].body, &w.fish[i].body).com
+}
+
+/// Steps until a particle is eaten or `seconds` pass; the time of the meal.
+fn until_eaten(w: &mut World, seconds: f64) -> Option<f64> {
+    let end = w.time + seconds;
+    while w.time < end {
+        w.step();
+        if w.events.iter().any(|e| matches!(e, WorldEvent::FoodEaten { .. })) {
+            return Some(w.time);
+        }
+    }
+    None
+}
+
+#[test]
+fn a_hungry_fish_finds_and_eats_food_and_hunger_follows_the_formula() {
+    for seed in 0..3u64 {
+        let mut w = world(seed);
+        // Heading away from the food by 0°, 52° and 103°.
+        let a = seed as f64 * 0.9;
+        w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::new(a.cos(), a.sin(), 0.0));
+        w.food.spawn(DVec3::new(12.0, 11.0, 5.3), false);
+        assert_eq!(w.minds[0].hunger, 1.0, "an empty stomach");
+        let t = until_eaten(&mut w, 40.0).unwrap_or_else(|| panic!("seed {seed}: not eaten in 40 s"));
+        assert!(w.food.particles.iter().all(|p| !p.alive));
+        // H falls by 1/α at the meal (α = 4)...
+        let c = w.species_minds[0].constants;
+        let h0 = w.minds[0].hunger;
+        assert!((h0 - (1.0 - 1.0 / c.alpha)).abs() < 1e-9, "seed {seed}: H after the meal {h0}");
+        // ...and rises with time as H = 1 − nₑR(Δt)/α, R(x) = 1 − p₀x, x in 0.055 s steps.
+        for _ in 0..20 * 60 {
+            w.step();
+        }
+        let dt = w.time - t;
+        let want = 1.0 - (1.0 - c.p0 * dt / 0.055) / c.alpha;
+        let h = w.minds[0].hunger;
+        assert!((h - want).abs() < 1e-9, "seed {seed}: H {h} after {dt:.2} s, formula {want}");
+        assert!(h > h0 + 0.05);
+        eprintln!("seed {seed}: eaten at {t:.1} s; H {h0:.3} then {h:.3} after {dt:.1} s");
+    }
+}
+
+/// A hungry fish at (7, 10, 5) and food at (13, 10, 5) with a rock of radius 1 m between.
+fn rock_between(seed: u64) -> (World, DVec3) {
+    let mut w = world(seed);
+    let centre = DVec3::new(10.0, 10.0 + 0.15 * seed as f64 - 0.2, 5.0);
+    w.rocks.push(Rock::Sphere { centre, radius: 1.0 });
+    w.add_fish(0, DVec3::new(7.0, 10.0, 5.0), DVec3::X);
+    w.food.spawn(DVec3::new(13.0, 10.0, 5.0), false);
+    (w, centre)
+}
+
+#[test]
+fn a_fish_heading_at_a_rock_turns_away_never_touches_it_and_reaches_the_food() {
+    for seed in 0..4u64 {
+        let (mut w, centre) = rock_between(seed);
+        let mut closest = f64::MAX;
+        let mut avoided = false;
+        let mut eaten = None;
+        for _ in 0..90 * 60 {
+            w.step();
+            for x in &w.fish[0].body.x {
+                closest = closest.min(x.distance(centre) - 1.0);
+            }
+            avoided |= w.minds[0].intention == Intention::Avoid;
+            if w.events.iter().any(|e| matches!(e, WorldEvent::FoodEaten { .. })) {
+                eaten = Some(w.time);
+                break;
+            }
+        }
+        eprintln!("seed {seed}: closest node {closest:.3} m from the rock, eaten at {eaten:?}");
+        assert!(avoided, "seed {seed}: never avoided");
+        // Never touched: every node stayed at least a sixth of a body length off the rock,
+        // and contact resolution never had to push one out.
+        assert!(closest > BL / 6.0, "seed {seed}: a node came within {closest:.3} m");
+        assert_eq!(w.health.rock_contacts, 0, "seed {seed}");
+        assert_eq!(w.health.obstacle_penetrations, 0, "seed {seed}");
+        assert!(eaten.is_some(), "seed {seed}: the food behind the rock was not reached in 90 s");
+    }
+}
+
+#[test]
+fn an_eat_intention_interrupted_by_avoid_resumes_the_same_target() {
+    for seed in 0..3u64 {
+        let (mut w, _) = rock_between(seed);
+        let first = Some(Target::Food { index: 0, generation: 0 });
+        // Chase until the rock interrupts.
+        let mut steps = 0;
+        while w.minds[0].intention != Intention::Avoid {
+            assert_eq!(w.minds[0].target.filter(|_| steps > 0), first.filter(|_| steps > 0));
+            w.step();
+            steps += 1;
+            assert!(steps < 30 * 60, "seed {seed}: the rock never interrupted");
+        }
+        // A decoy much closer than the remembered food (by more than the persistence of one
+        // body length): a fish without memory would take it.
+        let snout = w.fish[0].body.x[0];
+        let decoy_at = snout + (snout - com(&w, 0)).normalize() * -2.0 * BL + DVec3::Z * 0.1;
+        let decoy = w.food.spawn(decoy_at, false);
+        while w.minds[0].intention == Intention::Avoid {
+            w.step();
+        }
+        assert_eq!(w.minds[0].intention, Intention::Eat, "seed {seed}");
+        assert_eq!(w.minds[0].target, first, "seed {seed}: resumed {:?}, decoy {decoy:?}", w.minds[0].target);
+    }
+}
+
+#[test]
+fn autonomous_fishes_step_identically_on_any_thread_count() {
+    let build = || {
+        let mut w = world(11);
+        w.rocks.push(Rock::Sphere { centre: DVec3::new(10.0, 10.0, 5.0), radius: 1.0 });
+        w.set_food(FoodConfig { count: 10, ..FoodConfig::default() });
+        for i in 0..12 {
+            let a = i as f64 * 0.5;
+            w.add_fish(
+                0,
+                DVec3::new(5.0 + i as f64, 6.0 + (i % 3) as f64 * 3.0, 5.0),
+                DVec3::new(a.cos(), a.sin(), 0.0),
+            );
+        }
+        w
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let mut w = build();
+        for _ in 0..600 {
+            pool.install(|| w.step());
+        }
+        w
+    };
+    let (a, b) = (run(1), run(2));
+    for (x, y) in a.fish.iter().zip(&b.fish) {
+        assert_eq!(x.body, y.body);
+        assert_eq!(x.motor, y.motor);
+    }
+    assert_eq!(a.minds, b.minds);
+    let intentions: std::collections::BTreeSet<u8> = a.minds.iter().map(|m| m.intention.code()).collect();
+    assert!(intentions.iter().all(|&c| c > 0), "every fish has an intention: {intentions:?}");
+    assert!(a.mind_stage_times.mind > 0.0 && a.mind_stage_times.behave > 0.0);
+}
+
+#[test]
+fn a_hand_built_world_is_not_autonomous() {
+    let sp = Species::default_species().with_length(BL);
+    let mut w = World::with_tank(vec![sp], Tank::default(), 0);
+    w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::X);
+    w.fish[0].motor.speed = 0.7;
+    for _ in 0..60 {
+        w.step();
+    }
+    assert_eq!(w.fish[0].motor.speed, 0.7, "the caller's command stands");
+    assert_eq!(w.minds[0].intention, Intention::None);
+}
