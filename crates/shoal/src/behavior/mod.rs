@@ -44,6 +44,9 @@ pub enum Behavior {
 
 /// Heading error above which chasing-target calls a turn-MC, degrees.
 pub const TURN_THRESHOLD_DEG: f64 = 15.0;
+/// Heading error above which a schooling fish turns, degrees: larger than chasing's, since
+/// every turn-MC costs a schooling fish speed and formation.
+pub const SCHOOL_TURN_THRESHOLD_DEG: f64 = 25.0;
 /// Cruising swim-MC parameter of wandering.
 pub const WANDER_SPEED: f64 = 0.5;
 /// Swim-MC parameter of leaving.
@@ -105,9 +108,14 @@ fn turn(a: &mut Actuators, angle: f64) {
 /// chasing-target: swim at `speed` towards `target`, turning when the heading error exceeds
 /// the threshold; returns the distance from the snout to the target.
 pub fn chasing_target(b: &BodyView, a: &mut Actuators, target: DVec3, speed: f64) -> f64 {
+    chase_with(b, a, target, speed, TURN_THRESHOLD_DEG)
+}
+
+/// chasing-target with another turn threshold, degrees.
+fn chase_with(b: &BodyView, a: &mut Actuators, target: DVec3, speed: f64, threshold: f64) -> f64 {
     let d = target - b.snout;
     let err = heading_error_deg(b.frame.forward, d);
-    if err.abs() > TURN_THRESHOLD_DEG && !a.motor.turning() {
+    if err.abs() > threshold && !a.motor.turning() {
         a.motor.request_turn(a.params, err);
     }
     a.motor.speed = speed;
@@ -164,14 +172,14 @@ pub fn behave(st: &mut MindState, b: &BodyView, traits: &SpeciesTraits, a: &mut 
     st.behavior = routine as u8;
 }
 
-/// avoiding-static-obstacle and avoiding-fish: turn away from the obstacle's side (a turn of
-/// 90° if it is ahead, 45° if beside), subject to the focuser's constraints; pitch away from
+/// avoiding-static-obstacle and avoiding-fish: turn away from the obstacle's side (from a rock
+/// or wall 90° if it is ahead, 45° if beside; from a fish 30°), subject to the focuser's constraints; pitch away from
 /// one above or below; slow down for a fish ahead, brake if boxed in.
 pub fn avoiding(b: &BodyView, a: &mut Actuators, point: DVec3, _velocity: DVec3, fish: bool, c: Constraints) {
     let f = b.frame;
     let r = point - f.com;
     let l = DVec3::new(r.dot(f.forward), r.dot(f.left), r.dot(f.up));
-    a.motor.speed = if fish && l.x > 0.0 { 0.3 } else { 0.5 };
+    a.motor.speed = if fish && l.x > 0.0 { 0.2 } else { 0.5 };
     let vertical = l.z.abs() > l.y.abs().max(l.x);
     if vertical {
         a.motor.pitch = if l.z < 0.0 && !c.no_up {
@@ -197,7 +205,15 @@ pub fn avoiding(b: &BodyView, a: &mut Actuators, point: DVec3, _velocity: DVec3,
     if c.no_left && c.no_right {
         a.motor.brake = 1.0;
     }
-    let angle = if l.x > 0.0 { 90.0 } else { 45.0 };
+    // A rock or wall: 90° if ahead, 45° if beside. A fish moves on, and a large turn away from
+    // a neighbour would break a school's formation: 30°.
+    let angle = if fish {
+        30.0
+    } else if l.x > 0.0 {
+        90.0
+    } else {
+        45.0
+    };
     turn(a, if left { angle } else { -angle });
 }
 
@@ -220,11 +236,19 @@ pub fn eating_food(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, food
     }
 }
 
-/// escaping: swim at full speed straight away from the predator.
+/// escaping: swim at full speed away from the predator, turning by at most 90° at a time (one
+/// turn-MC, the quickest), so that a predator ahead is fled sideways at once rather than after
+/// a slow about-turn.
 pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3) {
     let away = (b.frame.com - predator).normalize_or_zero();
     let away = if away == DVec3::ZERO { b.frame.forward } else { away };
-    chasing_target(b, a, b.frame.com + away * 5.0 * b.length, 1.0);
+    let err = heading_error_deg(b.frame.forward, away);
+    if err.abs() > TURN_THRESHOLD_DEG {
+        // A turn under way to the other side (wandering's, say) is replaced.
+        turn(a, err.clamp(-90.0, 90.0));
+    }
+    a.motor.speed = 1.0;
+    a.motor.pitch = pitch_towards(away, b.frame.pitch());
 }
 
 /// schooling (Fig. 8): match the schoolmates' mean heading, close up on their centre when
@@ -251,7 +275,7 @@ pub fn schooling(b: &BodyView, a: &mut Actuators, centre: DVec3, heading: DVec3,
     } else {
         0.6
     };
-    chasing_target(b, a, b.snout + dir * 3.0 * bl, speed);
+    chase_with(b, a, b.snout + dir * 3.0 * bl, speed, SCHOOL_TURN_THRESHOLD_DEG);
 }
 
 /// wandering and leaving: swim at `speed`, sending a random turn of up to `max_turn` degrees

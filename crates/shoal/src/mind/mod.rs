@@ -46,6 +46,10 @@ pub const PAPER_LENGTH_M: f64 = 0.01;
 /// Predator target cost weights of §6.1: C_k = d_k(1 + β₁S_k + β₂E_k/π).
 pub const BETA1: f64 = 0.5;
 pub const BETA2: f64 = 0.2;
+/// Seconds an *escape* goes on after the predator was last seen, from where it was: a prey
+/// fleeing straight away puts its predator in the 60° blind cone behind it, and without this
+/// it would stop fleeing as soon as it began (a choice: the paper does not say).
+pub const ESCAPE_MEMORY_S: f64 = 3.0;
 
 /// The set of intentions (Fig. 5), with their recording codes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -159,6 +163,10 @@ impl Habits {
 /// and the behavior stage (its clocks and random stream).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MindState {
+    /// Whether this fish's mind drives it (in an autonomous world); when false the mind and
+    /// behavior stages leave the fish to whoever sets its motor commands.
+    #[serde(default = "yes")]
+    pub enabled: bool,
     pub habits: Habits,
     /// nₑ: food in the stomach at the last meal, particles (or prey).
     pub stomach: f64,
@@ -173,6 +181,10 @@ pub struct MindState {
     /// Target of the current eat or mate intention.
     pub target: Option<Target>,
     pub memory: Option<Memory>,
+    /// The predator last fled from and the seconds the escape still goes on without sight of
+    /// it ([`ESCAPE_MEMORY_S`]).
+    #[serde(default)]
+    pub threat: Option<(DVec3, f64)>,
     /// What the focuser passed to the behavior routines this step.
     pub focus: Focus,
     /// Behavior routine code of this step (see [`crate::behavior::BEHAVIOR_CODES`]).
@@ -188,6 +200,7 @@ impl MindState {
     /// A fresh mind: an empty stomach (H = 1), no intention, a random stream from `seed`.
     pub fn new(habits: Habits, seed: u64) -> Self {
         Self {
+            enabled: true,
             habits,
             stomach: 0.0,
             since_meal: 0.0,
@@ -198,6 +211,7 @@ impl MindState {
             intention: Intention::None,
             target: None,
             memory: None,
+            threat: None,
             focus: Focus::None,
             behavior: 0,
             wander_timer: 0.0,
@@ -226,6 +240,10 @@ impl MindState {
     pub fn mated(&mut self) {
         self.since_mating = 0.0;
     }
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// R(Δt) = 1 − p₀Δt with Δt in paper steps, clamped to [0, 1]: the fraction of a meal still
@@ -393,8 +411,18 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
         }
         st.intention = Intention::Escape;
         st.focus = Focus::Escape { predator: p.position, velocity: p.velocity.as_dvec3() };
+        st.threat = Some((p.position, ESCAPE_MEMORY_S));
         return;
     }
+    if let Some((at, left)) = st.threat {
+        if left > dt && allows(kind, Intention::Escape) && predators.is_empty() {
+            st.threat = Some((at, left - dt));
+            st.intention = Intention::Escape;
+            st.focus = Focus::Escape { predator: at, velocity: DVec3::ZERO };
+            return;
+        }
+    }
+    st.threat = None;
 
     // 3. Eat or mate: resume the remembered intention if its target is still perceived.
     let urge = st.hunger.max(st.libido);

@@ -522,7 +522,7 @@ impl World {
         let (fish, senses) = (&self.fish, &self.senses);
         self.minds.par_iter_mut().enumerate().for_each(|(i, st)| {
             let f = &fish[i];
-            if !f.alive {
+            if !f.alive || !st.enabled {
                 return;
             }
             let sp = &species[f.species];
@@ -546,8 +546,11 @@ impl World {
     fn behave(&mut self) {
         let dt = self.dt();
         let species = &self.species;
-        self.fish.par_iter_mut().zip(self.minds.par_iter_mut()).filter(|(f, _)| f.alive).for_each(
-            |(f, st)| {
+        self.fish
+            .par_iter_mut()
+            .zip(self.minds.par_iter_mut())
+            .filter(|(f, st)| f.alive && st.enabled)
+            .for_each(|(f, st)| {
                 let sp = &species[f.species];
                 let frame = BodyFrame::of(&sp.body, &f.body);
                 let view = BodyView {
@@ -559,8 +562,7 @@ impl World {
                 let mut act =
                     Actuators { params: &sp.motor, motor: &mut f.motor, mouth_open: &mut f.mouth_open };
                 behavior::behave(st, &view, &sp.traits, &mut act, dt);
-            },
-        );
+            });
     }
 
     /// Meals of this step into the eaters' stomachs (nₑ of §4.2), in event order.
