@@ -293,3 +293,77 @@ fn schooling_prey_align_and_keep_about_a_body_length_apart() {
 fn heading_of(w: &World, i: usize) -> DVec3 {
     BodyFrame::of(&w.species[w.fish[i].species].body, &w.fish[i].body).forward
 }
+
+/// Whether two fishes' bodies interpenetrate: some node of one within a tenth of a body
+/// length of a node of the other (the bodies are about a fifth of a body length thick, so
+/// nodes that close mean the surfaces cross).
+fn touching(w: &World, i: usize, j: usize) -> bool {
+    let (a, b) = (&w.fish[i].body.x, &w.fish[j].body.x);
+    a.iter().any(|p| b.iter().any(|q| p.distance(*q) < 0.1 * BL))
+}
+
+#[test]
+fn thirty_fishes_among_five_rocks_stay_out_of_them_and_rarely_touch_each_other() {
+    let mut w = world(5);
+    for (k, c) in [(6.0, 6.0), (14.0, 6.0), (10.0, 10.0), (6.0, 14.0), (14.0, 14.0)].iter().enumerate() {
+        w.rocks.push(Rock::Sphere { centre: DVec3::new(c.0, c.1, 3.0 + k as f64), radius: 1.2 });
+    }
+    // Plankton that floats (no settling), so that no meal lies on a rock or the seabed.
+    w.set_food(FoodConfig { count: 20, sink_speed: 0.0, ..FoodConfig::default() });
+    let n = 30;
+    for i in 0..n {
+        let a = i as f64 * 1.3;
+        let p =
+            DVec3::new(2.0 + (i % 6) as f64 * 3.2, 2.0 + (i / 6) as f64 * 3.5, 2.0 + (i % 4) as f64 * 1.8);
+        w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0));
+    }
+    let seconds = 300.0;
+    let mut touching_now = std::collections::BTreeSet::new();
+    let (mut episodes, mut meals, mut intentions) = (0u64, 0u64, [0u64; 8]);
+    let (mut wall, mut surface) = (0u64, 0u64);
+    let s = w.tank.size;
+    let near_wall =
+        |x: &DVec3| x.x.min(x.y).min(x.z).min(s.x - x.x).min(s.y - x.y).min(s.z - x.z) < 0.02 * BL;
+    for _ in 0..(seconds * 60.0) as usize {
+        w.step();
+        meals += w.events.iter().filter(|e| matches!(e, WorldEvent::FoodEaten { .. })).count() as u64;
+        for m in &w.minds {
+            intentions[m.intention.code() as usize] += 1;
+        }
+        let coms: Vec<DVec3> = (0..n).map(|i| com(&w, i)).collect();
+        for i in 0..n {
+            if w.fish[i].body.x.iter().any(|x| x.z > s.z - 0.02 * BL) {
+                surface += 1;
+            }
+            wall += u64::from(w.fish[i].body.x.iter().any(near_wall));
+            for j in i + 1..n {
+                let t = coms[i].distance(coms[j]) < 1.5 * BL && touching(&w, i, j);
+                if t && touching_now.insert((i, j)) {
+                    episodes += 1;
+                } else if !t {
+                    touching_now.remove(&(i, j));
+                }
+            }
+        }
+    }
+    let fish_seconds = n as f64 * seconds;
+    let per60 = episodes as f64 / fish_seconds * 60.0;
+    eprintln!(
+        "{n} fishes, 5 rocks, {seconds} s: rock contacts {}, penetrations {}, wall touches {wall} ({surface} at the surface), \
+         fish-fish contacts {episodes} ({per60:.3} per 60 fish-seconds), meals {meals}, intentions {intentions:?}",
+        w.health.rock_contacts, w.health.obstacle_penetrations
+    );
+    assert_eq!(w.health.obstacle_penetrations, 0);
+    // Node-steps that contact resolution had to push out of a rock or the water's bounds: a
+    // few brief grazes in a crowd (measured 68-149 rock and ~1,300 wall node-steps in 9,000
+    // fish-seconds; eating at the surface touches it legitimately). Bounded to catch a
+    // regression, not zero: see the single-fish rock test for "never touches".
+    assert!(
+        (w.health.rock_contacts as f64) < 0.05 * fish_seconds,
+        "{} rock contacts",
+        w.health.rock_contacts
+    );
+    assert!(((wall - surface) as f64) < 0.5 * fish_seconds, "{} wall touches", wall - surface);
+    assert!(per60 < 1.0, "{per60} fish-fish contacts per 60 fish-seconds");
+    assert!(meals > 20, "they also fed: {meals}");
+}

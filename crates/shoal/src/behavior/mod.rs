@@ -96,13 +96,15 @@ pub fn pitch_towards(d: DVec3, pitch: f64) -> f64 {
     }
 }
 
-/// Requests a turn of `angle` degrees unless one is already under way to the same side.
+/// Requests a turn of `angle` degrees (at most 90°) unless one at least as large is already
+/// under way to the same side; a turn to the other side, or a smaller one, is replaced.
 fn turn(a: &mut Actuators, angle: f64) {
     let side = if angle >= 0.0 { Side::Left } else { Side::Right };
-    if a.motor.turn.is_some_and(|t| t.side == side) {
+    let want = a.params.turn_mc(angle.abs().min(90.0));
+    if a.motor.turn.is_some_and(|t| t.side == side && (t.queued > 0 || t.params.hold >= want.hold - 1e-9)) {
         return;
     }
-    a.motor.request_turn(a.params, angle);
+    a.motor.request_turn(a.params, angle.clamp(-90.0, 90.0));
 }
 
 /// chasing-target: swim at `speed` towards `target`, turning when the heading error exceeds
