@@ -291,6 +291,11 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         (None, Some(d)) => bail!("--duration must be a finite number of seconds ≥ 0, got {d}"),
         (None, None) => (60.0 / world.dt()).round() as u64,
     };
+    if let Some(at) = a.snapshot_at {
+        if at == 0 || at > steps {
+            bail!("--snapshot-at {at} is outside the run: it must be between 1 and the run's {steps} steps");
+        }
+    }
     let scene_text = scene.to_toml().context("writing the resolved scene")?;
     let writer = match &a.out {
         Some(p) => Some(

@@ -81,6 +81,10 @@ fn snapshot_and_resume_continue_bit_identically() {
     let rest = run_summary(&["resume", &snap, "--steps", "300", "--threads", "2"], "rest.json");
     assert_eq!(rest["steps"], 500);
     assert_eq!(rest["trajectory_hash"], whole["trajectory_hash"], "resumed run diverged");
+    // A snapshot step outside the run is refused before anything runs.
+    let r = shoal(&["run", &s, "--steps", "10", "--snapshot-at", "20", "--snapshot", &snap]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("outside the run"));
     // A corrupt snapshot is an error that says so, with exit code 2.
     let bad = tmp("bad-snap.json");
     std::fs::write(&bad, "{\"format\": \"shoal-snapshot\", \"version\": 1, \"scene\": 3}").unwrap();
