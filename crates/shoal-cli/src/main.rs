@@ -5,6 +5,7 @@ mod calibrate;
 mod check;
 mod plot;
 mod run;
+mod view;
 
 use clap::{Parser, Subcommand};
 
@@ -30,6 +31,8 @@ enum Command {
     Info(run::InfoArgs),
     /// The run summary's events, school and health figures, from a recording alone.
     Metrics(run::MetricsArgs),
+    /// Watch a scene live (or replay a recording) in the browser.
+    View(view::Args),
     /// Validate scene files: `ok: …` or each error with file:line:column; exit 2 if invalid.
     Check(check::Args),
 }
@@ -44,6 +47,7 @@ fn main() -> std::process::ExitCode {
         Command::Resume(a) => run::resume(a),
         Command::Info(a) => run::info(a),
         Command::Metrics(a) => run::metrics(a),
+        Command::View(a) => view::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

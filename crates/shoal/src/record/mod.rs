@@ -264,3 +264,17 @@ pub fn as_recorded(frame: &Frame) -> Frame {
     codec::encode_frame(frame, &mut bytes);
     codec::decode_frame(&bytes).unwrap_or_else(|_| frame.clone())
 }
+
+/// The encoded payload of one frame, exactly as a recording stores it (without the record's
+/// length and checksums). The viewer's wire protocol sends these, so the recording format
+/// is the protocol's one source of truth.
+pub fn encode_frame_payload(frame: &Frame) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    codec::encode_frame(frame, &mut bytes);
+    bytes
+}
+
+/// Decodes a payload made by [`encode_frame_payload`]; `None` if it is malformed.
+pub fn decode_frame_payload(bytes: &[u8]) -> Option<Frame> {
+    codec::decode_frame(bytes).ok()
+}
