@@ -441,3 +441,32 @@ fn recordings_carry_each_fishs_intention_behavior_and_mental_state() {
         assert_eq!((x.hunger, x.libido, x.fear), (m.hunger as f32, m.libido as f32, m.fear as f32));
     }
 }
+
+#[test]
+fn a_hungry_fish_takes_the_bait_like_food_and_is_hooked() {
+    use shoal::world::hook::{Hook, HookAction};
+    for seed in 0..3u64 {
+        let mut w = world(seed);
+        let script = vec![
+            HookAction::Descend { depth: 5.0, speed: 0.5 },
+            HookAction::Wait { seconds: 60.0 },
+            HookAction::Rise { speed: 0.2 },
+        ];
+        w.set_hook(Hook::new(12.0, 10.0, w.tank.size.z, script));
+        let a = 0.8 * seed as f64;
+        w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::new(a.cos(), a.sin(), 0.0));
+        let mut hooked = None;
+        let mut bait_target = false;
+        for _ in 0..60 * 60 {
+            w.step();
+            bait_target |= w.minds[0].intention == Intention::Eat;
+            if w.events.iter().any(|e| matches!(e, WorldEvent::Hooked { .. })) {
+                hooked = Some(w.time);
+                break;
+            }
+        }
+        eprintln!("seed {seed}: hooked at {hooked:?}");
+        assert!(bait_target, "seed {seed}: never went for the bait");
+        assert!(hooked.is_some(), "seed {seed}: not hooked within 60 s");
+    }
+}

@@ -226,10 +226,20 @@ pub fn eating_food(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, food
     let bl = b.length;
     let reach = traits.suction_radius_bl * bl;
     let d = food.distance(b.snout);
+    let err = heading_error_deg(b.frame.forward, food - b.snout);
+    // Suck-in: the mouth is open whenever the food is within the suction's reach.
+    *a.mouth_open = d < reach;
+    if d < 2.0 * bl && err.abs() > 50.0 {
+        // Food inside the turning circle: a turn now would only circle it. Swim on straight,
+        // out of the circle, and come back round at it (the routine turns again once it is
+        // two body lengths away, or once the food is within 50° of the heading).
+        a.motor.speed = 0.5;
+        a.motor.pitch = pitch_towards(food - b.snout, b.frame.pitch());
+        return;
+    }
     let speed = if d > 3.0 * bl { 0.8 } else { 0.4 };
     chasing_target(b, a, food, speed);
     if d < reach {
-        *a.mouth_open = true;
         a.motor.speed = 0.3;
     }
     let forward_speed = b.velocity.dot(b.frame.forward);
