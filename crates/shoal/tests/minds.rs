@@ -470,3 +470,43 @@ fn a_hungry_fish_takes_the_bait_like_food_and_is_hooked() {
         assert!(hooked.is_some(), "seed {seed}: not hooked within 60 s");
     }
 }
+
+#[test]
+#[ignore]
+fn measure_stage_costs() {
+    let sp = Species::default_species().with_length(BL);
+    let mut w = World::with_tank(vec![sp], Tank { size: DVec3::new(30.0, 30.0, 8.0), ..Tank::default() }, 3);
+    w.set_food(FoodConfig { count: 300, ..FoodConfig::default() });
+    for i in 0..2000 {
+        let a = i as f64 * 0.77;
+        let p =
+            DVec3::new(1.0 + (i % 40) as f64 * 0.7, 1.0 + (i / 40) as f64 * 0.55, 1.0 + (i % 7) as f64 * 0.9);
+        w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0));
+    }
+    w.enable_minds();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    for _ in 0..60 {
+        pool.install(|| w.step());
+    }
+    w.stage_times = Default::default();
+    w.mind_stage_times = Default::default();
+    let t = std::time::Instant::now();
+    for _ in 0..300 {
+        pool.install(|| w.step());
+    }
+    let fs = 2000.0 * 300.0;
+    let s = w.stage_times;
+    let m = w.mind_stage_times;
+    eprintln!(
+        "µs/fish-step: total {:.2} env {:.2} perceive {:.2} mind {:.2} behave {:.2} motor {:.2} forces {:.2} integrate {:.2} resolve {:.2}",
+        t.elapsed().as_secs_f64() / fs * 1e6,
+        s.environment / fs * 1e6,
+        s.perceive / fs * 1e6,
+        m.mind / fs * 1e6,
+        m.behave / fs * 1e6,
+        s.motor / fs * 1e6,
+        s.forces / fs * 1e6,
+        s.integrate / fs * 1e6,
+        s.resolve / fs * 1e6
+    );
+}
