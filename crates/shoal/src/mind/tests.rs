@@ -301,3 +301,31 @@ fn the_walls_and_seabed_are_obstacles() {
         f => panic!("{f:?}"),
     }
 }
+
+#[test]
+fn a_predator_stops_hunting_when_satiated_and_hunts_again_once_digested() {
+    let sm = minds();
+    let fr = frame();
+    let m = me(&fr, PREDATOR, 0.5);
+    let c = sm[PREDATOR].constants;
+    let mut st = fresh(&sm[PREDATOR]);
+    let mut senses = Senses { light: 0.2, temperature: 20.0, ..Senses::default() };
+    senses.percepts.push(fish_at(5, PREY, m.snout + DVec3::new(1.0, 0.0, 0.0), m.snout));
+    run(&mut st, &m, &senses, &sm);
+    assert_eq!(st.intention, Intention::Eat);
+    // Three prey eaten (α = 3): sated, H = 0 < r, it cruises.
+    for _ in 0..3 {
+        st.eat(&c, 1.0);
+    }
+    run(&mut st, &m, &senses, &sm);
+    assert!(st.hunger < 0.01, "{}", st.hunger);
+    assert_eq!(st.intention, Intention::Wander);
+    // H passes r = 0.2 after 0.2·0.055/p₀ = 16.4 s of digestion.
+    let t = c.r * PAPER_STEP_S / c.p0;
+    st.since_meal = t - 0.1;
+    run(&mut st, &m, &senses, &sm);
+    assert_eq!(st.intention, Intention::Wander, "H {}", st.hunger);
+    st.since_meal = t + 0.1;
+    run(&mut st, &m, &senses, &sm);
+    assert_eq!(st.intention, Intention::Eat, "H {}", st.hunger);
+}
