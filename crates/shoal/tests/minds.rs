@@ -423,11 +423,8 @@ fn recordings_carry_each_fishs_intention_behavior_and_mental_state() {
     let header = shoal::record::capture::header(&scene, &w);
     assert_eq!(header.codes.intentions, shoal::mind::INTENTION_CODES.map(String::from).to_vec());
     assert_eq!(header.codes.behaviors, shoal::behavior::BEHAVIOR_CODES.map(String::from).to_vec());
-    // A scene's world is not yet autonomous (scene::build_world leaves that to the caller).
-    w.step();
-    let f = shoal::record::capture::frame(&w, &[]);
-    assert!(f.fishes.iter().all(|x| x.intention == 0 && x.hunger == 0.0));
-    w.enable_minds();
+    // A scene's world is autonomous from the start.
+    assert!(w.autonomous);
     for _ in 0..30 {
         w.step();
     }

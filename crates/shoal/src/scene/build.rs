@@ -4,7 +4,8 @@
 //! of its clump and its `stiffness` multiplies the blades' default spring constant (blades
 //! have a fixed 8 nodes, so `segments` shapes nothing yet); fishes start at rest, heading a
 //! random horizontal direction, at random places in their region clear of rocks, drawn from a
-//! generator seeded by the scene's seed (separate from the world's own).
+//! generator seeded by the scene's seed (separate from the world's own). Scene worlds are
+//! autonomous: each species gets its mind from its scene definition.
 
 use glam::DVec3;
 use rand::{Rng, SeedableRng};
@@ -40,6 +41,7 @@ pub fn build_world(scene: &Scene) -> World {
     // One world species per (scene species, size) pair met in the populations, in order.
     let mut keys: Vec<(String, u64)> = Vec::new();
     let mut species = Vec::new();
+    let mut minds = Vec::new();
     let mut fish_species = Vec::new();
     for p in &scene.population {
         let def = scene.population_species(p).expect("validated: the species exists");
@@ -53,6 +55,7 @@ pub fn build_world(scene: &Scene) -> World {
                 sp.traits.color = def.colors.body.0;
                 keys.push(key);
                 species.push(sp);
+                minds.push(def.clone());
                 species.len() - 1
             }
         };
@@ -65,6 +68,9 @@ pub fn build_world(scene: &Scene) -> World {
     }
 
     let mut world = World::with_tank(species, tank, scene.seed);
+    for (i, def) in minds.iter().enumerate() {
+        world.set_species_mind(i, crate::mind::SpeciesMind::from_def(def));
+    }
     world.visibility = w.visibility;
     world.current = CurrentField {
         uniform: DVec3::from_array(w.current.uniform),
@@ -149,6 +155,8 @@ pub fn build_world(scene: &Scene) -> World {
             world.hook = Some(hook);
         }
     }
+    // Scene worlds are autonomous: every fish has a mind (paper §4–§6).
+    world.enable_minds();
     let f = &scene.food;
     world.set_food(FoodConfig {
         count: f.count as usize,
