@@ -375,3 +375,36 @@ fn a_height_field_seabed_holds_fish_above_its_slope() {
         }
     }
 }
+
+#[test]
+fn fishes_swimming_into_each_other_are_counted_once_as_they_meet() {
+    let mut w = tank_world();
+    // Two fishes on a collision course, head on, and a third far away.
+    let a = w.add_fish(0, DVec3::new(8.0, 10.0, 5.0), DVec3::X);
+    let b = w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), -DVec3::X);
+    let _c = w.add_fish(0, DVec3::new(3.0, 3.0, 3.0), DVec3::Y);
+    for id in [a, b] {
+        w.get_mut(id).unwrap().motor.speed = 1.0;
+    }
+    let mut events = 0;
+    let mut touching_steps = 0;
+    for _ in 0..(20.0 / w.dt()) as usize {
+        w.step();
+        events += w
+            .events
+            .iter()
+            .filter(|e| matches!(e, shoal::world::WorldEvent::FishInterpenetration { .. }))
+            .count();
+        let (fa, fb) = (w.get(a).unwrap(), w.get(b).unwrap());
+        let close = fa.body.x.iter().any(|p| fb.body.x.iter().any(|q| p.distance(*q) < 0.1 * BL));
+        touching_steps += usize::from(close);
+    }
+    assert!(touching_steps > 0, "the fishes never met");
+    // Counted as they meet (head-on they bump a few times while pushing), not every step they
+    // stay in contact.
+    assert!(
+        events >= 1 && 10 * events <= touching_steps,
+        "{events} contact events over {touching_steps} steps in contact"
+    );
+    assert_eq!(w.health.fish_interpenetrations, events as u64);
+}

@@ -116,6 +116,9 @@ pub fn frame(world: &World, events: &[WorldEvent]) -> Frame {
             WorldEvent::Hooked { fish } => Event::Hooked { fish: fish.index },
             WorldEvent::NonFiniteReset { fish } => Event::NonfiniteReset { fish: fish.index },
             WorldEvent::ObstaclePenetration { fish } => Event::ObstaclePenetration { fish: fish.index },
+            WorldEvent::FishInterpenetration { a, b } => {
+                Event::FishInterpenetration { a: a.index, b: b.index }
+            }
         })
         .collect();
     Frame { step: world.steps, time: world.time, fishes, plants, food, hook, events }

@@ -151,6 +151,12 @@ pub enum WorldEvent {
     ObstaclePenetration {
         fish: FishId,
     },
+    /// Two fishes' bodies came to overlap (counted once as they meet, not every step they
+    /// stay in contact).
+    FishInterpenetration {
+        a: FishId,
+        b: FishId,
+    },
 }
 
 /// Counters of things that should not happen, over the whole run.
@@ -161,6 +167,9 @@ pub struct Health {
     pub obstacle_penetrations: u64,
     /// Fish nodes that needed pushing out of a rock (contacts resolved).
     pub rock_contacts: u64,
+    /// Times two fishes' bodies came to overlap.
+    #[serde(default)]
+    pub fish_interpenetrations: u64,
 }
 
 /// Wall-clock seconds spent in each stage, summed over steps.
@@ -229,6 +238,8 @@ pub struct World {
     rock_index: RockIndex,
     /// What each fish shows the others, computed at the end of each step.
     looks: Vec<Look>,
+    /// Pairs of fishes (slots, smaller first) whose bodies overlapped at the last step.
+    fish_touching: std::collections::BTreeSet<(u32, u32)>,
 }
 
 /// Everything about a world that changes while it runs — what a snapshot stores. The rest
@@ -253,6 +264,10 @@ pub struct WorldState {
     pub health: Health,
     pub seed: u64,
     pub rng: ChaCha8Rng,
+    /// Pairs of fishes in contact at the last step (so a resumed run counts contacts as the
+    /// original would).
+    #[serde(default)]
+    pub fish_touching: std::collections::BTreeSet<(u32, u32)>,
     /// Each fish's mind (absent in snapshots written before minds existed).
     #[serde(default)]
     pub minds: Vec<MindState>,
@@ -301,6 +316,7 @@ impl World {
             food_grid: SpatialGrid::default(),
             rock_index: RockIndex::default(),
             looks: Vec::new(),
+            fish_touching: Default::default(),
         }
     }
 
@@ -893,6 +909,7 @@ impl World {
                 self.events.push(WorldEvent::NonFiniteReset { fish: id });
             }
         }
+        self.fish_contacts();
         // Eating and hooking, in fish order.
         for i in 0..self.fish.len() {
             let f = &self.fish[i];
@@ -922,6 +939,44 @@ impl World {
         }
     }
 
+    /// Counts fishes whose bodies overlap: two fishes are in contact when any of their sample
+    /// points (snout, centres of R2 and R4, tail tip) come within a tenth of their mean body
+    /// length. An event is recorded as a pair comes into contact. Pairs come from the spatial
+    /// index, never from all pairs.
+    fn fish_contacts(&mut self) {
+        let max_bl = max_body_length(&self.species);
+        let mut now = std::collections::BTreeSet::new();
+        let mut near = Vec::new();
+        for i in 0..self.looks.len().min(self.fish.len()) {
+            let a = &self.looks[i];
+            if !a.alive {
+                continue;
+            }
+            near.clear();
+            // The index holds last step's centres; fishes moved far less than a body length.
+            self.fish_grid.query(a.com, 1.5 * max_bl, &mut near);
+            for &j in &near {
+                let j = j as usize;
+                if j <= i || j >= self.looks.len() || !self.looks[j].alive {
+                    continue;
+                }
+                let b = &self.looks[j];
+                let r = 0.05 * (a.length + b.length);
+                let touching =
+                    a.samples.iter().any(|p| b.samples.iter().any(|q| p.distance_squared(*q) < r * r));
+                if touching {
+                    now.insert((i as u32, j as u32));
+                }
+            }
+        }
+        for &(i, j) in now.difference(&self.fish_touching) {
+            let (a, b) = (self.id(i as usize), self.id(j as usize));
+            self.health.fish_interpenetrations += 1;
+            self.events.push(WorldEvent::FishInterpenetration { a, b });
+        }
+        self.fish_touching = now;
+    }
+
     /// A copy of everything that changes while the world runs.
     pub fn state(&self) -> WorldState {
         WorldState {
@@ -941,6 +996,7 @@ impl World {
             health: self.health,
             seed: self.seed,
             rng: self.rng.clone(),
+            fish_touching: self.fish_touching.clone(),
             minds: self.minds.clone(),
             autonomous: self.autonomous,
         }
@@ -979,6 +1035,7 @@ impl World {
         self.health = s.health;
         self.seed = s.seed;
         self.rng = s.rng;
+        self.fish_touching = s.fish_touching;
         self.autonomous = s.autonomous;
         self.fill_species_minds();
         self.minds = if s.minds.len() == self.fish.len() {
