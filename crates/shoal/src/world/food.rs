@@ -156,18 +156,30 @@ impl Food {
         let mut n = 0;
         while self.respawn_debt >= 1.0 && self.live() < self.config.count {
             self.respawn_debt -= 1.0;
-            let (lo, hi) = self.config.region.unwrap_or_else(|| {
-                let z0 = size.z * (1.0 - self.config.spawn_layer.clamp(0.0, 1.0));
-                (
-                    DVec3::new(0.05 * size.x, 0.05 * size.y, z0),
-                    DVec3::new(0.95 * size.x, 0.95 * size.y, 0.98 * size.z),
-                )
-            });
-            let u = DVec3::new(rng.random::<f64>(), rng.random::<f64>(), rng.random::<f64>());
-            let pos = lo + (hi - lo) * u;
-            self.spawn(pos, false);
+            self.spawn_at_random(size, rng);
             n += 1;
         }
         n
+    }
+
+    /// Scatters `n` particles at random places where new food appears.
+    pub fn scatter(&mut self, n: usize, size: DVec3, rng: &mut impl Rng) {
+        for _ in 0..n {
+            self.spawn_at_random(size, rng);
+        }
+    }
+
+    /// One particle at a random place in the spawn region (or the spawn layer of a tank of
+    /// `size`).
+    fn spawn_at_random(&mut self, size: DVec3, rng: &mut impl Rng) {
+        let (lo, hi) = self.config.region.unwrap_or_else(|| {
+            let z0 = size.z * (1.0 - self.config.spawn_layer.clamp(0.0, 1.0));
+            (
+                DVec3::new(0.05 * size.x, 0.05 * size.y, z0),
+                DVec3::new(0.95 * size.x, 0.95 * size.y, 0.98 * size.z),
+            )
+        });
+        let u = DVec3::new(rng.random::<f64>(), rng.random::<f64>(), rng.random::<f64>());
+        self.spawn(lo + (hi - lo) * u, false);
     }
 }

@@ -400,15 +400,7 @@ impl World {
     pub fn set_food(&mut self, config: FoodConfig) {
         let bait = self.food.particles.iter().any(|p| p.bait);
         self.food = Food::new(config);
-        for _ in 0..config.count {
-            self.food.respawn_debt = 1.0;
-            let size = self.tank.size;
-            let count = self.food.config.count;
-            self.food.config.count = usize::MAX;
-            self.food.respawn(0.0, size, &mut self.rng);
-            self.food.config.count = count;
-        }
-        self.food.respawn_debt = 0.0;
+        self.food.scatter(config.count, self.tank.size, &mut self.rng);
         if bait {
             if let Some(h) = self.hook.as_mut() {
                 h.bait = Some(self.food.spawn(h.pos, true));
