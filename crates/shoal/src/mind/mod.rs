@@ -145,6 +145,15 @@ pub struct Habits {
     pub persistence: f64,
     /// Half extents of the collision sensitivity box, body lengths.
     pub sensitivity_box: [f64; 3],
+    /// This fish's digestion rate p₀, per paper step (the species' by default; larger is
+    /// more ravenous: hungry again sooner after a meal).
+    #[serde(default = "default_p0")]
+    pub p0: f64,
+}
+
+/// The paper's p₀ (§4.2), for snapshots written before habits carried their own.
+fn default_p0() -> f64 {
+    0.00067
 }
 
 impl Habits {
@@ -155,6 +164,7 @@ impl Habits {
             schools: sm.schools,
             persistence: sm.constants.persistence,
             sensitivity_box: sm.sensitivity_box,
+            p0: sm.constants.p0,
         }
     }
 }
@@ -231,6 +241,7 @@ impl MindState {
 
     /// The fish ate `amount` (particles or prey): nₑ ← nₑR(Δt_H) + amount, Δt_H ← 0.
     pub fn eat(&mut self, c: &Constants, amount: f64) {
+        let c = &Constants { p0: self.habits.p0, ..*c };
         self.stomach = self.stomach * digestion(c, self.since_meal) + amount;
         self.since_meal = 0.0;
         self.hunger = hunger(c, self.stomach, self.since_meal);
@@ -352,7 +363,8 @@ pub fn allows(kind: Kind, i: Intention) -> bool {
 /// Fig. 5 leaves to the prey's own generator); else *wander* when content with the light and
 /// temperature, *leave* when not.
 pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surroundings, dt: f64) {
-    let c = &sm.constants;
+    // The species' constants, with this fish's own digestion rate.
+    let c = &Constants { p0: st.habits.p0, ..sm.constants };
     st.since_meal += dt;
     st.since_mating += dt;
     let kind = sm.kind;

@@ -114,6 +114,14 @@ pub fn frame(world: &World, events: &[WorldEvent]) -> Frame {
         .map(|e| match *e {
             WorldEvent::FoodEaten { fish, food } => Event::FoodEaten { fish: fish.index, food: food.index },
             WorldEvent::Hooked { fish } => Event::Hooked { fish: fish.index },
+            WorldEvent::PreyEaten { predator, prey } => {
+                Event::PreyEaten { predator: predator.index, prey: prey.index }
+            }
+            WorldEvent::IntentionChanged { fish, from, to } => {
+                Event::IntentionChanged { fish: fish.index, from, to }
+            }
+            WorldEvent::CourtshipStage { fish, stage } => Event::CourtshipStage { fish: fish.index, stage },
+            WorldEvent::Mated { male, female } => Event::Mated { male: male.index, female: female.index },
             WorldEvent::NonFiniteReset { fish } => Event::NonfiniteReset { fish: fish.index },
             WorldEvent::ObstaclePenetration { fish } => Event::ObstaclePenetration { fish: fish.index },
             WorldEvent::FishInterpenetration { a, b } => {

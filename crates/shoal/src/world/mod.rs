@@ -22,7 +22,7 @@ use crate::body::integrate::External;
 use crate::body::topology::{ring, NODES, SNOUT, TAIL_BOTTOM, TAIL_TOP};
 use crate::body::{self, BodyFrame, BodyModel, BodyParams, BodyState, IntegratorConfig, Preset, StepScratch};
 use crate::hydro::{self, FinCommand};
-use crate::mind::{self, Habits, MindState, SelfView, SpeciesMind, Surroundings};
+use crate::mind::{self, Habits, Intention, MindState, SelfView, SpeciesMind, Surroundings};
 use crate::motor::{self, MotorParams, MotorState};
 use crate::senses::{self, Eye, ObstaclePercept, Percept, PerceptKind, Sensed, Senses, SpatialGrid};
 use fields::{CurrentField, LightField, TemperatureField};
@@ -142,6 +142,28 @@ pub enum WorldEvent {
     },
     Hooked {
         fish: FishId,
+    },
+    /// A predator sucked in and swallowed a prey (§6.1); the prey is removed.
+    PreyEaten {
+        predator: FishId,
+        prey: FishId,
+    },
+    /// A fish's intention changed (codes of [`crate::mind::Intention`]).
+    IntentionChanged {
+        fish: FishId,
+        from: u8,
+        to: u8,
+    },
+    /// A fish entered a courtship stage (§6.3; codes of [`crate::record::courtship`]: 0 none
+    /// or abandoned, 1 looping, 2 circling, 3 ascending, 4 nuzzling).
+    CourtshipStage {
+        fish: FishId,
+        stage: u8,
+    },
+    /// A male and a female mated (the end of §6.3's courtship).
+    Mated {
+        male: FishId,
+        female: FishId,
     },
     /// A fish whose state went non-finite was reset to rest at its last good position.
     NonFiniteReset {
@@ -527,6 +549,7 @@ impl World {
         let dt = self.dt();
         let males: Vec<bool> = self.fish.iter().map(|f| f.male).collect();
         let (species, species_minds, tank) = (&self.species, &self.species_minds, &self.tank);
+        let before: Vec<Intention> = self.minds.iter().map(|m| m.intention).collect();
         let (fish, senses) = (&self.fish, &self.senses);
         self.minds.par_iter_mut().enumerate().for_each(|(i, st)| {
             let f = &fish[i];
@@ -547,6 +570,17 @@ impl World {
             let around = Surroundings { senses: &senses[i], species: species_minds, tank, males: &males };
             mind::think(st, &me, &species_minds[f.species], &around, dt);
         });
+        // Intention changes, in fish order (deterministic whatever the thread count).
+        for (i, (st, was)) in self.minds.iter().zip(before).enumerate() {
+            if st.intention != was && self.fish[i].alive {
+                let fish = self.id(i);
+                self.events.push(WorldEvent::IntentionChanged {
+                    fish,
+                    from: was.code(),
+                    to: st.intention.code(),
+                });
+            }
+        }
     }
 
     /// The behavior stage (§5.1, §6): each fish's routine commands its motor controllers
