@@ -253,22 +253,25 @@ fn school_metrics(w: &World, bl: f64) -> (f64, f64) {
     (h.length() / n as f64, nn / n as f64 / bl)
 }
 
+/// Twelve schooling prey started 3 body lengths apart with scattered headings, over 60 s.
+fn school_of_twelve(seed: u64) -> World {
+    let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
+    let mut w = World::with_tank(vec![named("prey", 0.2)], tank, seed);
+    w.enable_minds();
+    for i in 0..12u64 {
+        let a = (i * 5 + seed) as f64 * 0.37;
+        let p =
+            DVec3::new(9.0 + (i % 4) as f64 * 0.6, 9.0 + (i / 4) as f64 * 0.6, 5.0 + 0.05 * (i % 3) as f64);
+        w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0));
+        w.minds[i as usize].stomach = 10.0;
+    }
+    w
+}
+
 #[test]
 fn schooling_prey_align_and_keep_about_a_body_length_apart() {
-    for seed in 0..2u64 {
-        let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
-        let mut w = World::with_tank(vec![named("prey", 0.2)], tank, seed);
-        w.enable_minds();
-        for i in 0..12u64 {
-            let a = (i * 5 + seed) as f64 * 0.37;
-            let p = DVec3::new(
-                9.0 + (i % 4) as f64 * 0.6,
-                9.0 + (i / 4) as f64 * 0.6,
-                5.0 + 0.05 * (i % 3) as f64,
-            );
-            w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0));
-            w.minds[i as usize].stomach = 10.0;
-        }
+    for seed in 0..3u64 {
+        let mut w = school_of_twelve(seed);
         let (p0, _) = school_metrics(&w, 0.2);
         let (mut pol, mut nn, mut samples, mut schooling) = (0.0, 0.0, 0, 0usize);
         for k in 0..60 * 60 {
@@ -283,10 +286,11 @@ fn schooling_prey_align_and_keep_about_a_body_length_apart() {
         }
         let (pol, nn) = (pol / samples as f64, nn / samples as f64);
         let share = schooling as f64 / (samples * 12) as f64;
-        eprintln!("seed {seed}: polarization {p0:.2} at the start, {pol:.2} over 30–60 s; nearest neighbour {nn:.2} BL; schooling {share:.2} of the time");
-        assert!(pol > 0.5 && pol > p0 + 0.3, "seed {seed}: polarization {pol:.2}");
-        assert!((0.7..2.0).contains(&nn), "seed {seed}: nearest neighbour {nn:.2} BL");
-        assert!(share > 0.8, "seed {seed}: schooling only {share:.2} of the time");
+        eprintln!("seed {seed}: polarization {p0:.2} at the start, {pol:.3} over 30–60 s; nearest neighbour {nn:.2} BL; schooling {share:.2} of the time");
+        // The targets: polarization ≥ 0.8, neighbours 0.7–1.5 body lengths apart.
+        assert!(pol >= 0.8, "seed {seed}: polarization {pol:.3}");
+        assert!((0.7..=1.5).contains(&nn), "seed {seed}: nearest neighbour {nn:.2} BL");
+        assert!(share > 0.9, "seed {seed}: schooling only {share:.2} of the time");
     }
 }
 

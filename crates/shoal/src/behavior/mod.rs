@@ -9,6 +9,9 @@
 
 use glam::{DVec2, DVec3};
 
+pub mod predation;
+pub use predation::escaping;
+
 use crate::body::topology::Side;
 use crate::body::BodyFrame;
 use crate::mind::{Constraints, Focus, Intention, MindState};
@@ -46,7 +49,10 @@ pub enum Behavior {
 pub const TURN_THRESHOLD_DEG: f64 = 15.0;
 /// Heading error above which a schooling fish turns, degrees: larger than chasing's, since
 /// every turn-MC costs a schooling fish speed and formation.
-pub const SCHOOL_TURN_THRESHOLD_DEG: f64 = 25.0;
+pub const SCHOOL_TURN_THRESHOLD_DEG: f64 = 20.0;
+/// Distance across the heading from the school's centre within which a schooling fish feels
+/// no pull towards it, body lengths.
+pub const SCHOOL_RADIUS_BL: f64 = 1.0;
 /// Cruising swim-MC parameter of wandering.
 pub const WANDER_SPEED: f64 = 0.5;
 /// Swim-MC parameter of leaving.
@@ -248,46 +254,53 @@ pub fn eating_food(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, food
     }
 }
 
-/// escaping: swim at full speed away from the predator, turning by at most 90° at a time (one
-/// turn-MC, the quickest), so that a predator ahead is fled sideways at once rather than after
-/// a slow about-turn.
-pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3) {
-    let away = (b.frame.com - predator).normalize_or_zero();
-    let away = if away == DVec3::ZERO { b.frame.forward } else { away };
-    let err = heading_error_deg(b.frame.forward, away);
-    if err.abs() > TURN_THRESHOLD_DEG {
-        // A turn under way to the other side (wandering's, say) is replaced.
-        turn(a, err.clamp(-90.0, 90.0));
-    }
-    a.motor.speed = 1.0;
-    a.motor.pitch = pitch_towards(away, b.frame.pitch());
-}
-
-/// schooling (Fig. 8): match the schoolmates' mean heading, close up on their centre when
-/// over 1.5 body lengths from it, keep off the nearest when under 0.7; speed up towards a
-/// centre ahead, slow down behind a close neighbour.
+/// schooling (Fig. 8, §6.2): match the schoolmates' mean heading; keep station in the school
+/// by speed — faster when the school's centre is ahead, slower when it is behind or a
+/// neighbour is close ahead — and by a gentle sideways pull towards the centre when over
+/// [`SCHOOL_RADIUS_BL`] from it, and a push off the nearest neighbour when under 0.7 body
+/// lengths. The pulls act only across the heading (a pull along it would be a turn towards
+/// a centre behind), and are small, so that the fishes at the edges stay parallel to the rest
+/// rather than converging on the centre: polarization is what a school is (§6.2: "all the
+/// fishes swim in generally the same direction").
 pub fn schooling(b: &BodyView, a: &mut Actuators, centre: DVec3, heading: DVec3, nearest: DVec3) {
     let bl = b.length;
     let com = b.frame.com;
+    let fwd = b.frame.forward;
+    // The school's heading, mostly level: the pitch of its members' travel is followed at
+    // half strength, so that a school does not drift down to the seabed or up to the surface.
+    let heading = DVec3::new(heading.x, heading.y, 0.5 * heading.z);
+    let heading = if heading.length_squared() < 1e-12 { fwd } else { heading.normalize() };
+    let across = |v: DVec3| v - heading * v.dot(heading);
     let to_c = centre - com;
     let to_n = nearest - com;
     let mut dir = heading;
-    if to_c.length() > 1.5 * bl {
-        dir += to_c.normalize_or_zero() * 0.7;
-    }
+    let off = across(to_c);
+    let spread = (off.length() / bl - SCHOOL_RADIUS_BL).clamp(0.0, 2.0);
+    dir += off.normalize_or_zero() * 0.3 * spread;
     if to_n.length() < 0.7 * bl {
-        dir -= to_n.normalize_or_zero() * 0.7;
+        dir -= across(to_n).normalize_or_zero() * 0.3;
     }
-    let dir = if dir.length_squared() < 1e-12 { b.frame.forward } else { dir.normalize() };
-    let fwd = b.frame.forward;
+    let dir = dir.normalize_or_zero();
+    let along = to_c.dot(heading);
     let speed = if to_n.dot(fwd) > 0.0 && to_n.length() < 0.7 * bl {
-        0.3
-    } else if to_c.dot(fwd) > 1.5 * bl {
-        0.9
+        0.35
+    } else if along > bl {
+        0.8
+    } else if along < -bl {
+        0.45
     } else {
         0.6
     };
-    chase_with(b, a, b.snout + dir * 3.0 * bl, speed, SCHOOL_TURN_THRESHOLD_DEG);
+    // Steer by the direction of travel rather than the head's: the head swings with every
+    // tail beat, and a threshold on its heading would send turns at the swing's peaks.
+    let v = b.velocity;
+    let facing = if v.length() > 0.3 * bl { v.normalize() } else { fwd };
+    let err = heading_error_deg(facing, dir);
+    if err.abs() > SCHOOL_TURN_THRESHOLD_DEG && !a.motor.turning() {
+        a.motor.request_turn(a.params, err);
+    }
+    a.motor.speed = speed;
+    a.motor.pitch = pitch_towards(dir, b.frame.pitch());
 }
 
 /// wandering and leaving: swim at `speed`, sending a random turn of up to `max_turn` degrees

@@ -48,12 +48,20 @@ fn local(me: &SelfView, p: DVec3) -> DVec3 {
     DVec3::new(r.dot(me.frame.forward), r.dot(me.frame.left), r.dot(me.frame.up))
 }
 
+/// Scale of the collision sensitivity box towards other fishes for a fish in a school's
+/// formation (§6.2: "to create more compact schools, the collision sensitivity region of a
+/// schooling fish is decreased, once it gets into formation"); rocks and walls keep the
+/// full box.
+pub const FORMATION_BOX_SCALE: f64 = 0.8;
+
 /// The *avoid* focus if anything is inside the collision sensitivity box: the nearest such
 /// thing, and constraints from all of them (one off to the left forbids a left turn, below
-/// forbids diving, and so on).
-pub fn collision(me: &SelfView, h: &Habits, world: &Surroundings) -> Option<Focus> {
+/// forbids diving, and so on). `in_formation`: the fish is schooling, and its box towards
+/// fishes shrinks by [`FORMATION_BOX_SCALE`].
+pub fn collision(me: &SelfView, h: &Habits, world: &Surroundings, in_formation: bool) -> Option<Focus> {
     let bl = me.length;
     let [bx, by, bz] = h.sensitivity_box.map(|b| b * bl);
+    let fish_scale = if in_formation { FORMATION_BOX_SCALE } else { 1.0 };
     let ahead = bx + me.velocity.dot(me.frame.forward).max(0.0) * LOOKAHEAD_S;
     let com = me.frame.com;
     let tank = world.tank;
@@ -72,7 +80,8 @@ pub fn collision(me: &SelfView, h: &Habits, world: &Surroundings) -> Option<Focu
     let mut cons = Constraints::default();
     let mut consider = |p: DVec3, v: DVec3, fish: bool, front: f64| {
         let l = local(me, p);
-        if l.x < -bx || l.x > front || l.y.abs() > by || l.z.abs() > bz {
+        let k = if fish { fish_scale } else { 1.0 };
+        if l.x < -bx * k || l.x > front || l.y.abs() > by * k || l.z.abs() > bz * k {
             return;
         }
         if l.y > 0.25 * by {
@@ -97,7 +106,7 @@ pub fn collision(me: &SelfView, h: &Habits, world: &Surroundings) -> Option<Focu
         consider(p, DVec3::ZERO, false, ahead);
     }
     for p in world.senses.percepts.iter().filter(|p| p.kind == PerceptKind::Fish) {
-        consider(p.position, p.velocity.as_dvec3(), true, bx);
+        consider(p.position, p.velocity.as_dvec3(), true, bx * fish_scale);
     }
     best.map(|(_, f)| match f {
         Focus::Avoid { point, velocity, fish, .. } => {

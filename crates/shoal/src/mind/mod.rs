@@ -394,7 +394,8 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
     let previous_target = st.target;
 
     // 1. Avoid.
-    if let Some(avoid) = focus::collision(me, &st.habits, world) {
+    let in_formation = previous == Intention::School;
+    if let Some(avoid) = focus::collision(me, &st.habits, world, in_formation) {
         if matches!(previous, Intention::Eat | Intention::Mate) {
             if let Some(t) = previous_target {
                 st.memory = Some(Memory { intention: previous, target: t });
