@@ -10,15 +10,19 @@ use shoal::world::food::FoodConfig;
 use shoal::world::obstacles::Rock;
 use shoal::world::plants::PlantConfig;
 use shoal::world::water::Tank;
-use shoal::world::{Species, StageTimes, World};
+use shoal::world::{MindStageTimes, Species, StageTimes, World};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Bench only the physics: independent swimming fishes (motor, forces, integrate).
-    /// Without it, the whole world at reef density: environment (food, plants, hook, fields),
-    /// perception, motor, forces, integration and contacts.
+    /// Without it, the full model at reef density: environment (food, plants, fields),
+    /// perception, minds, behavior routines, motor, forces, integration and contacts.
     #[arg(long)]
     physics_only: bool,
+    /// With the whole world, leave the minds off: the fishes swim and turn on fixed commands
+    /// (the world and senses alone).
+    #[arg(long, conflicts_with = "physics_only")]
+    no_minds: bool,
     /// Number of fishes.
     #[arg(long, default_value_t = 1000)]
     fish: usize,
@@ -41,9 +45,13 @@ struct Report {
     dt: f64,
     fish_steps_per_s: f64,
     realtime_fish: f64,
-    stage_seconds: StageTimes,
+    /// Whether the minds and behavior routines ran.
+    minds: bool,
+    stage_seconds: Stages,
     /// Each stage's cost per fish per step, microseconds.
-    stage_us_per_fish_step: StageTimes,
+    stage_us_per_fish_step: Stages,
+    /// Fishes alive at the end (predators eat prey during the bench).
+    fish_alive: usize,
     /// Mean number of things each fish perceived in the last step (0 with --physics-only).
     percepts_per_fish: f64,
 }
@@ -52,13 +60,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.fish == 0 || a.steps == 0 || a.threads == 0 {
         bail!("--fish, --steps and --threads must be at least 1");
     }
-    let mut world = if a.physics_only { physics_world(a.fish) } else { reef_world(a.fish) };
+    let minds = !a.physics_only && !a.no_minds;
+    let mut world = if a.physics_only { physics_world(a.fish) } else { reef_world(a.fish, minds) };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
     let motor = world.species[0].motor.clone();
     let turn_every = (2.0 / world.dt()) as usize;
     let run = |world: &mut World, n: usize| {
         for k in 0..n {
-            if k.is_multiple_of(turn_every) {
+            if !minds && k.is_multiple_of(turn_every) {
                 // A quarter of the fishes start a turn every two seconds.
                 for (i, f) in world.fish.iter_mut().enumerate() {
                     if (i + k / turn_every).is_multiple_of(4) && !f.motor.turning() {
@@ -71,13 +80,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     run(&mut world, (a.steps / 10).max(1));
     world.stage_times = StageTimes::default();
+    world.mind_stage_times = MindStageTimes::default();
     let t = Instant::now();
     run(&mut world, a.steps);
     let secs = t.elapsed().as_secs_f64();
     let percepts: usize = world.senses.iter().map(|s| s.percepts.len()).sum();
     let fsps = (a.fish * a.steps) as f64 / secs;
     let per = |t: f64| t / (a.fish * a.steps) as f64 * 1e6;
-    let st = world.stage_times;
+    let st = Stages::of(world.stage_times, world.mind_stage_times);
     let r = Report {
         fish: a.fish,
         steps: a.steps,
@@ -85,15 +95,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         dt: world.dt(),
         fish_steps_per_s: fsps,
         realtime_fish: fsps * world.dt(),
+        minds,
         stage_seconds: st,
-        stage_us_per_fish_step: StageTimes {
-            environment: per(st.environment),
-            perceive: per(st.perceive),
-            motor: per(st.motor),
-            forces: per(st.forces),
-            integrate: per(st.integrate),
-            resolve: per(st.resolve),
-        },
+        stage_us_per_fish_step: st.map(per),
+        fish_alive: world.fish.iter().filter(|f| f.alive).count(),
         percepts_per_fish: percepts as f64 / a.fish as f64,
     };
     if a.json {
@@ -105,11 +110,52 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         );
         let s = r.stage_us_per_fish_step;
         println!(
-            "µs per fish-step: environment {:.2}, perceive {:.2}, motor {:.2}, forces {:.2}, integrate {:.2}, resolve {:.2}",
-            s.environment, s.perceive, s.motor, s.forces, s.integrate, s.resolve
+            "µs per fish-step: environment {:.2}, perceive {:.2}, mind {:.2}, behave {:.2}, motor {:.2}, forces {:.2}, integrate {:.2}, resolve {:.2}",
+            s.environment, s.perceive, s.mind, s.behave, s.motor, s.forces, s.integrate, s.resolve
         );
     }
     Ok(())
+}
+
+/// Seconds spent in each stage of the step, in stage order.
+#[derive(Debug, Clone, Copy, Serialize)]
+struct Stages {
+    environment: f64,
+    perceive: f64,
+    mind: f64,
+    behave: f64,
+    motor: f64,
+    forces: f64,
+    integrate: f64,
+    resolve: f64,
+}
+
+impl Stages {
+    fn of(s: StageTimes, m: MindStageTimes) -> Self {
+        Self {
+            environment: s.environment,
+            perceive: s.perceive,
+            mind: m.mind,
+            behave: m.behave,
+            motor: s.motor,
+            forces: s.forces,
+            integrate: s.integrate,
+            resolve: s.resolve,
+        }
+    }
+
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        Self {
+            environment: f(self.environment),
+            perceive: f(self.perceive),
+            mind: f(self.mind),
+            behave: f(self.behave),
+            motor: f(self.motor),
+            forces: f(self.forces),
+            integrate: f(self.integrate),
+            resolve: f(self.resolve),
+        }
+    }
 }
 
 /// Independent fishes on a grid two body lengths apart in open water, headings and speeds
@@ -133,11 +179,19 @@ fn physics_world(n: usize) -> World {
 /// A reef at a fixed density, whatever the number of fishes: 0.3 m fishes, one per 16 m³
 /// of water 10 m deep; a rock per 160 m² of floor, a plant per 32 m², a food particle per
 /// ten fishes, and a current with four slow vortices. The floor grows with the fish count.
-fn reef_world(n: usize) -> World {
+/// With `minds`, a reef's population of the built-in species, driven by their minds: of
+/// every 20 fishes 13 schooling prey, 6 pacifists and 1 predator; without, pacifist bodies
+/// on fixed commands.
+fn reef_world(n: usize, minds: bool) -> World {
     let depth = 10.0;
     let side = (n as f64 * 16.0 / depth).sqrt();
     let tank = Tank { size: DVec3::new(side, side, depth), ..Tank::default() };
-    let mut world = World::with_tank(vec![Species::default_species().with_length(0.3)], tank, 1);
+    let named = |name: &str, length: f64| Species {
+        name: name.into(),
+        ..Species::default_species().with_length(length)
+    };
+    let species = vec![named("default", 0.3), named("prey", 0.2), named("predator", 0.5)];
+    let mut world = World::with_tank(species, tank, 1);
     // A deterministic scatter (golden-ratio sequences) so every size is the same reef.
     let frac = |k: usize, a: f64| (k as f64 * a).fract();
     let area = side * side;
@@ -174,10 +228,22 @@ fn reef_world(n: usize) -> World {
         let p =
             DVec3::new(frac(i, 0.618_034) * side, frac(i, 0.754_878) * side, 2.0 + frac(i, 0.569_840) * 7.0);
         let ang = i as f64 * 2.399;
-        let f = world.add_fish(0, p, DVec3::new(ang.cos(), ang.sin(), 0.0));
+        let sp = if !minds {
+            0
+        } else {
+            match i % 20 {
+                0..=12 => 1,
+                13..=18 => 0,
+                _ => 2,
+            }
+        };
+        let f = world.add_fish(sp, p, DVec3::new(ang.cos(), ang.sin(), 0.0));
         let fish = &mut world.fish[f.index as usize];
         fish.motor.speed = 0.3 + 0.7 * ((i * 7919) % 100) as f64 / 99.0;
-        fish.mouth_open = i % 3 == 0;
+        fish.mouth_open = !minds && i % 3 == 0;
+    }
+    if minds {
+        world.enable_minds();
     }
     world
 }
