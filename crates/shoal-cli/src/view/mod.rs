@@ -1,22 +1,29 @@
 //! `shoal view`: a local server that runs a scene (or replays a recording) at real time and
 //! streams it to browser pages over a WebSocket.
 //!
-//! Protocol (`PROTOCOL`, offered by the client as its WebSocket subprotocol): binary
-//! messages whose first byte is the type — 1: the recording [`Header`] as JSON; 2: one
+//! Protocol (`PROTOCOL`, offered by the client as its WebSocket subprotocol; `docs/viewer.md`):
+//! binary messages whose first byte is the type — 1: the recording [`Header`] as JSON; 2: one
 //! frame, encoded exactly as a `.shoal` recording stores it (`shoal::record::encode_frame_payload`,
 //! `docs/recording.md`), so the recording format is the protocol's single source of truth;
-//! 3: status JSON (steps per second, paused, speed). Text messages from the client are JSON
-//! commands: `{"cmd":"pause"}`, `{"cmd":"play"}`, `{"cmd":"step"}`, `{"cmd":"speed","value":2}`,
-//! `{"cmd":"seek","frame":N}` (replay). A client offering another version gets a text message
-//! `{"error":"…"}` and is closed. Frames go to every client through a broadcast channel: a
-//! client too slow to keep up skips frames; the simulation never waits for it.
+//! 3: status JSON (mode, simulated time, fishes alive, steps per second, paused, speed); 4:
+//! inspect JSON (one fish's mind, habits and senses, a few times a second while a page asks).
+//! Text messages from the client are JSON commands: `{"cmd":"pause"}`, `{"cmd":"play"}`,
+//! `{"cmd":"step"}`, `{"cmd":"speed","value":2}`, `{"cmd":"seek","frame":N}` (replay),
+//! `{"cmd":"inspect","fish":ID|null}` and `{"cmd":"habits","fish":ID,"habits":{…}}` (live).
+//! A command that cannot be carried out is answered with a text message `{"error":"…"}`. A
+//! client offering another version gets such a message and is closed. Frames go out at most
+//! `--fps` times a second, each carrying every event since the last, to every client through a
+//! broadcast channel: a client too slow to keep up skips frames; the simulation never waits
+//! for it.
 //!
 //! [`Header`]: shoal::record::Header
 
+mod inspect;
 mod sim;
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
 use anyhow::Context;
@@ -34,6 +41,11 @@ pub const PROTOCOL: &str = "shoal.v1";
 pub const MSG_HEADER: u8 = 1;
 pub const MSG_FRAME: u8 = 2;
 pub const MSG_STATUS: u8 = 3;
+pub const MSG_INSPECT: u8 = 4;
+
+/// Messages queued for one client beyond the broadcast frames (inspect, errors); a client
+/// that lets more pile up loses the newest.
+const CLIENT_QUEUE: usize = 32;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -48,6 +60,10 @@ pub struct Args {
     /// Address to listen on; anything but loopback exposes the simulation to the network.
     #[arg(long, default_value = "127.0.0.1")]
     host: std::net::IpAddr,
+    /// Frames streamed per second of wall time, at most (the world still steps at real time;
+    /// events between two frames go out with the second).
+    #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(1..=240))]
+    fps: u32,
     /// Open the page in the default browser.
     #[arg(long)]
     open: bool,
@@ -63,16 +79,47 @@ pub enum Command {
     Pause,
     Play,
     Step,
-    Speed { value: f64 },
-    Seek { frame: usize },
+    Speed {
+        value: f64,
+    },
+    Seek {
+        frame: usize,
+    },
+    /// Stream this fish's inspect message to the asking page (`null`: stop).
+    Inspect {
+        fish: Option<u32>,
+    },
+    /// Change some of a fish's habits (live only).
+    Habits {
+        fish: u32,
+        habits: serde_json::Map<String, serde_json::Value>,
+    },
+}
+
+/// What the simulation thread hears from the pages.
+#[derive(Debug)]
+pub enum Control {
+    /// A page connected; `tx` carries what is meant for it alone.
+    Join {
+        client: u64,
+        tx: mpsc::Sender<Message>,
+    },
+    Leave {
+        client: u64,
+    },
+    Command {
+        client: u64,
+        command: Command,
+    },
 }
 
 #[derive(Clone)]
 struct AppState {
     header: Arc<Vec<u8>>,
     frames: broadcast::Sender<Arc<Vec<u8>>>,
-    commands: mpsc::UnboundedSender<Command>,
+    control: mpsc::UnboundedSender<Control>,
     allowed_origins: Arc<Vec<String>>,
+    next_client: Arc<AtomicU64>,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -90,13 +137,19 @@ async fn serve(a: Args, source: sim::Source) -> anyhow::Result<()> {
         .with_context(|| format!("listening on {}:{}", a.host, a.port))?;
     let addr = listener.local_addr()?;
     let (frames, _) = broadcast::channel(8);
-    let (commands, command_rx) = mpsc::unbounded_channel();
+    let (control, control_rx) = mpsc::unbounded_channel();
     let header = Arc::new(source.header_message());
     let port = addr.port();
     let mut allowed = vec![format!("http://127.0.0.1:{port}"), format!("http://localhost:{port}")];
     allowed.push(format!("http://{}", addr));
-    let state = AppState { header, frames: frames.clone(), commands, allowed_origins: Arc::new(allowed) };
-    sim::spawn(source, frames, command_rx);
+    let state = AppState {
+        header,
+        frames: frames.clone(),
+        control,
+        allowed_origins: Arc::new(allowed),
+        next_client: Arc::new(AtomicU64::new(1)),
+    };
+    sim::spawn(source, frames, control_rx, f64::from(a.fps));
 
     let page =
         a.page.clone().unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../viewer/dist"));
@@ -140,13 +193,18 @@ async fn ws(State(s): State<AppState>, headers: HeaderMap, upgrade: WebSocketUpg
     upgrade.on_upgrade(move |socket| client(socket, s, speaks, offered))
 }
 
+/// `{"error": message}`, the text reply to a command that could not be carried out.
+pub fn error_message(message: &str) -> Message {
+    Message::Text(serde_json::json!({ "error": message }).to_string().into())
+}
+
 async fn client(mut socket: WebSocket, s: AppState, speaks: bool, offered: Vec<String>) {
     if !speaks {
         let msg = format!(
-            "{{\"error\":\"protocol mismatch: this server speaks {PROTOCOL}, the page offered {:?}; reload the page or rebuild the viewer\"}}",
+            "protocol mismatch: this server speaks {PROTOCOL}, the page offered {:?}; reload the page or rebuild the viewer",
             offered
         );
-        let _ = socket.send(Message::Text(msg.into())).await;
+        let _ = socket.send(error_message(&msg)).await;
         let _ = socket.send(Message::Close(None)).await;
         return;
     }
@@ -154,6 +212,22 @@ async fn client(mut socket: WebSocket, s: AppState, speaks: bool, offered: Vec<S
     if socket.send(Message::Binary(s.header.as_ref().clone().into())).await.is_err() {
         return;
     }
+    let id = s.next_client.fetch_add(1, Ordering::Relaxed);
+    let (tx, mut own) = mpsc::channel(CLIENT_QUEUE);
+    if s.control.send(Control::Join { client: id, tx }).is_err() {
+        return;
+    }
+    serve_client(&mut socket, &s, id, &mut rx, &mut own).await;
+    let _ = s.control.send(Control::Leave { client: id });
+}
+
+async fn serve_client(
+    socket: &mut WebSocket,
+    s: &AppState,
+    id: u64,
+    rx: &mut broadcast::Receiver<Arc<Vec<u8>>>,
+    own: &mut mpsc::Receiver<Message>,
+) {
     loop {
         tokio::select! {
             f = rx.recv() => match f {
@@ -166,15 +240,43 @@ async fn client(mut socket: WebSocket, s: AppState, speaks: bool, offered: Vec<S
                 Err(broadcast::error::RecvError::Lagged(_)) => continue,
                 Err(broadcast::error::RecvError::Closed) => return,
             },
-            m = socket.recv() => match m {
-                Some(Ok(Message::Text(t))) => {
-                    if let Ok(c) = serde_json::from_str::<Command>(&t) {
-                        let _ = s.commands.send(c);
+            m = own.recv() => match m {
+                Some(m) => {
+                    if socket.send(m).await.is_err() {
+                        return;
                     }
                 }
-                Some(Ok(Message::Close(_))) | None | Some(Err(_)) => return,
-                _ => {}
+                None => return,
             },
+            m = socket.recv() => {
+                let reply = match m {
+                    Some(Ok(Message::Text(t))) => match serde_json::from_str::<Command>(&t) {
+                        Ok(command) => {
+                            if s.control.send(Control::Command { client: id, command }).is_err() {
+                                return;
+                            }
+                            None
+                        }
+                        Err(e) => Some(error_message(&format!("not a command ({e}): {}", clip(&t, 200)))),
+                    },
+                    Some(Ok(Message::Binary(_))) => Some(error_message("commands are JSON text messages")),
+                    Some(Ok(Message::Close(_))) | None | Some(Err(_)) => return,
+                    _ => None,
+                };
+                if let Some(r) = reply {
+                    if socket.send(r).await.is_err() {
+                        return;
+                    }
+                }
+            }
         }
+    }
+}
+
+/// At most `n` characters of `s` (for echoing a bad command back).
+fn clip(s: &str, n: usize) -> String {
+    match s.char_indices().nth(n) {
+        Some((i, _)) => format!("{}…", &s[..i]),
+        None => s.to_string(),
     }
 }

@@ -1,17 +1,27 @@
-//! The simulation (or replay) thread of `shoal view`: steps at real time and broadcasts
-//! frames.
+//! The simulation (or replay) thread of `shoal view`: steps at real time, broadcasts at most
+//! `fps` frames a second (each with every event since the previous one), answers the pages'
+//! commands and streams inspect messages to the pages that asked for them.
 
+use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use shoal::record::{capture, encode_frame_payload, Frame, Header, RecordingReader};
+use axum::extract::ws::Message;
+use shoal::record::{capture, encode_frame_payload, Event, Frame, Header, RecordingReader};
 use shoal::scene;
-use shoal::world::World;
+use shoal::world::{World, WorldEvent};
 use tokio::sync::{broadcast, mpsc};
 
-use super::{Command, MSG_FRAME, MSG_HEADER, MSG_STATUS};
+use super::{error_message, inspect, Command, Control, MSG_FRAME, MSG_HEADER, MSG_STATUS};
 use crate::run::Invalid;
+
+/// How often inspect messages go out to the pages that asked.
+const INSPECT_PERIOD: Duration = Duration::from_millis(200);
+/// How often the status goes out (and whenever it changes).
+const STATUS_PERIOD: Duration = Duration::from_secs(1);
+/// Fastest replay or simulation speed, × real time.
+pub const MAX_SPEED: f64 = 16.0;
 
 /// What the server shows.
 pub enum Source {
@@ -40,6 +50,9 @@ impl Source {
         while let Some(f) = r.next_frame().map_err(|e| Invalid(format!("{}: {e}", path.display())))? {
             frames.push(f);
         }
+        if frames.is_empty() {
+            return Err(Invalid(format!("{}: the recording holds no frame", path.display())).into());
+        }
         Ok(Source::Replay { frames, header })
     }
 
@@ -54,89 +67,326 @@ impl Source {
     }
 }
 
-fn frame_message(f: &Frame) -> Arc<Vec<u8>> {
+/// A frame message: the type byte, then the frame exactly as a recording stores it.
+pub fn frame_message(f: &Frame) -> Arc<Vec<u8>> {
     let mut m = vec![MSG_FRAME];
     m.extend(encode_frame_payload(f));
     Arc::new(m)
 }
 
-fn status_message(steps_per_s: f64, paused: bool, speed: f64, frame: usize, frames: usize) -> Arc<Vec<u8>> {
-    let mut m = vec![MSG_STATUS];
-    let s = serde_json::json!({"steps_per_s": steps_per_s, "paused": paused, "speed": speed, "frame": frame, "frames": frames});
-    m.extend(serde_json::to_vec(&s).unwrap_or_default());
-    Arc::new(m)
+/// A binary message: `kind`, then `value` as JSON.
+pub fn json_message(kind: u8, value: &serde_json::Value) -> Vec<u8> {
+    let mut m = vec![kind];
+    m.extend(serde_json::to_vec(value).unwrap_or_default());
+    m
+}
+
+/// What is shown: a live world, or a recording and the frame under the cursor.
+enum Shown {
+    Live {
+        world: Box<World>,
+        /// Events since the last frame sent.
+        pending: Vec<WorldEvent>,
+    },
+    Replay {
+        frames: Vec<Frame>,
+        header: Box<Header>,
+        cursor: usize,
+        /// Events of the frames passed since the last frame sent.
+        pending: Vec<Event>,
+        /// The recording's scene at its start, for what frames do not carry (sex, habits,
+        /// vision); `None` when the header's scene cannot be rebuilt.
+        start: Option<Box<World>>,
+    },
+}
+
+struct Page {
+    tx: mpsc::Sender<Message>,
+    inspect: Option<u32>,
+}
+
+struct Sim {
+    shown: Shown,
+    out: broadcast::Sender<Arc<Vec<u8>>>,
+    pages: HashMap<u64, Page>,
+    paused: bool,
+    speed: f64,
+    single: bool,
+    /// A frame is due: something changed since the last one sent.
+    dirty: bool,
+    steps_per_s: f64,
+    /// Set when the status changed (pause, speed, seek) and should go out now.
+    status_due: bool,
 }
 
 /// Starts the thread. It never waits for a page: sending on the broadcast channel does not
-/// block, and pages that lag skip frames.
+/// block, pages that lag skip frames, and a page's own queue drops what does not fit.
 pub fn spawn(
     source: Source,
     out: broadcast::Sender<Arc<Vec<u8>>>,
-    mut commands: mpsc::UnboundedReceiver<Command>,
+    control: mpsc::UnboundedReceiver<Control>,
+    fps: f64,
 ) {
-    std::thread::spawn(move || {
-        let mut paused = false;
-        let mut speed = 1.0f64;
-        let mut single = false;
-        let mut cursor = 0usize;
-        let (mut world, frames, dt) = match source {
-            Source::Live { world, header } => (Some(world), Vec::new(), header.dt),
-            Source::Replay { frames, header } => (None, frames, header.dt),
-        };
-        let record_dt = if frames.len() >= 2 { (frames[1].time - frames[0].time).max(dt) } else { dt };
-        let mut next = Instant::now();
-        let mut last_status = Instant::now();
-        let mut steps_since = 0u64;
-        let mut pending = Vec::new();
+    std::thread::spawn(move || run(source, out, control, fps));
+}
+
+fn run(
+    source: Source,
+    out: broadcast::Sender<Arc<Vec<u8>>>,
+    mut control: mpsc::UnboundedReceiver<Control>,
+    fps: f64,
+) {
+    let (shown, tick) = match source {
+        Source::Live { world, header } => (Shown::Live { world, pending: Vec::new() }, header.dt),
+        Source::Replay { frames, header } => {
+            let record_dt =
+                if frames.len() >= 2 { (frames[1].time - frames[0].time).max(header.dt) } else { header.dt };
+            let start = scene::parse(&header.scene, "recording header")
+                .ok()
+                .map(|s| Box::new(scene::build_world(&s)))
+                .filter(|w| !header.species.is_empty() && w.species.len() == header.species.len());
+            let pending = frames[0].events.clone();
+            (Shown::Replay { frames, header: Box::new(header), cursor: 0, pending, start }, record_dt)
+        }
+    };
+    let mut sim = Sim {
+        shown,
+        out,
+        pages: HashMap::new(),
+        paused: false,
+        speed: 1.0,
+        single: false,
+        dirty: true,
+        steps_per_s: 0.0,
+        status_due: false,
+    };
+    let frame_period = Duration::from_secs_f64(1.0 / fps);
+    let mut next = Instant::now();
+    let mut next_frame = Instant::now();
+    let mut next_inspect = Instant::now();
+    let mut last_status = Instant::now();
+    let mut steps_since = 0u64;
+    loop {
         loop {
-            while let Ok(c) = commands.try_recv() {
-                match c {
-                    Command::Pause => paused = true,
-                    Command::Play => paused = false,
-                    Command::Step => single = true,
-                    Command::Speed { value } if value.is_finite() && value > 0.0 => speed = value.min(16.0),
-                    Command::Seek { frame } => {
-                        cursor = frame.min(frames.len().saturating_sub(1));
-                        if let Some(f) = frames.get(cursor) {
-                            let _ = out.send(frame_message(f));
-                        }
-                    }
-                    Command::Speed { .. } => {}
-                }
-            }
-            let tick = if world.is_some() { dt } else { record_dt };
-            if !paused || single {
-                single = false;
-                if let Some(w) = world.as_mut() {
-                    w.step();
-                    pending.extend_from_slice(&w.events);
-                    let f = capture::frame(w, &pending);
-                    pending.clear();
-                    let _ = out.send(frame_message(&f));
-                } else if let Some(f) = frames.get(cursor) {
-                    let _ = out.send(frame_message(f));
-                    cursor = (cursor + 1).min(frames.len());
-                    if cursor == frames.len() {
-                        paused = true;
-                        cursor = frames.len() - 1;
-                    }
-                }
-                steps_since += 1;
-            }
-            if last_status.elapsed() >= Duration::from_secs(1) {
-                let rate = steps_since as f64 / last_status.elapsed().as_secs_f64();
-                let _ = out.send(status_message(rate, paused, speed, cursor, frames.len()));
-                steps_since = 0;
-                last_status = Instant::now();
-            }
-            next += Duration::from_secs_f64(tick / speed);
-            let now = Instant::now();
-            if next > now {
-                std::thread::sleep(next - now);
-            } else if now - next > Duration::from_millis(250) {
-                // Behind real time (a heavy scene): do not try to catch up in a burst.
-                next = now;
+            match control.try_recv() {
+                Ok(c) => sim.control(c),
+                Err(mpsc::error::TryRecvError::Empty) => break,
+                // The server is gone.
+                Err(mpsc::error::TryRecvError::Disconnected) => return,
             }
         }
-    });
+        if !sim.paused || sim.single {
+            sim.single = false;
+            if sim.advance() {
+                steps_since += 1;
+            }
+        }
+        let step_period = Duration::from_secs_f64(tick / sim.speed);
+        let now = Instant::now();
+        // Half a step of slack, so that a frame due between two steps goes out with the
+        // nearer one; over any span the frames still number at most fps × span + 1.
+        if sim.dirty && now + step_period / 2 >= next_frame {
+            sim.send_frame();
+            next_frame = (next_frame + frame_period).max(now);
+        }
+        if last_status.elapsed() >= STATUS_PERIOD {
+            sim.steps_per_s = steps_since as f64 / last_status.elapsed().as_secs_f64();
+            steps_since = 0;
+            last_status = Instant::now();
+            sim.status_due = true;
+        }
+        if sim.status_due {
+            sim.status_due = false;
+            let _ = sim.out.send(Arc::new(sim.status()));
+        }
+        if now >= next_inspect {
+            next_inspect = now + INSPECT_PERIOD;
+            let asked: Vec<(u64, u32)> =
+                sim.pages.iter().filter_map(|(&c, p)| p.inspect.map(|f| (c, f))).collect();
+            for (c, f) in asked {
+                sim.send_inspect(c, f);
+            }
+        }
+        next += step_period;
+        let now = Instant::now();
+        if next > now {
+            std::thread::sleep(next - now);
+        } else if now - next > Duration::from_millis(250) {
+            // Behind real time (a heavy scene): do not try to catch up in a burst.
+            next = now;
+        }
+    }
+}
+
+impl Sim {
+    /// One world step, or the next recorded frame; false at the end of a recording.
+    fn advance(&mut self) -> bool {
+        match &mut self.shown {
+            Shown::Live { world, pending } => {
+                world.step();
+                pending.extend_from_slice(&world.events);
+            }
+            Shown::Replay { frames, cursor, pending, .. } => {
+                if *cursor + 1 >= frames.len() {
+                    if !self.paused {
+                        self.paused = true;
+                        self.status_due = true;
+                    }
+                    return false;
+                }
+                *cursor += 1;
+                pending.extend_from_slice(&frames[*cursor].events);
+            }
+        }
+        self.dirty = true;
+        true
+    }
+
+    fn send_frame(&mut self) {
+        self.dirty = false;
+        let m = match &mut self.shown {
+            Shown::Live { world, pending } => {
+                let m = frame_message(&capture::frame(world, pending));
+                pending.clear();
+                m
+            }
+            Shown::Replay { frames, cursor, pending, .. } => {
+                let f = &frames[*cursor];
+                let m = if pending.as_slice() == f.events.as_slice() {
+                    frame_message(f)
+                } else {
+                    let mut f = f.clone();
+                    f.events = std::mem::take(pending);
+                    frame_message(&f)
+                };
+                pending.clear();
+                m
+            }
+        };
+        let _ = self.out.send(m);
+    }
+
+    fn status(&self) -> Vec<u8> {
+        let (mode, time, fish, frame, frames) = match &self.shown {
+            Shown::Live { world, .. } => {
+                ("live", world.time, world.fish.iter().filter(|f| f.alive).count(), world.steps as usize, 0)
+            }
+            Shown::Replay { frames, cursor, .. } => {
+                let f = &frames[*cursor];
+                ("replay", f.time, f.fishes.len(), *cursor, frames.len())
+            }
+        };
+        json_message(
+            MSG_STATUS,
+            &serde_json::json!({
+                "mode": mode,
+                "time": time,
+                "fish": fish,
+                "steps_per_s": self.steps_per_s,
+                "paused": self.paused,
+                "speed": self.speed,
+                "frame": frame,
+                "frames": frames,
+            }),
+        )
+    }
+
+    /// Queues `m` for one page; dropped when that page's queue is full (it is not reading).
+    fn reply(&self, client: u64, m: Message) {
+        if let Some(p) = self.pages.get(&client) {
+            let _ = p.tx.try_send(m);
+        }
+    }
+
+    fn error(&self, client: u64, message: &str) {
+        self.reply(client, error_message(message));
+    }
+
+    fn send_inspect(&mut self, client: u64, fish: u32) {
+        let r = match &self.shown {
+            Shown::Live { world, .. } => inspect::live(world, fish),
+            Shown::Replay { frames, header, cursor, start, .. } => {
+                inspect::replay(&frames[*cursor], header, start.as_deref(), fish)
+            }
+        };
+        match r {
+            Ok(v) => self.reply(client, Message::Binary(json_message(super::MSG_INSPECT, &v).into())),
+            Err(e) => {
+                // The fish is gone (eaten, or not in this frame): say so once and stop.
+                self.error(client, &e);
+                if let Some(p) = self.pages.get_mut(&client) {
+                    p.inspect = None;
+                }
+            }
+        }
+    }
+
+    fn control(&mut self, c: Control) {
+        match c {
+            Control::Join { client, tx } => {
+                let _ = tx.try_send(Message::Binary(self.status().into()));
+                self.pages.insert(client, Page { tx, inspect: None });
+            }
+            Control::Leave { client } => {
+                self.pages.remove(&client);
+            }
+            Control::Command { client, command } => self.command(client, command),
+        }
+    }
+
+    fn command(&mut self, client: u64, c: Command) {
+        match c {
+            Command::Pause => {
+                self.paused = true;
+                self.status_due = true;
+            }
+            Command::Play => {
+                self.paused = false;
+                self.status_due = true;
+            }
+            Command::Step => self.single = true,
+            Command::Speed { value } => {
+                if value.is_finite() && value > 0.0 && value <= MAX_SPEED {
+                    self.speed = value;
+                    self.status_due = true;
+                } else {
+                    self.error(client, &format!("speed {value} is not in (0, {MAX_SPEED}]"));
+                }
+            }
+            Command::Seek { frame } => match &mut self.shown {
+                Shown::Live { .. } => self.error(client, "seek works only when replaying a recording"),
+                Shown::Replay { frames, cursor, pending, .. } => {
+                    if frame >= frames.len() {
+                        let last = frames.len() - 1;
+                        self.error(client, &format!("frame {frame} is past the last frame, {last}"));
+                    } else {
+                        *cursor = frame;
+                        *pending = frames[frame].events.clone();
+                        self.dirty = true;
+                        self.status_due = true;
+                    }
+                }
+            },
+            Command::Inspect { fish } => {
+                if let Some(p) = self.pages.get_mut(&client) {
+                    p.inspect = fish;
+                }
+                if let Some(f) = fish {
+                    self.send_inspect(client, f);
+                }
+            }
+            Command::Habits { fish, habits } => match &mut self.shown {
+                Shown::Replay { .. } => self.error(client, "habits can be changed only in a live world"),
+                Shown::Live { world, .. } => {
+                    let problems = inspect::edit_habits(world, fish, &habits);
+                    if !problems.is_empty() {
+                        self.error(client, &format!("habits of fish {fish}: {}", problems.join("; ")));
+                    }
+                    if self.pages.get(&client).is_some_and(|p| p.inspect == Some(fish)) {
+                        self.send_inspect(client, fish);
+                    }
+                }
+            },
+        }
+    }
 }
