@@ -337,7 +337,7 @@ class Cursor {
 
 /** One frame payload (without the message's type byte). Every byte must be used. */
 export function decodeFrame(payload: Uint8Array): Frame {
-  const cur = new Cursor(payload);
+  const cur: Cursor = new Cursor(payload);
   const step = cur.u64("step");
   const time = cur.f64("time");
 
