@@ -47,7 +47,7 @@ export function setupWater(scene: Scene, info: SceneInfo): DirectionalLight {
   sun.position.copy(toThree(sx * 0.45, sy * 0.4, sz + 8));
   sun.target.position.copy(toThree(sx / 2, sy / 2, 0));
   sun.castShadow = true;
-  sun.shadow.mapSize.set(2048, 2048);
+  sun.shadow.mapSize.set(1024, 1024);
   const half = Math.max(sx, sy) * 0.75;
   Object.assign(sun.shadow.camera, { left: -half, right: half, top: half, bottom: -half, near: 1, far: sz + 20 });
   sun.shadow.bias = -0.0005;
@@ -215,8 +215,8 @@ export class Plants {
     let k = 0;
     const q = new Float32Array(3);
     const pts: Vector3[] = [];
-    const base = new Color().setHex(0x2f6b2a, SRGBColorSpace);
-    const tip = new Color().setHex(0x8cc63f, SRGBColorSpace);
+    const base = new Color().setHex(0x3f8a35, SRGBColorSpace);
+    const tip = new Color().setHex(0xa8d860, SRGBColorSpace);
     const c = new Color();
     for (const plant of frame.plants) {
       const n = plant.nodes.length / 3;
@@ -253,7 +253,7 @@ export class Plants {
         const side = side0.clone().addScaledVector(tan, -side0.dot(tan)).normalize();
         const f = s / (stations - 1);
         // A blade: widest a third of the way up, pointed at the tip.
-        const width = Math.max(0.012, 0.09 * len) * Math.sin(Math.PI * Math.min(1, 0.15 + f)) * (1 - 0.85 * f);
+        const width = Math.max(0.015, 0.12 * len) * Math.sin(Math.PI * Math.min(1, 0.15 + f)) * (1 - 0.85 * f);
         const normal = new Vector3().crossVectors(tan, side).normalize();
         c.copy(base).lerp(tip, f);
         for (const sgn of [-0.5, 0.5]) {

@@ -19,8 +19,9 @@ import { fishIndices, TRIS_PER_FISH, VERTS_PER_FISH, writeFish, writeFishColors 
 import { FISH_NODES, type Frame, type Header } from "./protocol";
 import { SPRINGS } from "./topology";
 
-const MUSCLE_COLOR = [1.0, 0.25, 0.2];
-const SPRING_COLOR = [0.75, 0.95, 1.0];
+// Linear RGB, drawn without tone mapping: bright green muscles, pale blue other springs.
+const MUSCLE_COLOR = [0.08, 1.0, 0.04];
+const SPRING_COLOR = [0.6, 0.8, 1.0];
 
 /** Where one fish is, in three.js coordinates, for cameras, picking and the inspector. */
 export interface FishPose {
@@ -51,7 +52,7 @@ export class FishSchool {
     this.mesh.frustumCulled = false;
     this.mesh.castShadow = true;
     this.mesh.name = "fishes";
-    this.wire = new LineSegments(this.wireGeometry, new LineBasicMaterial({ vertexColors: true, depthTest: false, transparent: true }));
+    this.wire = new LineSegments(this.wireGeometry, new LineBasicMaterial({ vertexColors: true, depthTest: false, transparent: true, toneMapped: false }));
     this.wire.frustumCulled = false;
     this.wire.renderOrder = 10;
     this.wire.visible = false;
@@ -137,6 +138,8 @@ export class FishSchool {
       this.slotById.set(f.id, i);
     }
     this.count = n;
+    // Shadows of a crowd cost a second pass over every vertex for little to see.
+    this.mesh.castShadow = n <= 300;
     this.poses.length = n;
     this.keys.length = Math.max(this.keys.length, n);
     this.geometry.setDrawRange(0, 3 * TRIS_PER_FISH * n);
@@ -163,17 +166,25 @@ export class FishSchool {
     pose.centre.divideScalar(FISH_NODES);
     pose.snout.set(p[0], p[1], p[2]);
     // Heading: snout minus the mean of ring R2 (nodes 5–8), as the run summary measures it.
-    const m = new Vector3();
-    for (let k = 5; k <= 8; k++) m.add(new Vector3(p[3 * k], p[3 * k + 1], p[3 * k + 2]));
-    m.divideScalar(4);
-    pose.forward.subVectors(pose.snout, m).normalize();
+    pose.forward.set(
+      p[0] - (p[15] + p[18] + p[21] + p[24]) / 4,
+      p[1] - (p[16] + p[19] + p[22] + p[25]) / 4,
+      p[2] - (p[17] + p[20] + p[23] + p[26]) / 4,
+    );
+    pose.forward.normalize();
     // Up: R2's top nodes (5, 6) minus its bottom ones (7, 8).
     pose.up.set(p[15] + p[18] - p[21] - p[24], p[16] + p[19] - p[22] - p[25], p[17] + p[20] - p[23] - p[26]);
     pose.up.addScaledVector(pose.forward, -pose.up.dot(pose.forward)).normalize();
   }
 
+  /** Shows the springs; the skin turns translucent so they read as in Fig. 2. */
   setWireframe(on: boolean): void {
     this.wire.visible = on;
+    const m = this.mesh.material as MeshStandardMaterial;
+    m.transparent = on;
+    m.opacity = on ? 0.35 : 1;
+    m.depthWrite = !on;
+    m.needsUpdate = true;
   }
 
   /** The pose of fish `id` in the last frame, if it was there. */

@@ -124,6 +124,8 @@ const sa = new Float64Array(3 * STATIONS);
 const sb = new Float64Array(3 * STATIONS);
 
 const SQRT2 = Math.SQRT2;
+const COS = Float64Array.from({ length: AROUND }, (_, j) => Math.cos((2 * Math.PI * j) / AROUND));
+const SIN = Float64Array.from({ length: AROUND }, (_, j) => Math.sin((2 * Math.PI * j) / AROUND));
 
 /**
  * Writes one fish's skin: positions and normals of VERTS_PER_FISH vertices at vertex `v0`
@@ -207,36 +209,34 @@ export function writeFish(p: ArrayLike<number>, pos: Float32Array, nrm: Float32A
     let tx = sc[3 * n] - sc[3 * m], ty = sc[3 * n + 1] - sc[3 * m + 1], tz = sc[3 * n + 2] - sc[3 * m + 2];
     // Outward at the ends: forward at the snout, backward at the tail.
     if (s === 0 || s === STATIONS - 1) (tx = -tx), (ty = -ty), (tz = -tz);
+    // Pointed ends: the outward directions of the neighbouring section, bent towards the tip.
+    const q = 3 * (s === 0 ? 1 : STATIONS - 2);
+    const qa = 1 / (Math.hypot(sa[q], sa[q + 1], sa[q + 2]) + 1e-30);
+    const qb = 1 / (Math.hypot(sb[q], sb[q + 1], sb[q + 2]) + 1e-30);
+    const tl = 0.95 / (Math.hypot(tx, ty, tz) + 1e-30);
+    const ia = 1 / (a2 + 1e-30);
+    const ib = 1 / (b2 + 1e-30);
     for (let j = 0; j < AROUND; j++) {
-      const th = (2 * Math.PI * j) / AROUND;
-      const cs = Math.cos(th);
-      const sn = Math.sin(th);
+      const cs = COS[j];
+      const sn = SIN[j];
       const v = 3 * (v0 + s * AROUND + j);
       pos[v] = sc[o] + cs * ax + sn * bx;
       pos[v + 1] = sc[o + 1] + cs * ay + sn * by;
       pos[v + 2] = sc[o + 2] + cs * az + sn * bz;
       let nx: number, ny: number, nz: number;
       if (end) {
-        // Pointed ends: blend the outward direction of the neighbouring section with the tip's.
-        const q = 3 * (s === 0 ? 1 : STATIONS - 2);
-        const qa2 = sa[q] ** 2 + sa[q + 1] ** 2 + sa[q + 2] ** 2 + 1e-30;
-        const qb2 = sb[q] ** 2 + sb[q + 1] ** 2 + sb[q + 2] ** 2 + 1e-30;
-        const tl = Math.hypot(tx, ty, tz) + 1e-30;
-        const rx = (cs * sa[q]) / Math.sqrt(qa2) + (sn * sb[q]) / Math.sqrt(qb2);
-        const ry = (cs * sa[q + 1]) / Math.sqrt(qa2) + (sn * sb[q + 1]) / Math.sqrt(qb2);
-        const rz = (cs * sa[q + 2]) / Math.sqrt(qa2) + (sn * sb[q + 2]) / Math.sqrt(qb2);
-        nx = rx * 0.3 + (tx / tl) * 0.95;
-        ny = ry * 0.3 + (ty / tl) * 0.95;
-        nz = rz * 0.3 + (tz / tl) * 0.95;
+        nx = 0.3 * (cs * sa[q] * qa + sn * sb[q] * qb) + tx * tl;
+        ny = 0.3 * (cs * sa[q + 1] * qa + sn * sb[q + 1] * qb) + ty * tl;
+        nz = 0.3 * (cs * sa[q + 2] * qa + sn * sb[q + 2] * qb) + tz * tl;
       } else {
-        nx = (cs * ax) / a2 + (sn * bx) / b2;
-        ny = (cs * ay) / a2 + (sn * by) / b2;
-        nz = (cs * az) / a2 + (sn * bz) / b2;
+        nx = cs * ax * ia + sn * bx * ib;
+        ny = cs * ay * ia + sn * by * ib;
+        nz = cs * az * ia + sn * bz * ib;
       }
-      const l = Math.hypot(nx, ny, nz) || 1;
-      nrm[v] = nx / l;
-      nrm[v + 1] = ny / l;
-      nrm[v + 2] = nz / l;
+      const l = 1 / (Math.sqrt(nx * nx + ny * ny + nz * nz) || 1);
+      nrm[v] = nx * l;
+      nrm[v + 1] = ny * l;
+      nrm[v + 2] = nz * l;
     }
   }
   writeEyes(pos, nrm, v0);
@@ -295,20 +295,23 @@ function lerp3(p: number[], q: number[], t: number): [number, number, number] {
   return [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1]), p[2] + t * (q[2] - p[2])];
 }
 
+function put(pos: Float32Array, nrm: Float32Array, v: number, q: number[], n: number[]): void {
+  pos[3 * v] = q[0];
+  pos[3 * v + 1] = q[1];
+  pos[3 * v + 2] = q[2];
+  nrm[3 * v] = n[0];
+  nrm[3 * v + 1] = n[1];
+  nrm[3 * v + 2] = n[2];
+}
+
 function tri(pos: Float32Array, nrm: Float32Array, v: number, a: number[], b: number[], c: number[]): number {
   const ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
   const wx = c[0] - a[0], wy = c[1] - a[1], wz = c[2] - a[2];
   const n = unit(uy * wz - uz * wy, uz * wx - ux * wz, ux * wy - uy * wx);
-  for (const q of [a, b, c]) {
-    pos[3 * v] = q[0];
-    pos[3 * v + 1] = q[1];
-    pos[3 * v + 2] = q[2];
-    nrm[3 * v] = n[0];
-    nrm[3 * v + 1] = n[1];
-    nrm[3 * v + 2] = n[2];
-    v++;
-  }
-  return v;
+  put(pos, nrm, v, a, n);
+  put(pos, nrm, v + 1, b, n);
+  put(pos, nrm, v + 2, c, n);
+  return v + 3;
 }
 
 // Station indices of the rings (key k is at the start of segment k).

@@ -8,6 +8,7 @@ import {
   BufferAttribute,
   BufferGeometry,
   Color,
+  ConeGeometry,
   EdgesGeometry,
   BoxGeometry,
   Group,
@@ -170,7 +171,8 @@ const viewVolume = new Mesh(
 viewVolume.visible = false;
 const collisionBox = new LineSegments(new EdgesGeometry(new BoxGeometry(2, 2, 2)), new LineBasicMaterial({ color: 0xff9050 }));
 collisionBox.visible = false;
-const marker = new Mesh(new SphereGeometry(1, 12, 8), new MeshBasicMaterial({ color: 0xffffff, wireframe: true, transparent: true, opacity: 0.25 }));
+// A pin above the picked fish, pointing down at it.
+const marker = new Mesh(new ConeGeometry(0.15, 0.4, 12).rotateX(Math.PI).translate(0, 0.9, 0), new MeshBasicMaterial({ color: 0xffffff, transparent: true, opacity: 0.7 }));
 marker.visible = false;
 scene.add(targetLine, viewVolume, collisionBox, marker);
 
@@ -232,6 +234,11 @@ let ws: WebSocket | null = null;
 let retryMs = 500;
 let fatal = false;
 
+/** The subprotocol offered: `?protocol=` replaces it, to see how a mismatch is reported. */
+function offeredProtocol(): string {
+  return new URLSearchParams(location.search).get("protocol") || PROTOCOL;
+}
+
 function wsUrl(): string {
   const q = new URLSearchParams(location.search).get("ws");
   if (q) return q;
@@ -245,7 +252,7 @@ function send(c: Command): void {
 function connect(): void {
   let sock: WebSocket;
   try {
-    sock = new WebSocket(wsUrl(), [PROTOCOL]);
+    sock = new WebSocket(wsUrl(), [offeredProtocol()]);
   } catch (e) {
     showBanner(`cannot connect to the server: ${(e as Error).message}`, true);
     return;
@@ -254,8 +261,8 @@ function connect(): void {
   ws = sock;
   sock.onopen = () => {
     retryMs = 500;
-    if (sock.protocol && sock.protocol !== PROTOCOL) {
-      showBanner(`protocol mismatch: the server answered ${sock.protocol}, this page speaks ${PROTOCOL}`, true);
+    if (sock.protocol && sock.protocol !== offeredProtocol()) {
+      showBanner(`protocol mismatch: the server answered ${sock.protocol}, this page speaks ${offeredProtocol()}`, true);
     }
   };
   sock.onmessage = (e: MessageEvent) => onMessage(e.data as ArrayBuffer | string);
@@ -528,9 +535,9 @@ function setFollow(on: boolean): void {
     if (pose) {
       const bl = bodyLength(pose.species);
       controls.target.copy(pose.centre);
-      // Behind, above and a little to the side of the fish.
+      // Beside, behind and above the fish, to see it swim.
       const side = new Vector3().crossVectors(pose.forward, new Vector3(0, 1, 0)).normalize();
-      camera.position.copy(pose.centre).addScaledVector(pose.forward, -5 * bl).addScaledVector(side, 2 * bl).add(new Vector3(0, 2 * bl, 0));
+      camera.position.copy(pose.centre).addScaledVector(pose.forward, -2.5 * bl).addScaledVector(side, 3 * bl).add(new Vector3(0, 1.2 * bl, 0));
       controls.update();
     }
   }
