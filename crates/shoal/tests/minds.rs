@@ -399,12 +399,17 @@ fn a_fish_that_likes_darkness_spends_more_than_the_chance_share_of_time_in_shade
             w.minds[i].stomach = 1000.0; // sated for the whole run: only habits matter
         }
         let (mut shade, mut total) = (0u64, 0u64);
+        let mut first = [f64::NAN; 6];
         for _ in 0..120 * 60 {
             w.step();
             for i in 0..6 {
                 let c = com(&w, i);
                 total += 1;
-                shade += u64::from((c.x - 5.0).abs() < 2.0 && (c.y - 5.0).abs() < 2.0 && c.z < 3.15);
+                let inside = (c.x - 5.0).abs() < 2.0 && (c.y - 5.0).abs() < 2.0 && c.z < 3.15;
+                if inside && first[i].is_nan() {
+                    first[i] = w.time;
+                }
+                shade += u64::from(inside);
                 assert!(matches!(
                     w.minds[i].intention,
                     Intention::Wander | Intention::Leave | Intention::Avoid
@@ -412,12 +417,15 @@ fn a_fish_that_likes_darkness_spends_more_than_the_chance_share_of_time_in_shade
             }
         }
         let share = shade as f64 / total as f64;
-        eprintln!("seed {seed}: {share:.3} of the time in shade, chance {chance:.3}");
+        eprintln!("seed {seed}: {share:.3} of the time in shade, chance {chance:.3}; first in shade at {first:.0?} s");
         shares.push(share);
     }
-    let mean = shares.iter().sum::<f64>() / shares.len() as f64;
-    // Measured 1.4-2.0 times the chance share (the issue asks for 2: not yet).
-    assert!(mean > 1.3 * chance, "mean share in shade {mean:.3} against chance {chance:.3}");
+    // The issue's target: at least twice the chance share, in every run (measured 4.0–4.6
+    // times, the fishes finding the shade by chance in 9–54 s and heading back whenever they
+    // stray out of it).
+    for (seed, share) in shares.iter().enumerate() {
+        assert!(*share >= 2.0 * chance, "seed {seed}: share in shade {share:.3} against chance {chance:.3}");
+    }
 }
 
 #[test]
@@ -509,5 +517,96 @@ fn measure_stage_costs() {
         s.forces / fs * 1e6,
         s.integrate / fs * 1e6,
         s.resolve / fs * 1e6
+    );
+}
+
+/// Clusters of the live fishes of `w`: single linkage, fishes whose centres are within
+/// `link` metres in one cluster; the cluster sizes, largest first.
+fn clusters(w: &World, link: f64) -> Vec<usize> {
+    let idx: Vec<usize> = (0..w.fish.len()).filter(|&i| w.fish[i].alive).collect();
+    let coms: Vec<DVec3> = idx.iter().map(|&i| com(w, i)).collect();
+    let mut label: Vec<usize> = (0..coms.len()).collect();
+    fn root(l: &mut [usize], mut i: usize) -> usize {
+        while l[i] != i {
+            l[i] = l[l[i]];
+            i = l[i];
+        }
+        i
+    }
+    for i in 0..coms.len() {
+        for j in i + 1..coms.len() {
+            if coms[i].distance(coms[j]) < link {
+                let (a, b) = (root(&mut label, i), root(&mut label, j));
+                label[a] = b;
+            }
+        }
+    }
+    let mut sizes = std::collections::BTreeMap::new();
+    for i in 0..coms.len() {
+        *sizes.entry(root(&mut label, i)).or_insert(0usize) += 1;
+    }
+    let mut v: Vec<usize> = sizes.into_values().collect();
+    v.sort_unstable_by(|a, b| b.cmp(a));
+    v
+}
+
+/// §6.2: "When a large school encounters an obstacle, the autonomous obstacle avoidance
+/// behavior of individual fishes may cause the school to split into two groups and rejoin
+/// once the obstacle is cleared". Clusters are counted by single linkage at 3 body lengths
+/// (groups of at least 3 fishes).
+#[test]
+fn a_school_meeting_a_rock_splits_around_it_and_rejoins() {
+    let mut split_and_rejoined = 0;
+    for seed in 0..6u64 {
+        let tank = Tank { size: DVec3::new(30.0, 30.0, 8.0), ..Tank::default() };
+        let mut w = World::with_tank(vec![named("prey", 0.2)], tank, seed);
+        w.enable_minds();
+        for i in 0..16u64 {
+            let p = DVec3::new(
+                13.0 + (i % 4) as f64 * 0.22 + 0.03 * seed as f64,
+                13.0 + (i / 4) as f64 * 0.22,
+                4.0 + 0.04 * (i % 3) as f64,
+            );
+            w.add_fish(0, p, DVec3::X);
+            w.minds[i as usize].stomach = 10.0;
+        }
+        // The school forms for 20 s; then a pillar of rock 1 m across rises 2 m ahead of it,
+        // across its path.
+        for _ in 0..20 * 60 {
+            w.step();
+        }
+        let n = w.fish.len() as f64;
+        let centre: DVec3 = (0..w.fish.len()).map(|i| com(&w, i)).sum::<DVec3>() / n;
+        let heading: DVec3 = (0..w.fish.len()).map(|i| heading_of(&w, i)).sum::<DVec3>();
+        let heading = DVec3::new(heading.x, heading.y, 0.0).normalize();
+        let at = centre + heading * 2.0;
+        w.rocks.push(Rock::Capsule {
+            a: DVec3::new(at.x, at.y, 0.0),
+            b: DVec3::new(at.x, at.y, 7.0),
+            radius: 0.5,
+        });
+        let mut seq: Vec<usize> = Vec::new();
+        for k in 0..60 * 60 {
+            w.step();
+            if k % 30 == 0 {
+                let n = clusters(&w, 0.6).iter().filter(|&&s| s >= 3).count();
+                if seq.last() != Some(&n) {
+                    seq.push(n);
+                }
+            }
+        }
+        let split = seq.iter().any(|&n| n >= 2);
+        let rejoined = seq.last() == Some(&1);
+        eprintln!(
+            "seed {seed}: groups over time {seq:?}; rock contacts {} (node-steps), penetrations {}",
+            w.health.rock_contacts, w.health.obstacle_penetrations
+        );
+        assert_eq!(w.health.obstacle_penetrations, 0, "seed {seed}");
+        assert!(rejoined, "seed {seed}: the school did not end as one group: {seq:?}");
+        split_and_rejoined += usize::from(split && rejoined && seq[0] == 1);
+    }
+    assert!(
+        split_and_rejoined >= 3,
+        "only {split_and_rejoined} of 6 schools split around the rock and rejoined"
     );
 }

@@ -9,6 +9,7 @@
 
 use glam::{DVec2, DVec3};
 
+pub mod courtship;
 pub mod predation;
 pub use predation::escaping;
 
@@ -140,23 +141,34 @@ pub fn behave(st: &mut MindState, b: &BodyView, traits: &SpeciesTraits, a: &mut 
     let focus = st.focus;
     let routine = match (st.intention, focus) {
         (Intention::Avoid, Focus::Avoid { point, velocity, fish, constraints }) => {
-            avoiding(b, a, point, velocity, fish, constraints);
+            // A turn away from a rock under way is kept to its side: choosing afresh each
+            // step, a fish facing a rock squarely flips between sides and never turns.
+            let committed = !fish && st.behavior == Behavior::AvoidingStaticObstacle as u8 && a.motor.turning();
+            if !committed {
+                avoiding(b, a, point, velocity, fish, constraints);
+            } else {
+                a.motor.speed = 0.5;
+                if constraints.no_left && constraints.no_right {
+                    a.motor.brake = 1.0;
+                }
+            }
             if fish {
                 Behavior::AvoidingFish
             } else {
                 Behavior::AvoidingStaticObstacle
             }
         }
+        (Intention::Eat, Focus::Food { position, velocity, fish: true }) => {
+            predation::hunting(b, a, traits, position, velocity);
+            Behavior::EatingFood
+        }
         (Intention::Eat, Focus::Food { position, velocity, .. }) => {
             eating_food(b, a, traits, position, velocity);
             Behavior::EatingFood
         }
-        (Intention::Mate, Focus::Mate { position, .. }) => {
-            // Case 1 of §6.3: follow the partner with chasing-target (courtship to come).
-            let d = chasing_target(b, a, position, 0.6);
-            if d < 1.0 * b.length {
-                a.motor.speed = 0.2;
-            }
+        (Intention::Mate, Focus::Mate { position, velocity, size }) => {
+            // §6.3: the signal's three cases and the courtship ritual.
+            courtship::mating(st, b, a, position, velocity, size, dt);
             Behavior::Mating
         }
         (Intention::Escape, Focus::Escape { predator, .. }) => {
@@ -168,7 +180,14 @@ pub fn behave(st: &mut MindState, b: &BodyView, traits: &SpeciesTraits, a: &mut 
             Behavior::Schooling
         }
         (Intention::Leave, _) => {
-            roaming(st, a, LEAVE_SPEED, 6.0, 30.0, dt);
+            // Back to where the light and temperature suited the fish, if it knows such a
+            // place; else roam fast and straight until it finds one.
+            match st.comfort {
+                Some(p) => {
+                    chasing_target(b, a, p, LEAVE_SPEED);
+                }
+                None => roaming(st, a, LEAVE_SPEED, 6.0, 30.0, dt),
+            }
             Behavior::Leaving
         }
         (Intention::Wander, _) => {
@@ -178,6 +197,7 @@ pub fn behave(st: &mut MindState, b: &BodyView, traits: &SpeciesTraits, a: &mut 
         _ => Behavior::None,
     };
     st.behavior = routine as u8;
+    courtship::tick(st, dt);
 }
 
 /// avoiding-static-obstacle and avoiding-fish: turn away from the obstacle's side (from a rock
@@ -188,6 +208,10 @@ pub fn avoiding(b: &BodyView, a: &mut Actuators, point: DVec3, _velocity: DVec3,
     let r = point - f.com;
     let l = DVec3::new(r.dot(f.forward), r.dot(f.left), r.dot(f.up));
     a.motor.speed = if fish && l.x > 0.0 { 0.2 } else { 0.5 };
+    if !fish && l.x < -0.2 * b.length {
+        // A rock or wall falling behind: swim on, clear of it, without turning further.
+        return;
+    }
     let vertical = l.z.abs() > l.y.abs().max(l.x);
     if vertical {
         a.motor.pitch = if l.z < 0.0 && !c.no_up {

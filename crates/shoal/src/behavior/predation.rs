@@ -4,13 +4,30 @@
 
 use glam::DVec3;
 
-use super::{heading_error_deg, pitch_towards, Actuators, BodyView, TURN_THRESHOLD_DEG};
+use super::{chasing_target, heading_error_deg, pitch_towards, Actuators, BodyView, TURN_THRESHOLD_DEG};
 use crate::body::topology::Side;
+use crate::world::SpeciesTraits;
+
+/// Seconds ahead, at most, that a hunting predator leads its prey.
+pub const LEAD_MAX_S: f64 = 2.0;
+
+/// eating-food on a prey (§6.1): chasing-target at full speed towards where the prey will be
+/// when reached (its position led by its velocity over the time to close the distance, at
+/// most [`LEAD_MAX_S`]), then suck-in: the mouth opens once the prey's centre is within twice the
+/// suction's reach (the prey's body reaches nearer), and the world's suction draws the prey in and swallows it
+/// ([`crate::world::suction`]).
+pub fn hunting(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, prey: DVec3, velocity: DVec3) {
+    let reach = traits.suction_radius_bl * b.length;
+    let d = prey.distance(b.snout);
+    let closing = (b.velocity - velocity).dot((prey - b.snout).normalize_or_zero()).max(0.1 * b.length);
+    let aim = prey + velocity * (d / closing).min(LEAD_MAX_S);
+    chasing_target(b, a, aim, 1.0);
+    *a.mouth_open = d < 2.0 * reach;
+}
 
 /// escaping (§6.2: "a prey fish flees from a predator"): swim at full speed away from the
-/// predator, turning at once and on until heading away. Turns of more than 90° are composed
-/// of queued turn-MCs, and a turn already under way to the side wanted is let run rather
-/// than restarted. While the predator is within 30° of dead ahead the side of a turn under
+/// predator, turning at once and on until heading away: 90° turn-MCs one after another, and
+/// a last smaller one. While the predator is within 30° of dead ahead the side of a turn under
 /// way is kept, so that a predator whose bearing flips from side to side with every tail
 /// beat is fled round one way, not by a turn that reverses each step. A predator in front
 /// is fled in depth too: the fish pitches away from it (up if it is below, down if above).
@@ -19,7 +36,9 @@ pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3) {
     let away = (com - predator).normalize_or_zero();
     let away = if away == DVec3::ZERO { b.frame.forward } else { away };
     let err = heading_error_deg(b.frame.forward, away);
-    a.motor.speed = 1.0;
+    // Full speed once heading away; while still facing the predator the tail stops beating
+    // (the turn-MC bends the body round as fast without it) so as not to swim at it.
+    a.motor.speed = if err.abs() > 90.0 { 0.0 } else { 1.0 };
     let ahead = (predator - com).dot(b.frame.forward) > 0.0;
     let climb = if ahead { if com.z >= predator.z { 0.5 } else { -0.5 } } else { 0.0 };
     a.motor.pitch = pitch_towards(away + DVec3::Z * climb, b.frame.pitch());
@@ -32,13 +51,19 @@ pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3) {
         _ if err >= 0.0 => Side::Left,
         _ => Side::Right,
     };
-    if under_way == Some(side) {
-        return;
-    }
-    // The turn still needed, to that side.
+    // The turn still needed, to that side, of which one turn-MC of at most 90° is asked for
+    // at a time; a turn under way to that side is let run unless it is a smaller one (a
+    // wandering turn, say).
     let angle = match side {
         Side::Left => err.rem_euclid(360.0),
         Side::Right => -(-err).rem_euclid(360.0),
     };
+    let angle = angle.clamp(-90.0, 90.0);
+    if let Some(t) = a.motor.turn {
+        let want = a.params.turn_mc(angle.abs());
+        if t.side == side && (t.queued > 0 || t.params.hold >= want.hold - 1e-9) {
+            return;
+        }
+    }
     a.motor.request_turn(a.params, angle);
 }

@@ -7,8 +7,9 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use super::{Habits, SelfView, Surroundings, Target, BETA1, BETA2};
+use crate::behavior::courtship::Courtship;
 use crate::scene::model::Kind;
-use crate::senses::{Percept, PerceptKind};
+use crate::senses::{Percept, PerceptKind, Senses};
 
 /// Seconds of travel at the current speed added in front of the sensitivity box for static
 /// obstacles (rocks, walls, seabed, surface): a 90° turn takes about 4 s, so a box that
@@ -38,8 +39,13 @@ pub enum Focus {
     School { centre: DVec3, heading: DVec3, nearest: DVec3, count: u32 },
     /// The food particle, bait or prey to eat.
     Food { position: DVec3, velocity: DVec3, fish: bool },
-    /// The chosen mate.
-    Mate { position: DVec3, velocity: DVec3 },
+    /// The chosen mate: its centre, velocity and body length.
+    Mate {
+        position: DVec3,
+        velocity: DVec3,
+        #[serde(default)]
+        size: f64,
+    },
 }
 
 /// The body-frame coordinates (forward, left, up) of `p` relative to the centre of mass.
@@ -148,10 +154,18 @@ fn food_focus(p: &Percept) -> Focus {
 pub fn locate(world: &Surroundings, target: Target, mate: bool) -> Option<Focus> {
     let p = world.senses.percepts.iter().find(|p| matches(p, target))?;
     Some(if mate {
-        Focus::Mate { position: p.position, velocity: p.velocity.as_dvec3() }
+        mate_focus(p)
     } else {
         food_focus(p)
     })
+}
+
+/// The senses less the fishes a hunting predator may eat (§6.1: it does not steer clear of
+/// prey, it means to suck them in): those of any other kind.
+pub fn without_prey(senses: &Senses, world: &Surroundings) -> Senses {
+    let mut s = senses.clone();
+    s.percepts.retain(|p| !is_fish(p) || world.species.get(p.species as usize).is_some_and(|s| s.kind == Kind::Predator));
+    s
 }
 
 /// Picks the candidate of least cost, keeping `current` unless another is cheaper by more
@@ -216,21 +230,33 @@ pub fn food(
     Some((target_of(chosen), food_focus(chosen)))
 }
 
+fn mate_focus(p: &Percept) -> Focus {
+    Focus::Mate { position: p.position, velocity: p.velocity.as_dvec3(), size: p.size as f64 }
+}
+
 /// The *mate* focus (§6.3): a male prefers females of his own species (others cost double)
 /// and closer ones; a female prefers larger males, then closer ones. `males` gives each
-/// fish slot's sex. Persistence applies.
+/// fish slot's sex. Persistence applies. A fish the courtship gave up on is not chosen while
+/// shunned, and one committed to its partner (circling or later) chooses no other.
 pub fn mate(
     me: &SelfView,
     h: &Habits,
     world: &Surroundings,
     males: &[bool],
     current: Option<Target>,
+    court: &Courtship,
 ) -> Option<(Target, Focus)> {
     let all = &world.senses.percepts;
+    if court.committed() {
+        // Out of sight, the courtship remembers where the partner was (Courtship::recall).
+        let p = court.partner.and_then(|t| all.iter().find(|p| matches(p, t)))?;
+        return Some((target_of(p), mate_focus(p)));
+    }
     let candidates = all.iter().filter(|p| {
         is_fish(p)
             && males.get(p.index as usize).is_some_and(|&m| m != me.male)
             && world.species.get(p.species as usize).is_some_and(|s| s.kind != Kind::Predator)
+            && !court.shuns(target_of(p))
     });
     let cost = |p: &Percept| {
         let d = p.position.distance(me.frame.com);
@@ -243,7 +269,7 @@ pub fn mate(
         }
     };
     let chosen = choose(candidates.map(|p| (p, cost(p))), current, h.persistence * me.length)?;
-    Some((target_of(chosen), Focus::Mate { position: chosen.position, velocity: chosen.velocity.as_dvec3() }))
+    Some((target_of(chosen), mate_focus(chosen)))
 }
 
 /// The *school* focus: the fishes of the same species in sight, or none.

@@ -33,6 +33,7 @@ pub mod focus;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
+use crate::behavior::courtship::Courtship;
 use crate::body::BodyFrame;
 use crate::scene::model::{Kind, LightHabit, Mind as Constants, SpeciesDef, TemperatureHabit};
 use crate::senses::{PerceptKind, Senses};
@@ -50,6 +51,18 @@ pub const BETA2: f64 = 0.2;
 /// fleeing straight away puts its predator in the 60° blind cone behind it, and without this
 /// it would stop fleeing as soon as it began (a choice: the paper does not say).
 pub const ESCAPE_MEMORY_S: f64 = 3.0;
+/// What one prey swallowed adds to a predator's stomach nₑ (§6.1; the paper counts food in
+/// unnamed units): one meal, as a food particle is to other fishes, so the built-in predator
+/// (α = 3) is satiated, H < r = 0.2, by its third prey in quick succession.
+pub const PREY_MEAL: f64 = 1.0;
+/// Seconds an avoidance of a rock or wall goes on after the obstacle left the collision
+/// sensitivity box: the turn away leaves the box at once, and a schooling or chasing fish
+/// would otherwise steer straight back at the rock before it has passed it (a choice: the
+/// paper does not say).
+pub const AVOID_MEMORY_S: f64 = 1.5;
+/// Seconds a leaving fish keeps heading for the place it last liked before it gives up and
+/// roams (a choice).
+pub const COMFORT_MEMORY_S: f64 = 20.0;
 
 /// The set of intentions (Fig. 5), with their recording codes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -195,6 +208,17 @@ pub struct MindState {
     /// it ([`ESCAPE_MEMORY_S`]).
     #[serde(default)]
     pub threat: Option<(DVec3, f64)>,
+    /// The rock or wall point last avoided and the seconds the avoidance still goes on after
+    /// it left the sensitivity box ([`AVOID_MEMORY_S`]).
+    #[serde(default)]
+    pub clearing: Option<(DVec3, f64)>,
+    /// Where the fish last found the light and temperature to its liking (§4.1 habits);
+    /// leaving heads back there.
+    #[serde(default)]
+    pub comfort: Option<DVec3>,
+    /// Seconds since the fish was last content with the light and temperature.
+    #[serde(default)]
+    pub discomfort: f64,
     /// What the focuser passed to the behavior routines this step.
     pub focus: Focus,
     /// Behavior routine code of this step (see [`crate::behavior::BEHAVIOR_CODES`]).
@@ -204,6 +228,9 @@ pub struct MindState {
     /// The fish's own random stream (splitmix64 state), so behavior is deterministic and
     /// independent of the thread count.
     pub rng: u64,
+    /// The courtship of §6.3 (stage, partner, loops, touches, the partner's signal).
+    #[serde(default)]
+    pub courtship: Courtship,
 }
 
 impl MindState {
@@ -222,10 +249,14 @@ impl MindState {
             target: None,
             memory: None,
             threat: None,
+            clearing: None,
+            comfort: None,
+            discomfort: 0.0,
             focus: Focus::None,
             behavior: 0,
             wander_timer: 0.0,
             rng: seed ^ 0x9e37_79b9_7f4a_7c15,
+            courtship: Courtship::default(),
         }
     }
 
@@ -395,7 +426,16 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
 
     // 1. Avoid.
     let in_formation = previous == Intention::School;
-    if let Some(avoid) = focus::collision(me, &st.habits, world, in_formation) {
+    // While nuzzling the box is tight to the body towards fishes (§6.3).
+    st.courtship.headroom = world.tank.size.z - me.frame.com.z;
+    let tight = st.courtship.tight_senses(me, world.senses);
+    let seen = &Surroundings { senses: tight.as_ref().unwrap_or(world.senses), ..*world };
+    // A hunting predator does not steer clear of prey (§6.1: it means to suck them in).
+    let hunting = previous == Intention::Eat && matches!(previous_target, Some(Target::Fish { .. }))
+        || matches!(st.memory, Some(Memory { intention: Intention::Eat, target: Target::Fish { .. } }));
+    let hunted = (hunting && kind == Kind::Predator).then(|| focus::without_prey(seen.senses, world));
+    let seen = &Surroundings { senses: hunted.as_ref().unwrap_or(seen.senses), ..*seen };
+    if let Some(avoid) = focus::collision(me, &st.habits, seen, in_formation) {
         if matches!(previous, Intention::Eat | Intention::Mate) {
             if let Some(t) = previous_target {
                 st.memory = Some(Memory { intention: previous, target: t });
@@ -403,7 +443,19 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
         }
         st.intention = Intention::Avoid;
         st.focus = avoid;
+        st.clearing = match avoid {
+            Focus::Avoid { point, fish: false, .. } => Some((point, AVOID_MEMORY_S)),
+            _ => st.clearing,
+        };
         return;
+    }
+    if let Some((point, left)) = st.clearing.take() {
+        if left > dt && previous == Intention::Avoid {
+            st.clearing = Some((point, left - dt));
+            st.intention = Intention::Avoid;
+            st.focus = Focus::Avoid { point, velocity: DVec3::ZERO, fish: false, constraints: Constraints::default() };
+            return;
+        }
     }
 
     // 2. Escape or school.
@@ -454,7 +506,12 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
         let current = if previous == want { previous_target } else { None };
         let chosen = match want {
             Intention::Eat => focus::food(me, &st.habits, kind, world, current),
-            _ => focus::mate(me, &st.habits, world, world.males, current),
+            // A courting fish keeps its partner in mind while it is out of sight (§6.3).
+            _ => {
+                let current = st.courtship.partner.or(current);
+                let chosen = focus::mate(me, &st.habits, world, world.males, current, &st.courtship);
+                st.courtship.recall(chosen, dt)
+            }
         };
         if let Some((t, fc)) = chosen {
             st.intention = want;
@@ -476,8 +533,22 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
         }
     }
 
-    // 5. Wander or leave.
+    // 5. Wander or leave: a fish content with where it is remembers the place, and one that
+    // is not heads back for the last such place (a choice: the paper's leaving routine "is
+    // similar to wandering"; without the memory a fish that strays out of the shade it
+    // likes finds it again only by chance).
     let ok = content(&st.habits, sm, world.senses.light, world.senses.temperature);
+    if ok {
+        st.comfort = Some(me.frame.com);
+        st.discomfort = 0.0;
+    } else {
+        st.discomfort += dt;
+        // A place not found again in this time is no longer to the fish's liking, or out
+        // of reach: forget it and roam.
+        if st.discomfort > COMFORT_MEMORY_S {
+            st.comfort = None;
+        }
+    }
     st.intention = if ok || !allows(kind, Intention::Leave) { Intention::Wander } else { Intention::Leave };
     st.focus = Focus::None;
 }

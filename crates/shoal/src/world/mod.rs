@@ -7,6 +7,7 @@ pub mod food;
 pub mod hook;
 pub mod obstacles;
 pub mod plants;
+pub mod suction;
 pub mod water;
 
 use std::time::Instant;
@@ -587,6 +588,9 @@ impl World {
     /// and mouth. Parallel over fishes.
     fn behave(&mut self) {
         let dt = self.dt();
+        // §6.3's signal between partners, and the stages before, serially in fish order.
+        behavior::courtship::exchange(&mut self.minds, &self.fish);
+        let stages: Vec<_> = self.minds.iter().map(|m| m.courtship.stage).collect();
         let species = &self.species;
         self.fish
             .par_iter_mut()
@@ -605,16 +609,20 @@ impl World {
                     Actuators { params: &sp.motor, motor: &mut f.motor, mouth_open: &mut f.mouth_open };
                 behavior::behave(st, &view, &sp.traits, &mut act, dt);
             });
+        // Courtship stage changes and matings, in fish order.
+        behavior::courtship::settle(&mut self.minds, &stages, &self.fish, &mut self.events);
     }
 
     /// Meals of this step into the eaters' stomachs (nₑ of §4.2), in event order.
     fn digest_meals(&mut self) {
         for e in &self.events {
-            if let WorldEvent::FoodEaten { fish, .. } = *e {
-                let i = fish.index as usize;
-                let c = self.species_minds[self.fish[i].species].constants;
-                self.minds[i].eat(&c, 1.0);
-            }
+            let (i, amount) = match *e {
+                WorldEvent::FoodEaten { fish, .. } => (fish.index as usize, 1.0),
+                WorldEvent::PreyEaten { predator, .. } => (predator.index as usize, mind::PREY_MEAL),
+                _ => continue,
+            };
+            let c = self.species_minds[self.fish[i].species].constants;
+            self.minds[i].eat(&c, amount);
         }
     }
 
@@ -843,6 +851,9 @@ impl World {
     }
 
     fn forces(&mut self) {
+        // Suck-in of prey by open predator mouths (§6.1), found serially in fish order.
+        let pulls = if self.physics_only { Vec::new() } else { suction::pulls(self) };
+        let pulls = &pulls;
         let species = &self.species;
         let (current, time) = (&self.current, self.time);
         let hook = self.hook.as_ref();
@@ -853,6 +864,10 @@ impl World {
             let com = BodyFrame::of(&sp.body, &f.body).com;
             let u = current.at(com, time);
             fish_forces(&sp.body, &f.body, &f.fins, u, Some(sp.body.integrator.dt), &mut f.forces);
+            let from = pulls.partition_point(|p| (p.prey as usize) < i);
+            for p in pulls[from..].iter().take_while(|p| p.prey as usize == i) {
+                suction::apply(p, &sp.body, &f.body, &mut f.forces);
+            }
             if let Some(h) = hook {
                 if h.hooked.is_some_and(|id| id.index as usize == i && id.generation == f.generation) {
                     // The hook holds the mouth; its pull is shared by the head (the snout and
@@ -962,6 +977,26 @@ impl World {
                     self.events.push(WorldEvent::FoodEaten { fish: fid, food });
                 }
             }
+        }
+        self.swallow_prey();
+    }
+
+    /// Prey at an open predator mouth are swallowed (§6.1; [`suction`]), in prey order and,
+    /// for a prey at two mouths, by the first predator: each is removed and `PreyEaten`
+    /// emitted.
+    fn swallow_prey(&mut self) {
+        for p in suction::pulls(self) {
+            let (i, j) = (p.predator as usize, p.prey as usize);
+            let sp = &self.species[self.fish[i].species];
+            if !self.fish[j].alive || !suction::at_mouth(&sp.traits, sp.body.length, p.mouth, &self.fish[j].body) {
+                continue;
+            }
+            let (predator, prey) = (self.id(i), self.id(j));
+            self.fish[j].alive = false;
+            if let Some(look) = self.looks.get_mut(j) {
+                look.alive = false;
+            }
+            self.events.push(WorldEvent::PreyEaten { predator, prey });
         }
     }
 

@@ -1,0 +1,641 @@
+//! The *mating* routine (paper §5.1, §6.3): mate choice's signal, courtship competition and
+//! the ritual of looping, circling, the spawning ascent and nuzzling, ending in mating.
+//!
+//! Like every routine it acts only through the motor controllers (swim-MC speed, turn-MCs
+//! via chasing-target, the pectoral fins' pitch and brake): nothing pulls a fish towards its
+//! partner, and every stage ends on a measured outcome of the fishes' own swimming.
+//!
+//! **The signal (§6.3).** A fish that chose a partner j learns, each step, whether j's
+//! intention is *mate* (or j is avoiding something with *mate* in its memory), whether j's
+//! intended partner is itself, and j's courtship stage: [`exchange`], run by the world between
+//! the mind and behavior stages, delivers this into [`Courtship::heard`]. The three cases:
+//! 1. j does not intend to mate: follow j with chasing-target at its centre;
+//! 2. j intends to mate with another: a male loops in front of j for at most [`DISPLAY_S`]
+//!    and, unless j selects him meanwhile, leaves her (he shuns her for [`SHUN_S`] and
+//!    chooses anew); a female chooses another male (she shuns this one);
+//! 3. j intends to mate with i: the courtship proper.
+//!
+//! **The ritual (case 3).** The male leads the first transition, the female the next two,
+//! the male the last; each follows the other's stage through the signal.
+//! - *Looping*: the male chases a point on a circle of [`LOOP_RADIUS_BL`] of the female's
+//!   body lengths about her, [`LOOP_LEAD_DEG`] ahead of his own bearing around her, slightly
+//!   above her and bobbing up and down (the paper's "point in front of the female's head which
+//!   moves up and down"), while she hovers and bobs her head with her pectoral fins. The paper
+//!   counts the times his mouth reaches the moving point; Shoal counts a **loop only when his
+//!   bearing around her has wound a full 360°** in his looping direction since the last
+//!   counted one, while within [`LOOP_FAR_RADII`] circle radii of her: a real circuit around
+//!   her, which dithering near the point cannot fake. At [`LOOPS_TO_CIRCLE`] (the paper's 6)
+//!   he turns to circling.
+//! - *Circling*: both chase the other's tail (a point half a body length behind the partner's
+//!   centre along its direction of travel). It ends when the female's own heading has wound
+//!   [`CIRCLING_TURNS`] full turns (the paper's "fixed number of turns"; it gives no number).
+//! - *Spawning ascent*: the female swims at full speed with her fins pitched up until she has
+//!   risen [`ASCENT_RISE_BL`] body lengths (or for at most [`ASCENT_MAX_S`]), then hovers;
+//!   the male chases a point under her abdomen, his fins pitching him up after her.
+//! - *Nuzzling*: she hovers (brake); he approaches her abdomen from below — a point
+//!   [`BELOW_BL`] under it until he is within [`UNDER_BL`] of it horizontally, then the
+//!   abdomen itself — and a **touch** is his mouth (the snout node) within [`TOUCH_BL`] of his
+//!   body lengths of her abdomen point ([`BELLY_BL`] of her length below her centre, her
+//!   underside at the widest ring), coming from below her centre. After a touch he backs off
+//!   (slow, fins pitched down) for [`BACKOFF_S`] and tries again; at [`TOUCHES_TO_MATE`] (the
+//!   paper's 3) they mate ([`settle`]: a `Mated` event, Δt_L ← 0 for both). While nuzzling
+//!   both fishes' collision sensitivity boxes shrink to [`TIGHT_BOX`] (§6.3: "the regions of
+//!   sensitivity are set very tightly to their bodies") towards fishes, so an approach from
+//!   below comes close while one at her flank still triggers avoiding-fish.
+//!
+//! **Competition (§6.3).** Until circling begins a female keeps choosing by size and distance
+//! ([`crate::mind::focus::mate`]): a larger male who joins the looping display close enough
+//! wins her, and the first male, now in case 2, gives up after his display time. From
+//! circling on both are committed to each other.
+//!
+//! **Abandonment.** A courtship whose partner is lost — not intending to mate with this fish,
+//! out of sight beyond the mind's grace, or out of step (this fish circling or later while
+//! the partner has reset) — for [`ABANDON_S`] resets to stage 0.
+
+use std::f64::consts::TAU;
+
+use glam::{DVec2, DVec3};
+use serde::{Deserialize, Serialize};
+
+use super::{chasing_target, heading_error_deg, pitch_towards, Actuators, BodyView};
+use crate::mind::{Focus, Intention, MindState, SelfView, Target};
+use crate::senses::{PerceptKind, Senses};
+use crate::world::{Fish, FishId, WorldEvent};
+
+/// Counted loops after which the male turns from looping to circling (§6.3: 6).
+pub const LOOPS_TO_CIRCLE: u32 = 6;
+/// Full turns of the female's heading that end circling (§6.3 gives no number).
+pub const CIRCLING_TURNS: f64 = 1.0;
+/// Touches of the female's abdomen that end nuzzling in mating (§6.3: 3).
+pub const TOUCHES_TO_MATE: u32 = 3;
+/// Radius of the looping circle, the female's body lengths.
+pub const LOOP_RADIUS_BL: f64 = 2.0;
+/// How far ahead of the male's bearing around the female the looping point runs, degrees.
+pub const LOOP_LEAD_DEG: f64 = 90.0;
+/// Swim-MC parameter while looping ("swims vigorously").
+pub const LOOP_SPEED: f64 = 0.9;
+/// Height of the looping point above the female's centre, and its bobbing amplitude, her
+/// body lengths; the bobbing period, seconds.
+pub const LOOP_ABOVE_BL: f64 = 0.1;
+pub const BOB_BL: f64 = 0.2;
+pub const BOB_PERIOD_S: f64 = 4.0;
+/// A loop's winding counts only within this many looping radii of the female.
+pub const LOOP_FAR_RADII: f64 = 2.5;
+/// How long a male displays to a female who chose another (case 2), seconds.
+pub const DISPLAY_S: f64 = 45.0;
+/// How long a fish leaves alone a partner it gave up on, seconds.
+pub const SHUN_S: f64 = 60.0;
+/// How long a courtship survives its partner being lost, seconds.
+pub const ABANDON_S: f64 = 20.0;
+/// How long a courting fish keeps its partner as target while not seeing it (the partner may
+/// be in the blind cone behind), seconds.
+pub const UNSEEN_S: f64 = 6.0;
+/// Swim-MC parameter while circling.
+pub const CIRCLE_SPEED: f64 = 0.6;
+/// The spawning ascent: rise, body lengths, and longest duration, seconds; it also ends
+/// [`ASCENT_HEADROOM_BL`] body lengths below the surface.
+pub const ASCENT_RISE_BL: f64 = 2.0;
+pub const ASCENT_MAX_S: f64 = 8.0;
+pub const ASCENT_HEADROOM_BL: f64 = 1.5;
+/// The abdomen point below the female's centre, her body lengths (her widest ring's half
+/// height is 0.11).
+pub const BELLY_BL: f64 = 0.11;
+/// Nuzzling's approach point below the abdomen, and the horizontal distance within which the
+/// male rises to the abdomen itself, his body lengths.
+pub const BELOW_BL: f64 = 0.3;
+pub const UNDER_BL: f64 = 1.0;
+/// A touch: the male's mouth within this many of his body lengths of her abdomen point.
+pub const TOUCH_BL: f64 = 0.2;
+/// Seconds the male backs off after a touch.
+pub const BACKOFF_S: f64 = 2.0;
+/// Collision sensitivity box half extents towards fishes while nuzzling `[forward,
+/// sideways, vertical]`, body lengths: about the body itself (its widest ring is 0.07 wide
+/// and 0.11 high).
+pub const TIGHT_BOX: [f64; 3] = [0.45, 0.07, 0.07];
+
+/// A courtship stage, with the recording codes of [`crate::record::courtship`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, Serialize, Deserialize)]
+pub enum Stage {
+    #[default]
+    None = 0,
+    Looping = 1,
+    Circling = 2,
+    Ascending = 3,
+    Nuzzling = 4,
+}
+
+impl Stage {
+    /// The recording code.
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+}
+
+/// What a fish hears from its chosen partner this step (§6.3's signal).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Heard {
+    /// The partner intends to mate (or is avoiding something with *mate* in its memory).
+    pub mating: bool,
+    /// ... and its intended partner is this fish.
+    pub to_me: bool,
+    /// The partner's courtship stage.
+    pub stage: Stage,
+}
+
+/// One fish's courtship (§6.3), kept in its [`MindState`].
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Courtship {
+    pub stage: Stage,
+    /// The fish courted.
+    pub partner: Option<Target>,
+    /// This fish's sex (set by [`exchange`]).
+    pub male: bool,
+    /// Loops counted around the female (the male's).
+    pub loops: u32,
+    /// Touches of the female's abdomen (the male's).
+    pub touches: u32,
+    /// The male's bearing around the female wound since the last counted loop, radians, and
+    /// the last bearing seen.
+    pub winding: f64,
+    pub last_bearing: Option<f64>,
+    /// Looping direction: +1 counter-clockwise seen from above, −1 clockwise, 0 not chosen.
+    pub sense: f64,
+    /// The female's heading wound while circling, radians, and the last heading.
+    pub circled: f64,
+    pub last_heading: Option<f64>,
+    /// Seconds in the current stage.
+    pub timer: f64,
+    /// Seconds the partner has been lost (see the module's abandonment).
+    pub lost: f64,
+    /// Seconds of display to a female who chose another (case 2).
+    pub display: f64,
+    /// Seconds left of backing off after a touch.
+    pub backoff: f64,
+    /// Height where the spawning ascent began, metres.
+    pub rise_from: Option<f64>,
+    /// A fish given up on and the seconds it is still shunned.
+    pub shun: Option<(Target, f64)>,
+    /// The partner's signal of this step.
+    pub heard: Option<Heard>,
+    /// The last focus on the partner and the seconds since it was last seen.
+    pub seen: Option<(Target, Focus)>,
+    pub unseen: f64,
+    /// Metres from the centre of mass up to the surface (set by the mind).
+    pub headroom: f64,
+}
+
+impl Courtship {
+    /// Back to stage 0, partner forgotten (the shun and sex are kept).
+    fn reset(&mut self) {
+        *self = Courtship { shun: self.shun, male: self.male, ..Courtship::default() };
+    }
+
+    /// Whether `t` is shunned now.
+    pub fn shuns(&self, t: Target) -> bool {
+        self.shun.is_some_and(|(s, left)| s == t && left > 0.0)
+    }
+
+    /// Whether this fish is committed to its partner (circling or later: §6.3 lets a female
+    /// change partner only during looping).
+    pub fn committed(&self) -> bool {
+        self.stage >= Stage::Circling
+    }
+
+    /// While nuzzling, what the collision check is to see: `senses` less the fishes outside
+    /// [`TIGHT_BOX`] (rocks, walls, seabed and surface keep the full box); else none.
+    pub fn tight_senses(&self, me: &SelfView, senses: &Senses) -> Option<Senses> {
+        if self.stage != Stage::Nuzzling {
+            return None;
+        }
+        let f = me.frame;
+        let [bx, by, bz] = TIGHT_BOX.map(|b| b * me.length);
+        let mut s = senses.clone();
+        s.percepts.retain(|p| {
+            if p.kind != PerceptKind::Fish {
+                return true;
+            }
+            let r = p.position - f.com;
+            r.dot(f.forward).abs() <= bx && r.dot(f.left).abs() <= by && r.dot(f.up).abs() <= bz
+        });
+        Some(s)
+    }
+
+    /// The mind's mate focus with memory: the focuser's `chosen`, or, while a courting fish
+    /// does not see its partner, the partner where it was last seen for up to [`UNSEEN_S`].
+    pub fn recall(&mut self, chosen: Option<(Target, Focus)>, dt: f64) -> Option<(Target, Focus)> {
+        match chosen {
+            Some(c) => {
+                self.seen = Some(c);
+                self.unseen = 0.0;
+                Some(c)
+            }
+            None => {
+                self.unseen += dt;
+                match self.seen {
+                    Some((t, f)) if self.stage != Stage::None && self.partner == Some(t) && self.unseen < UNSEEN_S => {
+                        Some((t, f))
+                    }
+                    _ => None,
+                }
+            }
+        }
+    }
+}
+
+/// What a fish's mind says to a partner: whether it intends to mate, and with whom.
+fn intent(m: &MindState) -> (bool, Option<Target>) {
+    match m.intention {
+        Intention::Mate => (true, m.target),
+        Intention::Avoid => match m.memory {
+            Some(mem) if mem.intention == Intention::Mate => (true, Some(mem.target)),
+            _ => (false, None),
+        },
+        _ => (false, None),
+    }
+}
+
+/// The signal (§6.3), serially between the mind and behavior stages: each fish intending to
+/// mate hears its chosen partner's intention, intended partner and stage.
+pub fn exchange(minds: &mut [MindState], fish: &[Fish]) {
+    let said: Vec<((bool, Option<Target>), Stage)> =
+        minds.iter().map(|m| (intent(m), m.courtship.stage)).collect();
+    for (i, m) in minds.iter_mut().enumerate() {
+        let f = &fish[i];
+        m.courtship.male = f.male;
+        m.courtship.heard = None;
+        if m.intention != Intention::Mate || !f.alive {
+            continue;
+        }
+        let Some(Target::Fish { index, generation }) = m.target else { continue };
+        let j = index as usize;
+        if fish.get(j).is_none_or(|g| !g.alive || g.generation != generation) {
+            continue;
+        }
+        let me = Target::Fish { index: i as u32, generation: f.generation };
+        let ((mating, partner), stage) = said[j];
+        m.courtship.heard = Some(Heard { mating, to_me: mating && partner == Some(me), stage });
+    }
+}
+
+/// Each step, whatever the intention: the shun runs down, and a courting fish that is not
+/// mating loses its partner by the second (abandoning after [`ABANDON_S`]).
+pub fn tick(st: &mut MindState, dt: f64) {
+    let c = &mut st.courtship;
+    if let Some((t, left)) = c.shun {
+        c.shun = if left > dt { Some((t, left - dt)) } else { None };
+    }
+    if st.intention != Intention::Mate && c.stage != Stage::None {
+        // Not tracked while away: the bearing is taken afresh on return.
+        c.last_bearing = None;
+        c.last_heading = None;
+        c.lost += dt;
+        if c.lost > ABANDON_S {
+            c.reset();
+        }
+    }
+}
+
+/// Signed smallest difference `a − b` of two angles, radians, in (−π, π].
+fn wrap(d: f64) -> f64 {
+    let d = (d + std::f64::consts::PI).rem_euclid(TAU) - std::f64::consts::PI;
+    if d <= -std::f64::consts::PI {
+        d + TAU
+    } else {
+        d
+    }
+}
+
+fn horizontal(v: DVec3) -> DVec2 {
+    DVec2::new(v.x, v.y)
+}
+
+/// The *mating* routine for one step: the focus on the partner (`her` is the partner's
+/// centre, `velocity` and `size` its velocity and body length).
+pub fn mating(st: &mut MindState, b: &BodyView, a: &mut Actuators, her: DVec3, velocity: DVec3, size: f64, dt: f64) {
+    let Some(target) = st.target else { return };
+    let c = &mut st.courtship;
+    if c.partner != Some(target) {
+        // A new partner: a female who switched during looping keeps looping; anything later
+        // starts over.
+        let stage = if c.stage == Stage::Looping { Stage::Looping } else { Stage::None };
+        c.reset();
+        c.stage = stage;
+        c.partner = Some(target);
+    }
+    let heard = c.heard.unwrap_or_default();
+    c.timer += dt;
+    let size = if size > 0.0 { size } else { b.length };
+    if c.male {
+        male(c, b, a, target, heard, her, velocity, size, dt);
+    } else {
+        female(c, b, a, target, heard, her, velocity, size, dt);
+    }
+    if c.lost > ABANDON_S {
+        c.reset();
+    }
+}
+
+fn enter(c: &mut Courtship, stage: Stage) {
+    if c.stage != stage {
+        c.stage = stage;
+        c.timer = 0.0;
+    }
+}
+
+/// Case 1: follow the partner around with chasing-target at its centre.
+fn follow(b: &BodyView, a: &mut Actuators, her: DVec3) {
+    let d = chasing_target(b, a, her, 0.6);
+    if d < 1.5 * b.length {
+        a.motor.speed = 0.2;
+    }
+}
+
+/// Gives up on `target`: shuns it and resets.
+fn give_up(c: &mut Courtship, target: Target) {
+    c.reset();
+    c.shun = Some((target, SHUN_S));
+}
+
+#[allow(clippy::too_many_arguments)]
+fn male(
+    c: &mut Courtship,
+    b: &BodyView,
+    a: &mut Actuators,
+    target: Target,
+    heard: Heard,
+    her: DVec3,
+    velocity: DVec3,
+    size: f64,
+    dt: f64,
+) {
+    if !heard.mating {
+        // Case 1.
+        follow(b, a, her);
+        c.display = 0.0;
+        if c.stage != Stage::None {
+            c.lost += dt;
+        }
+        return;
+    }
+    if !heard.to_me {
+        // Case 2: display, for a while.
+        c.display += dt;
+        c.lost = 0.0;
+        if c.display > DISPLAY_S {
+            give_up(c, target);
+            return;
+        }
+        if c.stage != Stage::Looping {
+            // Whatever the pair had is over; looping again, to her.
+            let shun = c.shun;
+            let display = c.display;
+            c.reset();
+            c.shun = shun;
+            c.display = display;
+            c.partner = Some(target);
+            enter(c, Stage::Looping);
+        }
+        looping(c, b, a, her, size);
+        return;
+    }
+    // Case 3.
+    c.display = 0.0;
+    c.lost = if c.committed() && heard.stage == Stage::None { c.lost + dt } else { 0.0 };
+    match c.stage {
+        Stage::None | Stage::Looping => {
+            enter(c, Stage::Looping);
+            looping(c, b, a, her, size);
+            if c.loops >= LOOPS_TO_CIRCLE {
+                enter(c, Stage::Circling);
+            }
+        }
+        Stage::Circling => {
+            if heard.stage >= Stage::Ascending {
+                enter(c, Stage::Ascending);
+                pursue_abdomen(b, a, her, size);
+            } else {
+                chase_tail(b, a, her, velocity, size);
+            }
+        }
+        Stage::Ascending => {
+            if heard.stage == Stage::Nuzzling {
+                enter(c, Stage::Nuzzling);
+            }
+            pursue_abdomen(b, a, her, size);
+        }
+        Stage::Nuzzling => nuzzle(c, b, a, her, size, dt),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn female(
+    c: &mut Courtship,
+    b: &BodyView,
+    a: &mut Actuators,
+    target: Target,
+    heard: Heard,
+    him: DVec3,
+    velocity: DVec3,
+    size: f64,
+    dt: f64,
+) {
+    if !heard.mating {
+        // Case 1.
+        follow(b, a, him);
+        if c.stage != Stage::None {
+            c.lost += dt;
+        }
+        return;
+    }
+    if !heard.to_me {
+        // Case 2: he courts another; choose another male.
+        give_up(c, target);
+        follow(b, a, him);
+        return;
+    }
+    // Case 3: she follows his lead into looping and circling.
+    c.lost = if c.committed() && heard.stage == Stage::None { c.lost + dt } else { 0.0 };
+    if c.stage == Stage::None && heard.stage >= Stage::Looping {
+        enter(c, Stage::Looping);
+    }
+    if c.stage == Stage::Looping && heard.stage == Stage::Circling {
+        enter(c, Stage::Circling);
+    }
+    match c.stage {
+        Stage::None => {
+            // He has not begun: come closer, or wait for him.
+            if him.distance(b.frame.com) > 3.0 * b.length {
+                chasing_target(b, a, him, 0.4);
+            } else {
+                hover(b, a);
+            }
+        }
+        Stage::Looping => {
+            // Hover and bob the head with the pectoral fins (§6.3: parameter γ).
+            hover(b, a);
+            if a.motor.brake == 0.0 {
+                a.motor.pitch = (TAU * c.timer / BOB_PERIOD_S).sin();
+            }
+        }
+        Stage::Circling => {
+            chase_tail(b, a, him, velocity, size);
+            let h = b.frame.forward.y.atan2(b.frame.forward.x);
+            if let Some(last) = c.last_heading {
+                c.circled += wrap(h - last);
+            }
+            c.last_heading = Some(h);
+            if c.circled.abs() >= CIRCLING_TURNS * TAU {
+                enter(c, Stage::Ascending);
+            }
+        }
+        Stage::Ascending => {
+            let z = b.frame.com.z;
+            let from = *c.rise_from.get_or_insert(z);
+            a.motor.speed = 1.0;
+            a.motor.pitch = 1.0;
+            let bl = b.length;
+            if z - from >= ASCENT_RISE_BL * bl || c.timer > ASCENT_MAX_S || c.headroom < ASCENT_HEADROOM_BL * bl {
+                enter(c, Stage::Nuzzling);
+            }
+        }
+        Stage::Nuzzling => hover(b, a),
+    }
+}
+
+/// Hovering: no swimming, braking while still moving faster than a tenth of a body length
+/// per second.
+fn hover(b: &BodyView, a: &mut Actuators) {
+    a.motor.speed = 0.0;
+    if b.velocity.length() > 0.1 * b.length {
+        a.motor.brake = 1.0;
+    }
+}
+
+/// Looping: chase the point ahead on the circle about her, and count the circuits.
+fn looping(c: &mut Courtship, b: &BodyView, a: &mut Actuators, her: DVec3, size: f64) {
+    let com = b.frame.com;
+    let rel = horizontal(com - her);
+    let radius = LOOP_RADIUS_BL * size;
+    let bearing = rel.y.atan2(rel.x);
+    if c.sense == 0.0 {
+        // Loop the way he is already going round her.
+        let v = horizontal(b.velocity);
+        let v = if v.length_squared() > 1e-12 { v } else { horizontal(b.frame.forward) };
+        c.sense = if rel.perp_dot(v) >= 0.0 { 1.0 } else { -1.0 };
+    }
+    if rel.length() > LOOP_FAR_RADII * radius {
+        // Too far to be looping around her: the partial circuit does not count.
+        c.winding = 0.0;
+        c.last_bearing = None;
+    } else {
+        if let Some(last) = c.last_bearing {
+            c.winding += wrap(bearing - last);
+        }
+        c.last_bearing = Some(bearing);
+        if c.winding * c.sense >= TAU {
+            c.loops += 1;
+            c.winding -= c.sense * TAU;
+        }
+    }
+    let phi = bearing + c.sense * LOOP_LEAD_DEG.to_radians();
+    let bob = BOB_BL * size * (TAU * c.timer / BOB_PERIOD_S).sin();
+    let point = her + DVec3::new(radius * phi.cos(), radius * phi.sin(), LOOP_ABOVE_BL * size + bob);
+    chasing_target(b, a, point, LOOP_SPEED);
+}
+
+/// The partner's tail: half a body length behind its centre along its travel.
+fn tail_of(her: DVec3, velocity: DVec3, size: f64, from: DVec3) -> DVec3 {
+    let dir = horizontal(velocity);
+    let dir = if dir.length() > 0.05 * size {
+        dir.normalize()
+    } else {
+        horizontal(her - from).normalize_or_zero()
+    };
+    her - DVec3::new(dir.x, dir.y, 0.0) * 0.5 * size
+}
+
+/// Circling: chase the partner's tail.
+fn chase_tail(b: &BodyView, a: &mut Actuators, her: DVec3, velocity: DVec3, size: f64) {
+    let tail = tail_of(her, velocity, size, b.frame.com);
+    chasing_target(b, a, tail, CIRCLE_SPEED);
+}
+
+/// The abdomen point below her centre.
+fn abdomen(her: DVec3, size: f64) -> DVec3 {
+    her - DVec3::Z * BELLY_BL * size
+}
+
+/// The spawning ascent, the male's part: follow (a point under) her abdomen.
+fn pursue_abdomen(b: &BodyView, a: &mut Actuators, her: DVec3, size: f64) {
+    let p = abdomen(her, size) - DVec3::Z * BELOW_BL * b.length;
+    let d = chasing_target(b, a, p, 1.0);
+    if d < 1.5 * b.length {
+        a.motor.speed = 0.3;
+        if b.velocity.dot(b.frame.forward) > 0.5 * b.length {
+            a.motor.brake = 0.5;
+        }
+    }
+}
+
+/// Nuzzling: approach her abdomen from below, touch, back off, again.
+fn nuzzle(c: &mut Courtship, b: &BodyView, a: &mut Actuators, her: DVec3, size: f64, dt: f64) {
+    let bl = b.length;
+    let belly = abdomen(her, size);
+    if c.backoff > 0.0 {
+        c.backoff -= dt;
+        a.motor.speed = 0.3;
+        a.motor.pitch = -1.0;
+        return;
+    }
+    if b.snout.distance(belly) < TOUCH_BL * bl && b.snout.z < her.z {
+        c.touches += 1;
+        c.backoff = BACKOFF_S;
+        a.motor.speed = 0.3;
+        a.motor.pitch = -1.0;
+        return;
+    }
+    let h = horizontal(belly - b.snout).length();
+    let under = h < UNDER_BL * bl && b.snout.z < belly.z;
+    let p = if under { belly } else { belly - DVec3::Z * BELOW_BL * bl };
+    if h < 2.0 * bl && heading_error_deg(b.frame.forward, p - b.snout).abs() > 60.0 {
+        // Her abdomen inside his turning circle: a turn now would only circle her. Swim on
+        // out of the circle and come back round (as eating-food does for food).
+        a.motor.speed = 0.4;
+        a.motor.pitch = pitch_towards(p - b.snout, b.frame.pitch());
+        return;
+    }
+    let d = chasing_target(b, a, p, if b.snout.distance(p) > 2.0 * bl { 0.6 } else { 0.3 });
+    if d < 1.5 * bl && b.velocity.dot(b.frame.forward) > 0.5 * bl {
+        a.motor.brake = 0.5;
+    }
+}
+
+/// After the behavior stage, serially in fish order: the courtship events of the step — each
+/// fish whose stage changed (from `before`), then each mating (a male with
+/// [`TOUCHES_TO_MATE`] touches), after which both fishes' Δt_L ← 0 and their courtships end
+/// (stage 0 events).
+pub fn settle(minds: &mut [MindState], before: &[Stage], fish: &[Fish], events: &mut Vec<WorldEvent>) {
+    let id = |i: usize| FishId { index: i as u32, generation: fish[i].generation };
+    for (i, (m, &was)) in minds.iter().zip(before).enumerate() {
+        if m.courtship.stage != was && fish[i].alive {
+            events.push(WorldEvent::CourtshipStage { fish: id(i), stage: m.courtship.stage.code() });
+        }
+    }
+    for i in 0..minds.len() {
+        let c = minds[i].courtship;
+        if !(c.male && c.stage == Stage::Nuzzling && c.touches >= TOUCHES_TO_MATE && fish[i].alive) {
+            continue;
+        }
+        let Some(Target::Fish { index, generation }) = c.partner else { continue };
+        let j = index as usize;
+        if fish.get(j).is_none_or(|g| !g.alive || g.generation != generation) {
+            continue;
+        }
+        events.push(WorldEvent::Mated { male: id(i), female: id(j) });
+        for k in [i, j] {
+            minds[k].mated();
+            minds[k].courtship.reset();
+            events.push(WorldEvent::CourtshipStage { fish: id(k), stage: Stage::None.code() });
+        }
+    }
+}
