@@ -610,3 +610,41 @@ fn a_school_meeting_a_rock_splits_around_it_and_rejoins() {
         "only {split_and_rejoined} of 6 schools split around the rock and rejoined"
     );
 }
+
+/// Go Fish! (Plate 1): in the shipped scene, a fish takes the bait of the descending hook
+/// like food, is hooked, and is dragged up to the surface as the line rises.
+#[test]
+fn go_fish_a_fish_bites_the_bait_and_is_dragged_to_the_surface() {
+    use shoal::body::topology::SNOUT;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/go-fish.toml");
+    for seed in [8u64, 9, 10] {
+        let mut scene = shoal::scene::load(&path).expect("go-fish.toml loads");
+        scene.seed = seed;
+        let mut w = shoal::scene::build_world(&scene);
+        let mut hooked_at = None;
+        let mut worst_gap: f64 = 0.0;
+        while w.time < 150.0 && !w.hook.as_ref().unwrap().finished() {
+            w.step();
+            if hooked_at.is_none() && w.events.iter().any(|e| matches!(e, WorldEvent::Hooked { .. })) {
+                hooked_at = Some(w.time);
+            }
+            let h = w.hook.as_ref().unwrap();
+            if let Some(id) = h.hooked {
+                worst_gap = worst_gap.max(w.get(id).unwrap().body.x[SNOUT].distance(h.pos));
+            }
+        }
+        let h = w.hook.as_ref().unwrap();
+        let id = h.hooked.unwrap_or_else(|| panic!("seed {seed}: no fish took the bait in {:.0} s", w.time));
+        let f = w.get(id).unwrap();
+        let bl = w.species[f.species].body.length;
+        let below = w.tank.depth() - BodyFrame::of(&w.species[f.species].body, &f.body).com.z;
+        eprintln!(
+            "seed {seed}: hooked at {:.1} s; line up at {:.1} s; the catch {below:.2} m below the surface, mouth at most {worst_gap:.3} m from the hook",
+            hooked_at.unwrap(),
+            w.time
+        );
+        assert!(h.finished(), "seed {seed}: the line has not risen by {:.0} s", w.time);
+        assert!(below < 1.5 * bl, "seed {seed}: the catch is {below:.2} m below the surface");
+        assert!(worst_gap < 0.5 * bl, "seed {seed}: the mouth strayed {worst_gap:.3} m from the hook");
+    }
+}
