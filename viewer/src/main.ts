@@ -50,6 +50,7 @@ import {
   type Inspect,
   type Status,
 } from "./protocol";
+import { ReplayIndex } from "./replay";
 import { DEFAULT_SCENE, readScene, seabedHeight, type SceneInfo } from "./scene";
 import { codeName, eventText } from "./ticker";
 
@@ -222,7 +223,7 @@ let baseBox: [number, number, number] | null = null;
 let following = false;
 let wireframe = false;
 let paused = false;
-let replayFrame = 0;
+const replayIndex = new ReplayIndex();
 let scrubbing = false;
 
 const stats = { frameCount: 0, renderedFrames: 0, lastFrameMs: 0, totalMs: 0 };
@@ -296,7 +297,7 @@ function onMessage(data: ArrayBuffer | string): void {
       break;
     case "frame":
       stats.frameCount++;
-      if (status?.mode === "replay" && !paused && !scrubbing) replayFrame = Math.min(replayFrame + 1, Math.max(0, status.frames - 1));
+      if (status?.mode === "replay") replayIndex.frame(m.frame.time);
       onEvents(m.frame);
       pendingFrame = m.frame;
       pendingMs += performance.now() - t0;
@@ -338,24 +339,23 @@ function onStatus(s: Status): void {
   if (s.fish !== null && !frame) ui.fish.textContent = String(s.fish);
   const speed = String(s.speed);
   if (document.activeElement !== ui.speed && [...ui.speed.options].some((o) => o.value === speed)) ui.speed.value = speed;
-  const replay = s.mode === "replay";
-  ui.replay.hidden = !replay;
-  ui.step.title = replay ? "Next frame (.)" : "One step (.)";
-  if (replay) {
+  const isReplay = s.mode === "replay";
+  ui.replay.hidden = !isReplay;
+  ui.step.title = isReplay ? "Next frame (.)" : "One step (.)";
+  if (isReplay) {
     ui.scrubber.max = String(Math.max(0, s.frames - 1));
     ui.frameTotal.textContent = String(s.frames);
-    if (!scrubbing) {
-      replayFrame = s.frame;
-      showReplayFrame();
-    }
+    replayIndex.status(s.frame, s.time, s.frames);
+    if (!scrubbing) showReplayFrame();
   }
-  ui.habits.disabled = replay || !inspect?.habits;
-  if (replay) ui.habitsNote.textContent = "(live runs only)";
+  ui.habits.disabled = isReplay || !inspect?.habits;
+  if (isReplay) ui.habitsNote.textContent = "(live runs only)";
 }
 
 function showReplayFrame(): void {
-  ui.frameLabel.textContent = String(replayFrame);
-  if (!scrubbing) ui.scrubber.value = String(replayFrame);
+  if (scrubbing) return;
+  ui.frameLabel.textContent = String(replayIndex.current);
+  ui.scrubber.value = String(replayIndex.current);
 }
 
 function onEvents(f: Frame): void {
@@ -627,12 +627,12 @@ ui.inspClose.addEventListener("click", () => pickFish(null));
 let seekTimer: number | undefined;
 ui.scrubber.addEventListener("input", () => {
   scrubbing = true;
-  replayFrame = Number(ui.scrubber.value);
-  ui.frameLabel.textContent = String(replayFrame);
+  ui.frameLabel.textContent = ui.scrubber.value;
   // At most one seek every 50 ms while dragging.
   if (seekTimer === undefined) {
     seekTimer = window.setTimeout(() => {
       seekTimer = undefined;
+      replayIndex.seek(Number(ui.scrubber.value));
       send({ cmd: "seek", frame: Number(ui.scrubber.value) });
     }, 50);
   }
@@ -640,8 +640,9 @@ ui.scrubber.addEventListener("input", () => {
 ui.scrubber.addEventListener("change", () => {
   window.clearTimeout(seekTimer);
   seekTimer = undefined;
-  replayFrame = Number(ui.scrubber.value);
-  send({ cmd: "seek", frame: replayFrame });
+  const target = Number(ui.scrubber.value);
+  replayIndex.seek(target);
+  send({ cmd: "seek", frame: target });
   scrubbing = false;
   showReplayFrame();
 });
