@@ -41,6 +41,9 @@ pub struct EventCounts {
     pub hooked: u64,
     pub matings: u64,
     pub courtship_stages: CourtshipCounts,
+    /// Changes of any fish's intention.
+    #[serde(default)]
+    pub intention_changes: u64,
 }
 
 /// Schooling figures over the second half of the run. Zero when no frame was measured.
@@ -128,7 +131,7 @@ impl SummaryBuilder {
                     courtship::NUZZLING => ev.courtship_stages.nuzzling += 1,
                     _ => {}
                 },
-                Event::IntentionChanged { .. } => {}
+                Event::IntentionChanged { .. } => ev.intention_changes += 1,
                 Event::NonfiniteReset { .. } => self.health.nonfinite_resets += 1,
                 Event::ObstaclePenetration { .. } => self.health.obstacle_penetrations += 1,
                 Event::FishInterpenetration { .. } => self.health.fish_interpenetrations += 1,
