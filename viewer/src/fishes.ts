@@ -177,6 +177,11 @@ export class FishSchool {
     pose.up.addScaledVector(pose.forward, -pose.up.dot(pose.forward)).normalize();
   }
 
+  /** Recolors every fish at the next update (a new header may name other species). */
+  resetColors(): void {
+    this.keys = [];
+  }
+
   /** Shows the springs; the skin turns translucent so they read as in Fig. 2. */
   setWireframe(on: boolean): void {
     this.wire.visible = on;

@@ -16,7 +16,7 @@ import { ring, TAIL_BOTTOM, TAIL_TOP } from "./topology";
 /** Points around each cross-section. */
 export const AROUND = 16;
 /** Subdivisions of each key segment: snout→R1, R1→R2, …, R4→R5, R5→peduncle, peduncle→end. */
-const SEGMENT_STEPS = [5, 3, 3, 3, 3, 2, 2];
+const SEGMENT_STEPS = [5, 3, 3, 3, 3, 2, 3];
 const KEYS = SEGMENT_STEPS.length + 1;
 /** Cross-sections along the body. */
 export const STATIONS = SEGMENT_STEPS.reduce((a, b) => a + b, 0) + 1;
@@ -153,10 +153,10 @@ export function writeFish(p: ArrayLike<number>, pos: Float32Array, nrm: Float32A
     ka[c] = ka[3 + c];
     kb[c] = kb[3 + c];
     const r5 = kc[15 + c];
-    kc[18 + c] = r5 + 0.28 * (t[c] - r5);
-    ka[18 + c] = 0.55 * ka[15 + c];
-    kb[18 + c] = 0.5 * kb[15 + c];
-    kc[21 + c] = r5 + 0.45 * (t[c] - r5);
+    kc[18 + c] = r5 + 0.25 * (t[c] - r5);
+    ka[18 + c] = 0.45 * ka[15 + c];
+    kb[18 + c] = 0.4 * kb[15 + c];
+    kc[21 + c] = r5 + 0.55 * (t[c] - r5);
     ka[21 + c] = ka[18 + c];
     kb[21 + c] = kb[18 + c];
   }
@@ -175,16 +175,16 @@ export function writeFish(p: ArrayLike<number>, pos: Float32Array, nrm: Float32A
       sc[o + c] = x;
     }
     // Axes: linear between the keys (a spline would overshoot the small rings), with round
-    // ends: a quarter ellipse from the snout to R1, and from the peduncle to the end.
+    // ends: tapered from the snout to R1 and from the peduncle to the end.
     const i0 = 3 * st.seg;
     const i1 = 3 * Math.min(st.seg + 1, KEYS - 1);
     let f = 1;
     let u = st.t;
     if (st.seg === 0) {
-      f = Math.sqrt(Math.max(0, 1 - (1 - st.t) ** 2));
+      f = st.t ** 0.6;
       u = 1;
     } else if (st.seg === KEYS - 2) {
-      f = Math.sqrt(Math.max(0, 1 - st.t ** 2));
+      f = (1 - st.t) ** 0.7;
       u = 0;
     } else {
       // Smooth the profile between rings.
@@ -257,7 +257,7 @@ function writeEyes(pos: Float32Array, nrm: Float32Array, v0: number): void {
   const aL = Math.hypot(a[0], a[1], a[2]) + 1e-30;
   const bL = Math.hypot(b[0], b[1], b[2]) + 1e-30;
   const fw = unit(sc[0] - sc[o], sc[1] - sc[o + 1], sc[2] - sc[o + 2]);
-  const r = 0.3 * Math.min(aL, bL);
+  const r = 0.38 * Math.min(aL, bL);
   for (let e = 0; e < 2; e++) {
     const side = e === 0 ? 1 : -1;
     // Centre a little inside the skin, so the eye bulges from it.
@@ -322,6 +322,8 @@ const S_R3 = keyStation(3);
 const S_R4 = keyStation(4);
 const S_R5 = keyStation(5);
 const S_PED = keyStation(6);
+/** The stations of the node rings R1…R5 (where the skin passes through the ring nodes). */
+export const RING_STATIONS = [S_R1, S_R2, S_R3, S_R4, S_R5];
 
 function writeFins(p: ArrayLike<number>, tail: number[], pos: Float32Array, nrm: Float32Array, v0: number): void {
   let v = v0 + FIN0;

@@ -173,7 +173,7 @@ viewVolume.visible = false;
 const collisionBox = new LineSegments(new EdgesGeometry(new BoxGeometry(2, 2, 2)), new LineBasicMaterial({ color: 0xff9050 }));
 collisionBox.visible = false;
 // A pin above the picked fish, pointing down at it.
-const marker = new Mesh(new ConeGeometry(0.15, 0.4, 12).rotateX(Math.PI).translate(0, 0.9, 0), new MeshBasicMaterial({ color: 0xffffff, transparent: true, opacity: 0.7 }));
+const marker = new Mesh(new ConeGeometry(0.15, 0.4, 12).rotateX(Math.PI).translate(0, 1.4, 0), new MeshBasicMaterial({ color: 0xffffff, transparent: true, opacity: 0.7 }));
 marker.visible = false;
 scene.add(targetLine, viewVolume, collisionBox, marker);
 
@@ -278,14 +278,17 @@ function connect(): void {
 }
 
 function onMessage(data: ArrayBuffer | string): void {
-  const t0 = performance.now();
-  let m;
   try {
-    m = decodeMessage(data);
+    handle(data);
   } catch (e) {
+    // A ProtocolError names what was malformed; anything else is this page's fault.
     showBanner(`${(e as Error).message}`, false);
-    return;
   }
+}
+
+function handle(data: ArrayBuffer | string): void {
+  const t0 = performance.now();
+  const m = decodeMessage(data);
   switch (m.type) {
     case "error":
       // A protocol mismatch closes the connection: say so and do not retry.
@@ -316,6 +319,7 @@ function onMessage(data: ArrayBuffer | string): void {
 function onHeader(h: Header): void {
   if (bannerSticky && !fatal) clearBanner();
   header = h;
+  fishes.resetColors();
   sceneInfo = readScene(h.scene, h.scene_format);
   if (sceneInfo.error) showBanner(`${sceneInfo.error}; the seabed and rocks are not drawn`, false);
   ui.title.textContent = sceneInfo.name ? `Shoal · ${sceneInfo.name}` : "Shoal";
@@ -487,7 +491,7 @@ function updateOverlays(): void {
   }
   const bl = bodyLength(pose.species);
   marker.position.copy(pose.centre);
-  marker.scale.setScalar(0.75 * bl);
+  marker.scale.setScalar(0.4 * bl);
   const target = inspect?.target;
   targetLine.visible = !!target;
   if (target) {
@@ -701,10 +705,10 @@ function loop(): void {
       showBanner(`could not draw the frame: ${(e as Error).message}`, false);
     }
   }
-  updateOverlays();
-  controls.update();
-  updateFog(scene, camera.position.distanceTo(controls.target), sceneInfo.visibility);
   try {
+    updateOverlays();
+    controls.update();
+    updateFog(scene, camera.position.distanceTo(controls.target), sceneInfo.visibility);
     renderer?.render(scene, camera);
   } catch (e) {
     showBanner(`rendering failed: ${(e as Error).message}`, false);

@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import { toThreeArray } from "../src/coords";
-import { BODY_VERTS, fishIndices, STATIONS, AROUND, TRIS_PER_FISH, VERTS_PER_FISH, writeFish } from "../src/fishmesh";
+import { BODY_VERTS, fishIndices, RING_STATIONS, STATIONS, AROUND, TRIS_PER_FISH, VERTS_PER_FISH, writeFish } from "../src/fishmesh";
 import { decodeFrame, FISH_NODES } from "../src/protocol";
 import { ring } from "../src/topology";
 import { fixtureBytes } from "./fixtures";
@@ -40,11 +40,10 @@ describe("fish skin from the 23 nodes", () => {
   });
 
   it("passes through the ring nodes, exactly where a ring is a parallelogram", () => {
-    const R = [5, 8, 11, 14, 17]; // stations of R1..R5
     for (const f of world.fishes) {
       const p = threeNodes(f.nodes);
       const { pos } = skin(f.nodes);
-      R.forEach((s, r) => {
+      RING_STATIONS.forEach((s, r) => {
         const [tl, tr, br, bl] = [0, 1, 2, 3].map((k) => vec(p, ring(r) + k));
         // The ellipse c ± A ± B misses each corner by a quarter of TL + BR − TR − BL.
         const defect = Math.hypot(...sub(sub(tl, tr), sub(bl, br))) / 4;
