@@ -7,7 +7,7 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use super::{Habits, SelfView, Surroundings, Target, BETA1, BETA2};
-use crate::behavior::courtship::Courtship;
+use crate::behavior::courtship::{Courtship, Stage};
 use crate::scene::model::Kind;
 use crate::senses::{Percept, PerceptKind, Senses};
 
@@ -252,11 +252,23 @@ pub fn mate(
         let p = court.partner.and_then(|t| all.iter().find(|p| matches(p, t)))?;
         return Some((target_of(p), mate_focus(p)));
     }
+    // A female being looped for turns only to a larger male (§6.3: "the female fish may
+    // reject her initial partner and turn to a new larger male fish if the latter joins in the
+    // looping display").
+    // Out of sight, her partner is as large as when last seen.
+    let courted = current.and_then(|t| all.iter().find(|p| matches(p, t))).map(|p| p.size as f64).or(
+        match court.seen {
+            Some((t, Focus::Mate { size, .. })) if Some(t) == court.partner => Some(size),
+            _ => None,
+        },
+    );
+    let larger_than = courted.filter(|_| !me.male && court.stage == Stage::Looping);
     let candidates = all.iter().filter(|p| {
         is_fish(p)
             && males.get(p.index as usize).is_some_and(|&m| m != me.male)
             && world.species.get(p.species as usize).is_some_and(|s| s.kind != Kind::Predator)
             && !court.shuns(target_of(p))
+            && larger_than.is_none_or(|size| p.size as f64 > size || current.is_some_and(|t| matches(p, t)))
     });
     let cost = |p: &Percept| {
         let d = p.position.distance(me.frame.com);

@@ -1,0 +1,252 @@
+//! Courtship (paper §6.3), measured in scene worlds built from `scenes/courtship*.toml`: a
+//! male and a female pacifist go through looping, circling, the spawning ascent and nuzzling
+//! to mating, driven only through their motor controllers; a larger rival can win the female
+//! during looping; a courtship whose partner is lost is abandoned.
+
+use std::f64::consts::TAU;
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+use shoal::behavior::courtship::{self, Stage};
+use shoal::body::BodyFrame;
+use shoal::mind::{Intention, Target};
+use shoal::scene;
+use shoal::world::{World, WorldEvent};
+
+/// Simulated time allowed for the whole ritual, seconds.
+const LIMIT_S: f64 = 360.0;
+
+fn world(name: &str, seed: u64) -> World {
+    let path: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes").join(name);
+    let mut s = scene::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
+    s.seed = seed;
+    scene::build_world(&s)
+}
+
+fn com(w: &World, i: usize) -> DVec3 {
+    BodyFrame::of(&w.species[w.fish[i].species].body, &w.fish[i].body).com
+}
+
+fn bearing(w: &World, from: usize, about: usize) -> f64 {
+    let r = com(w, from) - com(w, about);
+    r.y.atan2(r.x)
+}
+
+fn wrap(d: f64) -> f64 {
+    (d + std::f64::consts::PI).rem_euclid(TAU) - std::f64::consts::PI
+}
+
+/// What one courtship run showed.
+#[derive(Debug, Default)]
+struct Run {
+    /// (time, fish, stage code) of every courtship event.
+    stages: Vec<(f64, usize, u8)>,
+    /// Time of the first mating, and how many courtship events came before it.
+    mated: Option<f64>,
+    before_mating: usize,
+    /// The male's counted loops when he turned to circling.
+    loops: u32,
+    /// The male's bearing around the female over his last looping stage, measured here from
+    /// the bodies' centres of mass, full turns.
+    wound: f64,
+    /// The male's mouth's distance from her abdomen point (below her centre) at each touch,
+    /// measured here from the bodies, metres.
+    touches: Vec<f64>,
+    /// Rise of the centre of mass in the spawning ascent, metres: the female's from her
+    /// entry into ascending to her entry into nuzzling (the peak, where she hovers), the
+    /// male's from his entry into ascending to his first touch of her, below her.
+    rise: [f64; 2],
+    /// Δt_L of both just after mating, seconds.
+    since_mating: [f64; 2],
+}
+
+/// Runs the two-fish courtship scene until the first mating or [`LIMIT_S`].
+fn court(seed: u64) -> Run {
+    let mut w = world("courtship.toml", seed);
+    let m = (0..2).find(|&i| w.fish[i].male).expect("a male");
+    let f = 1 - m;
+    let mut run = Run::default();
+    let mut wound = 0.0;
+    let mut last: Option<f64> = None;
+    let mut z_at_ascent = [0.0; 2];
+    while w.time < LIMIT_S && run.mated.is_none() {
+        let touches = w.minds[m].courtship.touches;
+        w.step();
+        let t = w.time;
+        let mating = w.events.iter().any(|e| matches!(e, WorldEvent::Mated { .. }));
+        if w.minds[m].courtship.touches > touches || mating {
+            // A touch this step (the third is the mating, after which the count resets).
+            let bl = w.species[w.fish[f].species].body.length;
+            let belly = com(&w, f) - DVec3::Z * courtship::BELLY_BL * bl;
+            run.touches.push(w.fish[m].body.x[0].distance(belly));
+            if run.touches.len() == 1 {
+                run.rise[1] = com(&w, m).z - z_at_ascent[1];
+            }
+        }
+        // The male's winding around her while he is looping, from the bodies themselves.
+        if w.minds[m].courtship.stage == Stage::Looping {
+            let b = bearing(&w, m, f);
+            if let Some(l) = last {
+                wound += wrap(b - l);
+            }
+            last = Some(b);
+        }
+        for e in &w.events {
+            match *e {
+                WorldEvent::CourtshipStage { fish, stage } => {
+                    let i = fish.index as usize;
+                    run.stages.push((t, i, stage));
+                    if i == m && stage == Stage::Looping.code() {
+                        wound = 0.0;
+                        last = Some(bearing(&w, m, f));
+                    }
+                    if i == m && stage == Stage::Circling.code() {
+                        run.loops = w.minds[m].courtship.loops;
+                        run.wound = wound.abs() / TAU;
+                    }
+                    let k = if i == f { 0 } else { 1 };
+                    if stage == Stage::Ascending.code() {
+                        z_at_ascent[k] = com(&w, i).z;
+                    }
+                    if i == f && stage == Stage::Nuzzling.code() {
+                        run.rise[k] = com(&w, i).z - z_at_ascent[k];
+                    }
+                }
+                WorldEvent::Mated { male, female } => {
+                    assert_eq!((male.index as usize, female.index as usize), (m, f));
+                    run.mated = Some(t);
+                    run.before_mating = run.stages.len();
+                    run.since_mating = [w.minds[f].since_mating, w.minds[m].since_mating];
+                }
+                _ => {}
+            }
+        }
+    }
+    run
+}
+
+/// The (time, stage code) of `fish` in its last courtship before the mating (after its last
+/// reset).
+fn last_courtship(run: &Run, fish: usize) -> Vec<(f64, u8)> {
+    let mine: Vec<(f64, u8)> =
+        run.stages[..run.before_mating].iter().filter(|&&(_, i, _)| i == fish).map(|&(t, _, s)| (t, s)).collect();
+    let from = mine.iter().rposition(|&(_, s)| s == Stage::None.code()).map_or(0, |k| k + 1);
+    mine[from..].to_vec()
+}
+
+#[test]
+fn a_pair_loops_circles_ascends_nuzzles_and_mates() {
+    let mut mated = Vec::new();
+    for seed in 1..=5u64 {
+        let run = court(seed);
+        let Some(t) = run.mated else {
+            eprintln!("seed {seed}: not mated in {LIMIT_S} s; stages {:?}", run.stages);
+            continue;
+        };
+        // The order, from the events: each fish's last courtship is looping, circling,
+        // ascending, nuzzling, then the mating; the male leads into circling, the female into
+        // the ascent and nuzzling.
+        let w = world("courtship.toml", seed);
+        let m = (0..2).find(|&i| w.fish[i].male).unwrap();
+        let f = 1 - m;
+        let sm = last_courtship(&run, m);
+        let sf = last_courtship(&run, f);
+        let codes = |s: &[(f64, u8)]| s.iter().map(|&(_, c)| c).collect::<Vec<_>>();
+        assert_eq!(codes(&sm), [1, 2, 3, 4], "seed {seed}: the male's stages {sm:?}");
+        assert_eq!(codes(&sf), [1, 2, 3, 4], "seed {seed}: the female's stages {sf:?}");
+        assert!(sm[1].0 <= sf[1].0 && sf[2].0 <= sm[2].0 && sf[3].0 <= sm[3].0, "seed {seed}: leads");
+        // Six real loops around her, three touches, Δt_L reset for both.
+        assert!(run.loops >= courtship::LOOPS_TO_CIRCLE, "seed {seed}: {} loops", run.loops);
+        assert!(run.wound >= 6.0 - 0.125, "seed {seed}: his bearing wound {:.2} turns", run.wound);
+        assert_eq!(run.touches.len(), courtship::TOUCHES_TO_MATE as usize, "seed {seed}");
+        // Each touch within reach of her abdomen (the criterion's radius, 6 cm for these 0.3 m
+        // fishes, and what one step's swimming can add).
+        let reach = (courtship::TOUCH_BL + 0.05) * 0.3;
+        assert!(run.touches.iter().all(|&d| d < reach), "seed {seed}: touches at {:.3?} m", run.touches);
+        assert!(run.since_mating.iter().all(|&s| s < 1e-9), "seed {seed}: Δt_L {:?}", run.since_mating);
+        // The spawning ascent: she rises (her fins pitched up), and he after her.
+        assert!(run.rise[0] > 0.3 * 0.3, "seed {seed}: she rose {:.2} m", run.rise[0]);
+        assert!(run.rise[1] > 0.3 * 0.3, "seed {seed}: he rose {:.2} m", run.rise[1]);
+        eprintln!(
+            "seed {seed}: looping {:.1} s, circling {:.1} s, ascending {:.1} s, nuzzling {:.1} s, \
+             mated {t:.1} s; {} loops (bearing wound {:.2} turns), touches at {:.3?} m; rise F {:.2} m, M {:.2} m",
+            sm[0].0, sm[1].0, sf[2].0, sf[3].0, run.loops, run.wound, run.touches, run.rise[0], run.rise[1]
+        );
+        mated.push(seed);
+    }
+    assert!(mated.len() >= 3, "mated within {LIMIT_S} s in seeds {mated:?} only");
+}
+
+#[test]
+fn a_larger_rival_can_win_the_female_during_looping() {
+    let mut won = Vec::new();
+    for seed in 1..=3u64 {
+        let mut w = world("courtship-rival.toml", seed);
+        let f = (0..3).find(|&i| !w.fish[i].male).unwrap();
+        let size = |w: &World, i: usize| w.species[w.fish[i].species].body.length;
+        let mut partners: Vec<(f64, usize, u8)> = Vec::new();
+        let mut switches = Vec::new();
+        let mut mated = None;
+        while w.time < LIMIT_S && mated.is_none() {
+            w.step();
+            let st = &w.minds[f];
+            if st.intention == Intention::Mate {
+                if let Some(Target::Fish { index, .. }) = st.courtship.partner {
+                    let i = index as usize;
+                    if partners.last().is_none_or(|&(_, p, _)| p != i) {
+                        if let Some(&(_, p, _)) = partners.last() {
+                            switches.push((w.time, p, i, st.courtship.stage));
+                        }
+                        partners.push((w.time, i, st.courtship.stage.code()));
+                    }
+                }
+            }
+            for e in &w.events {
+                if let WorldEvent::Mated { male, .. } = *e {
+                    mated = Some((w.time, male.index));
+                }
+            }
+        }
+        // A switch to a larger male while looping: §6.3's courtship competition.
+        let to_larger: Vec<_> = switches
+            .iter()
+            .filter(|&&(_, from, to, stage)| size(&w, to) > size(&w, from) && stage <= Stage::Looping)
+            .collect();
+        eprintln!(
+            "seed {seed}: female's partners (time, fish, stage) {partners:.1?}; switches to a larger \
+             male while looping {}; mated {mated:?}",
+            to_larger.len()
+        );
+        if !to_larger.is_empty() {
+            won.push(seed);
+        }
+    }
+    assert!(!won.is_empty(), "the rival never won the female");
+}
+
+#[test]
+fn a_courtship_whose_partner_is_lost_is_abandoned() {
+    let mut w = world("courtship.toml", 1);
+    let m = (0..2).find(|&i| w.fish[i].male).unwrap();
+    while w.minds[m].courtship.stage != Stage::Looping {
+        w.step();
+        assert!(w.time < LIMIT_S, "never began looping");
+    }
+    // She is gone (as if eaten): nothing more to court.
+    w.fish[1 - m].alive = false;
+    let gone = w.time;
+    let limit = courtship::UNSEEN_S + courtship::ABANDON_S + 5.0;
+    let ended = loop {
+        w.step();
+        let reset = w.events.iter().any(|e| {
+            matches!(*e, WorldEvent::CourtshipStage { fish, stage } if fish.index as usize == m && stage == 0)
+        });
+        if reset {
+            break w.time - gone;
+        }
+        assert!(w.time - gone < limit, "not abandoned in {limit} s");
+    };
+    assert_eq!(w.minds[m].courtship.stage, Stage::None);
+    assert!(ended > courtship::ABANDON_S - 1.0, "abandoned after {ended:.1} s: too soon");
+    eprintln!("abandoned {ended:.1} s after the partner was lost");
+}
