@@ -250,3 +250,28 @@ fn a_courtship_whose_partner_is_lost_is_abandoned() {
     assert!(ended > courtship::ABANDON_S - 1.0, "abandoned after {ended:.1} s: too soon");
     eprintln!("abandoned {ended:.1} s after the partner was lost");
 }
+
+#[test]
+fn courtship_is_identical_for_any_thread_count() {
+    // The signal and the events are serial in fish order; the routines run in parallel.
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut w = world("courtship-rival.toml", 2);
+            let mut events = Vec::new();
+            while w.time < 90.0 {
+                w.step();
+                events.extend(w.events.iter().copied());
+            }
+            (w.state(), events)
+        })
+    };
+    let (a, ea) = run(1);
+    let (b, eb) = run(3);
+    assert!(ea.iter().any(|e| matches!(e, WorldEvent::CourtshipStage { .. })), "courting began");
+    assert_eq!(ea, eb);
+    assert_eq!(a.minds, b.minds);
+    for (x, y) in a.fish.iter().zip(&b.fish) {
+        assert_eq!(x.body, y.body);
+    }
+}
