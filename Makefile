@@ -1,17 +1,52 @@
 # Shoal: the two set-up commands are `make run` and `make test`.
 CARGO ?= cargo
+NPM ?= npm
+# Where `make run` serves the viewer.
+PORT ?= 8080
+# Debian's Chromium drives the browser test (never a downloaded one); ffmpeg is there for
+# turning captured videos into other formats.
+CHROMIUM ?= /usr/bin/chromium
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: run test build lint unit soak bench calibrate clean
+VIEWER_SRC := $(shell find viewer/src viewer/index.html viewer/vite.config.ts viewer/tsconfig.json viewer/package.json -type f 2>/dev/null)
 
-## Build and start the main job. Until the viewer exists: calibrate the default species.
-run: build
-	./target/release/shoal calibrate
+.PHONY: run test build page lint unit viewer-test e2e system-deps soak bench calibrate clean
+
+## Build the page and the binary, then serve the built-in scene to a browser (the URL is
+## printed; PORT=0 picks a free port).
+run: page build
+	./target/release/shoal view --port $(PORT)
 
 build:
 	$(CARGO) build --release -p shoal-cli
 
-## Everything CI runs: formatting, lints, all tests (optimized; see [profile.test]).
-test: lint unit
+## The viewer's packages, installed from its lock file when it changes.
+viewer/node_modules/.package-lock.json: viewer/package-lock.json
+	@command -v $(NPM) >/dev/null || { echo "the viewer needs Node.js (20.19 or later) and npm"; exit 1; }
+	cd viewer && $(NPM) ci --no-audit --no-fund
+	@touch $@
+
+## The page (viewer/dist), rebuilt when its sources change.
+viewer/dist/index.html: viewer/node_modules/.package-lock.json $(VIEWER_SRC)
+	cd viewer && $(NPM) run build
+	@touch $@
+
+page: viewer/dist/index.html
+
+## Everything CI runs: the system packages the browser test needs, the page and its unit
+## tests, formatting, lints, all Rust tests (optimized; see [profile.test]), the browser test.
+test: system-deps page viewer-test lint unit e2e
+
+## Chromium and ffmpeg from the distribution, when missing (apt's lists are refreshed only
+## if the install fails without).
+system-deps:
+	@if [ -x $(CHROMIUM) ] && command -v ffmpeg >/dev/null; then \
+	  echo "chromium and ffmpeg: present"; \
+	else \
+	  export DEBIAN_FRONTEND=noninteractive; \
+	  $(SUDO) apt-get install -y chromium ffmpeg || \
+	    { $(SUDO) apt-get update && $(SUDO) apt-get install -y chromium ffmpeg; }; \
+	fi
 
 lint:
 	$(CARGO) fmt --all -- --check
@@ -19,6 +54,15 @@ lint:
 
 unit:
 	$(CARGO) test --workspace
+
+viewer-test: viewer/node_modules/.package-lock.json
+	cd viewer && $(NPM) test
+
+## The browser test: `shoal view` and its page in headless Chromium (screenshots and
+## figures in test-artifacts/).
+e2e: page build
+	@[ -x $(CHROMIUM) ] || $(MAKE) system-deps
+	CHROMIUM=$(CHROMIUM) node --test viewer/e2e/view.test.mjs
 
 ## Long soaks, kept out of `make test`.
 soak:
@@ -35,3 +79,4 @@ calibrate: build
 
 clean:
 	$(CARGO) clean
+	rm -rf viewer/dist test-artifacts

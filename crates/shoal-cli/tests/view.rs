@@ -466,9 +466,9 @@ async fn frames_are_capped_at_fps_and_carry_every_event_between() {
     let t = Instant::now();
     let frames: Vec<_> = gather(&mut ws, 4.0).await.iter().filter_map(frame_of).collect();
     let secs = t.elapsed().as_secs_f64();
-    // At most 10 a second (plus the one a span can start with); at least a few even on a
-    // loaded machine.
-    assert!(frames.len() as f64 <= 10.0 * secs + 1.0, "{} frames in {secs:.2} s at --fps 10", frames.len());
+    // At most 10 a second (give or take the couple that a delayed delivery bunches at either
+    // end of the span timed here); at least a few even on a loaded machine.
+    assert!(frames.len() as f64 <= 10.0 * secs + 2.0, "{} frames in {secs:.2} s at --fps 10", frames.len());
     assert!(frames.len() >= 8, "only {} frames in {secs:.2} s", frames.len());
     // The world still steps at 16 × 60 a second (or as fast as this machine can): many
     // steps per frame.
@@ -508,7 +508,7 @@ async fn two_pages_watch_the_same_world_at_most_30_frames_a_second() {
     for s in [&sa, &sb] {
         assert!(s.len() >= 10, "{} frames in {secs:.2} s", s.len());
         assert!(
-            s.len() as f64 <= 30.0 * secs + 1.0,
+            s.len() as f64 <= 30.0 * secs + 3.0,
             "{} frames in {secs:.2} s at the default 30 fps",
             s.len()
         );

@@ -117,6 +117,8 @@ struct Sim {
     steps_per_s: f64,
     /// Set when the status changed (pause, speed, seek) and should go out now.
     status_due: bool,
+    /// A seek moved the cursor, and the frame there has not gone out yet.
+    sought: bool,
 }
 
 /// Starts the thread. It never waits for a page: sending on the broadcast channel does not
@@ -159,6 +161,7 @@ fn run(
         dirty: true,
         steps_per_s: 0.0,
         status_due: false,
+        sought: false,
     };
     let frame_period = Duration::from_secs_f64(1.0 / fps);
     let mut next = Instant::now();
@@ -175,7 +178,8 @@ fn run(
                 Err(mpsc::error::TryRecvError::Disconnected) => return,
             }
         }
-        if !sim.paused || sim.single {
+        // A seek shows the frame sought before moving on from it.
+        if (!sim.paused || sim.single) && !sim.sought {
             sim.single = false;
             if sim.advance() {
                 steps_since += 1;
@@ -244,6 +248,7 @@ impl Sim {
 
     fn send_frame(&mut self) {
         self.dirty = false;
+        self.sought = false;
         let m = match &mut self.shown {
             Shown::Live { world, pending } => {
                 let m = frame_message(&capture::frame(world, pending));
@@ -363,6 +368,7 @@ impl Sim {
                         *cursor = frame;
                         *pending = frames[frame].events.clone();
                         self.dirty = true;
+                        self.sought = true;
                         self.status_due = true;
                     }
                 }
