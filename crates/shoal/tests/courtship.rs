@@ -1,7 +1,8 @@
 //! Courtship (paper §6.3), measured in scene worlds built from `scenes/courtship*.toml`: a
 //! male and a female pacifist go through looping, circling, the spawning ascent and nuzzling
 //! to mating, driven only through their motor controllers; a larger rival can win the female
-//! during looping; a courtship whose partner is lost is abandoned.
+//! during looping; a female whose male courts another chooses again; a courtship whose
+//! partner is lost is abandoned.
 
 use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
@@ -128,8 +129,11 @@ fn court(seed: u64) -> Run {
 /// The (time, stage code) of `fish` in its last courtship before the mating (after its last
 /// reset).
 fn last_courtship(run: &Run, fish: usize) -> Vec<(f64, u8)> {
-    let mine: Vec<(f64, u8)> =
-        run.stages[..run.before_mating].iter().filter(|&&(_, i, _)| i == fish).map(|&(t, _, s)| (t, s)).collect();
+    let mine: Vec<(f64, u8)> = run.stages[..run.before_mating]
+        .iter()
+        .filter(|&&(_, i, _)| i == fish)
+        .map(|&(t, _, s)| (t, s))
+        .collect();
     let from = mine.iter().rposition(|&(_, s)| s == Stage::None.code()).map_or(0, |k| k + 1);
     mine[from..].to_vec()
 }
@@ -274,4 +278,45 @@ fn courtship_is_identical_for_any_thread_count() {
     for (x, y) in a.fish.iter().zip(&b.fish) {
         assert_eq!(x.body, y.body);
     }
+}
+
+#[test]
+fn a_female_whose_male_courts_another_chooses_again() {
+    // Case 2 for a female (§6.3): courtship.toml with a second female.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/courtship.toml");
+    let text = std::fs::read_to_string(&path).unwrap()
+        + "\n[[population]]\nspecies = \"wrasse\"\ncount = 1\nsex_ratio = 0.0\n\
+           region = { min = [1.5, 0.5, 1.0], max = [2.5, 1.2, 1.8] }\n";
+    let mut good = 0;
+    for seed in 1..=3u64 {
+        let mut s = scene::parse(&text, "courtship-two-females.toml").unwrap();
+        s.seed = seed;
+        let mut w = scene::build_world(&s);
+        let m = (0..3).find(|&i| w.fish[i].male).unwrap();
+        let male = Target::Fish { index: m as u32, generation: 0 };
+        let mut shunned = [false; 3];
+        let mut mated = None;
+        while w.time < LIMIT_S && mated.is_none() {
+            w.step();
+            for (i, st) in w.minds.iter().enumerate() {
+                if i != m && st.courtship.shuns(male) {
+                    shunned[i] = true;
+                }
+            }
+            for e in &w.events {
+                if let WorldEvent::Mated { female, .. } = *e {
+                    mated = Some((w.time, female.index as usize));
+                }
+            }
+        }
+        eprintln!("seed {seed}: females who gave up on the male {shunned:?}; mated {mated:?}");
+        // He mated with one; the other, whose male courted another, gave up on him.
+        if let Some((_, f)) = mated {
+            let other = 3 - m - f;
+            if shunned[other] && !shunned[f] {
+                good += 1;
+            }
+        }
+    }
+    assert!(good >= 2, "in {good} of 3 seeds only");
 }

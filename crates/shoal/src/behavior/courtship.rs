@@ -30,11 +30,13 @@
 //!   centre along its direction of travel). It ends when the female's own heading has wound
 //!   [`CIRCLING_TURNS`] full turns (the paper's "fixed number of turns"; it gives no number).
 //! - *Spawning ascent*: the female swims at full speed with her fins pitched up until she has
-//!   risen [`ASCENT_RISE_BL`] body lengths (or for at most [`ASCENT_MAX_S`]), then hovers;
-//!   the male chases a point under her abdomen, his fins pitching him up after her.
+//!   risen [`ASCENT_RISE_BL`] body lengths (or for at most [`ASCENT_MAX_S`], or until she is
+//!   [`ASCENT_HEADROOM_BL`] below the surface), then hovers; the male chases a point under
+//!   her abdomen, his fins pitching him up after her.
 //! - *Nuzzling*: she hovers (brake); he approaches her abdomen from below — a point
 //!   [`BELOW_BL`] under it until he is within [`UNDER_BL`] of it horizontally, then the
-//!   abdomen itself — and a **touch** is his mouth (the snout node) within [`TOUCH_BL`] of his
+//!   abdomen itself; when it is inside his turning circle he swims on out of it and comes
+//!   back round, as eating-food does — and a **touch** is his mouth (the snout node) within [`TOUCH_BL`] of his
 //!   body lengths of her abdomen point ([`BELLY_BL`] of her length below her centre, her
 //!   underside at the widest ring), coming from below her centre. After a touch he backs off
 //!   (slow, fins pitched down) for [`BACKOFF_S`] and tries again; at [`TOUCHES_TO_MATE`] (the
@@ -44,9 +46,10 @@
 //!   below comes close while one at her flank still triggers avoiding-fish.
 //!
 //! **Competition (§6.3).** Until circling begins a female keeps choosing by size and distance
-//! ([`crate::mind::focus::mate`]): a larger male who joins the looping display close enough
-//! wins her, and the first male, now in case 2, gives up after his display time. From
-//! circling on both are committed to each other.
+//! ([`crate::mind::focus::mate`]), but while being looped she turns only to a larger male
+//! ("a new larger male fish if the latter joins in the looping display"): a larger male who
+//! comes close enough wins her, and the first male, now in case 2, gives up after his
+//! display time. From circling on both are committed to each other.
 //!
 //! **Abandonment.** A courtship whose partner is lost — not intending to mate with this fish,
 //! out of sight beyond the mind's grace, or out of step (this fish circling or later while
@@ -195,10 +198,13 @@ impl Courtship {
         self.shun.is_some_and(|(s, left)| s == t && left > 0.0)
     }
 
-    /// Whether this fish is committed to its partner (circling or later: §6.3 lets a female
-    /// change partner only during looping).
+    /// Whether this fish is committed to its partner: from circling on (§6.3 lets a female
+    /// change partner only during looping), and a male from the moment the female he loops
+    /// for has chosen him (the paper's males choose by proximity; one that left a female who
+    /// answered him for a nearer one would leave every courtship among several females).
     pub fn committed(&self) -> bool {
         self.stage >= Stage::Circling
+            || (self.male && self.stage == Stage::Looping && self.heard.is_some_and(|h| h.to_me))
     }
 
     /// While nuzzling, what the collision check is to see: `senses` less the fishes outside
@@ -232,7 +238,9 @@ impl Courtship {
             None => {
                 self.unseen += dt;
                 match self.seen {
-                    Some((t, f)) if self.stage != Stage::None && self.partner == Some(t) && self.unseen < UNSEEN_S => {
+                    Some((t, f))
+                        if self.stage != Stage::None && self.partner == Some(t) && self.unseen < UNSEEN_S =>
+                    {
                         Some((t, f))
                     }
                     _ => None,
@@ -295,7 +303,7 @@ pub fn tick(st: &mut MindState, dt: f64) {
     }
 }
 
-/// Signed smallest difference `a − b` of two angles, radians, in (−π, π].
+/// The angle `d` wrapped into (−π, π], radians.
 fn wrap(d: f64) -> f64 {
     let d = (d + std::f64::consts::PI).rem_euclid(TAU) - std::f64::consts::PI;
     if d <= -std::f64::consts::PI {
@@ -311,7 +319,15 @@ fn horizontal(v: DVec3) -> DVec2 {
 
 /// The *mating* routine for one step: the focus on the partner (`her` is the partner's
 /// centre, `velocity` and `size` its velocity and body length).
-pub fn mating(st: &mut MindState, b: &BodyView, a: &mut Actuators, her: DVec3, velocity: DVec3, size: f64, dt: f64) {
+pub fn mating(
+    st: &mut MindState,
+    b: &BodyView,
+    a: &mut Actuators,
+    her: DVec3,
+    velocity: DVec3,
+    size: f64,
+    dt: f64,
+) {
     let Some(target) = st.target else { return };
     let c = &mut st.courtship;
     if c.partner != Some(target) {
@@ -494,7 +510,10 @@ fn female(
             a.motor.speed = 1.0;
             a.motor.pitch = 1.0;
             let bl = b.length;
-            if z - from >= ASCENT_RISE_BL * bl || c.timer > ASCENT_MAX_S || c.headroom < ASCENT_HEADROOM_BL * bl {
+            if z - from >= ASCENT_RISE_BL * bl
+                || c.timer > ASCENT_MAX_S
+                || c.headroom < ASCENT_HEADROOM_BL * bl
+            {
                 enter(c, Stage::Nuzzling);
             }
         }
@@ -546,11 +565,8 @@ fn looping(c: &mut Courtship, b: &BodyView, a: &mut Actuators, her: DVec3, size:
 /// The partner's tail: half a body length behind its centre along its travel.
 fn tail_of(her: DVec3, velocity: DVec3, size: f64, from: DVec3) -> DVec3 {
     let dir = horizontal(velocity);
-    let dir = if dir.length() > 0.05 * size {
-        dir.normalize()
-    } else {
-        horizontal(her - from).normalize_or_zero()
-    };
+    let dir =
+        if dir.length() > 0.05 * size { dir.normalize() } else { horizontal(her - from).normalize_or_zero() };
     her - DVec3::new(dir.x, dir.y, 0.0) * 0.5 * size
 }
 
