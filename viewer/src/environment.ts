@@ -2,6 +2,7 @@
 // from the scene, and the moving parts of each frame: plants, food and the hook.
 
 import {
+  BackSide,
   BoxGeometry,
   BufferAttribute,
   BufferGeometry,
@@ -37,11 +38,44 @@ import type { Rock, SceneInfo } from "./scene";
 
 export const WATER_COLOR = new Color().setHex(0x0f4f66, SRGBColorSpace);
 
+/**
+ * The water all around, far off: brighter towards the surface, darker below, the fog's
+ * color at the horizon so that distant things fade into it.
+ */
+function waterDome(): Mesh {
+  const g = new SphereGeometry(1, 32, 16);
+  const p = g.getAttribute("position") as BufferAttribute;
+  const colors = new Float32Array(3 * p.count);
+  const up = new Color().setHex(0x5fb4c8, SRGBColorSpace);
+  const down = new Color().setHex(0x04202c, SRGBColorSpace);
+  const c = new Color();
+  for (let k = 0; k < p.count; k++) {
+    const y = p.getY(k);
+    if (y >= 0) c.copy(WATER_COLOR).lerp(up, y ** 1.5);
+    else c.copy(WATER_COLOR).lerp(down, (-y) ** 0.8);
+    colors.set([c.r, c.g, c.b], 3 * k);
+  }
+  g.setAttribute("color", new BufferAttribute(colors, 3));
+  const m = new Mesh(g, new MeshBasicMaterial({ vertexColors: true, side: BackSide, fog: false, depthWrite: false }));
+  m.name = "water-dome";
+  m.renderOrder = -1;
+  m.frustumCulled = false;
+  return m;
+}
+
 /** Lights, fog and background: clear blue-green water lit from the surface. */
 export function setupWater(scene: Scene, info: SceneInfo): DirectionalLight {
   scene.background = WATER_COLOR.clone();
+  const old = scene.getObjectByName("water-dome");
+  if (old) scene.remove(old);
+  const dome = waterDome();
+  // Centred on the tank, beyond everything else but inside the camera's far plane.
+  const [dx, dy, dz] = info.size;
+  dome.position.copy(toThree(dx / 2, dy / 2, dz / 2));
+  dome.scale.setScalar(4 * Math.max(dx, dy, dz) + 50);
+  scene.add(dome);
   scene.fog = new Fog(WATER_COLOR.clone(), 1, 2 * info.visibility);
-  scene.add(new HemisphereLight(new Color().setHex(0xbfe8ff, SRGBColorSpace), new Color().setHex(0x2f4a3a, SRGBColorSpace), 1.6));
+  scene.add(new HemisphereLight(new Color().setHex(0xbfe8ff, SRGBColorSpace), new Color().setHex(0x5a7a6a, SRGBColorSpace), 2.0));
   const sun = new DirectionalLight(new Color().setHex(0xfff1d0, SRGBColorSpace), 2.2);
   const [sx, sy, sz] = info.size;
   sun.position.copy(toThree(sx * 0.45, sy * 0.4, sz + 8));
