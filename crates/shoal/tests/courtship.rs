@@ -59,6 +59,8 @@ struct Run {
     rise: [f64; 2],
     /// Δt_L of both just after mating, seconds.
     since_mating: [f64; 2],
+    /// Times the pair's bodies came to overlap: in all, and while nuzzling.
+    contacts: [u32; 2],
 }
 
 /// Runs the two-fish courtship scene until the first mating or [`LIMIT_S`].
@@ -111,6 +113,12 @@ fn court(seed: u64) -> Run {
                     }
                     if i == f && stage == Stage::Nuzzling.code() {
                         run.rise[k] = com(&w, i).z - z_at_ascent[k];
+                    }
+                }
+                WorldEvent::FishInterpenetration { .. } => {
+                    run.contacts[0] += 1;
+                    if w.minds[m].courtship.stage == Stage::Nuzzling {
+                        run.contacts[1] += 1;
                     }
                 }
                 WorldEvent::Mated { male, female } => {
@@ -173,8 +181,9 @@ fn a_pair_loops_circles_ascends_nuzzles_and_mates() {
         assert!(run.rise[1] > 0.3 * 0.3, "seed {seed}: he rose {:.2} m", run.rise[1]);
         eprintln!(
             "seed {seed}: looping {:.1} s, circling {:.1} s, ascending {:.1} s, nuzzling {:.1} s, \
-             mated {t:.1} s; {} loops (bearing wound {:.2} turns), touches at {:.3?} m; rise F {:.2} m, M {:.2} m",
-            sm[0].0, sm[1].0, sf[2].0, sf[3].0, run.loops, run.wound, run.touches, run.rise[0], run.rise[1]
+             mated {t:.1} s; {} loops (bearing wound {:.2} turns), touches at {:.3?} m; rise F {:.2} m, M {:.2} m; \
+             bodies met {}x ({} while nuzzling)",
+            sm[0].0, sm[1].0, sf[2].0, sf[3].0, run.loops, run.wound, run.touches, run.rise[0], run.rise[1], run.contacts[0], run.contacts[1]
         );
         mated.push(seed);
     }
