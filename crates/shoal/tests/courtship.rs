@@ -329,3 +329,61 @@ fn a_female_whose_male_courts_another_chooses_again() {
     }
     assert!(good >= 2, "in {good} of 3 seeds only");
 }
+
+#[test]
+fn the_signal_tells_the_three_cases_and_mating_ends_the_courtship() {
+    let w = world("courtship-rival.toml", 1);
+    let (m, f, r) = (0usize, 1usize, 2usize);
+    assert!(w.fish[m].male && !w.fish[f].male && w.fish[r].male);
+    let t = |i: usize| Target::Fish { index: i as u32, generation: 0 };
+    let mut minds = w.minds.clone();
+    // The male means to mate with her; she is eating: case 1.
+    minds[m].intention = Intention::Mate;
+    minds[m].target = Some(t(f));
+    minds[f].intention = Intention::Eat;
+    courtship::exchange(&mut minds, &w.fish);
+    let heard = minds[m].courtship.heard.unwrap();
+    assert!(!heard.mating && !heard.to_me);
+    // She means to mate with the rival: case 2 for him, case 3 for the rival.
+    minds[f].intention = Intention::Mate;
+    minds[f].target = Some(t(r));
+    minds[r].intention = Intention::Mate;
+    minds[r].target = Some(t(f));
+    minds[f].courtship.stage = Stage::Looping;
+    courtship::exchange(&mut minds, &w.fish);
+    let heard = minds[m].courtship.heard.unwrap();
+    assert!(heard.mating && !heard.to_me && heard.stage == Stage::Looping);
+    assert!(minds[r].courtship.heard.unwrap().to_me);
+    // Avoiding something with *mate* in memory still says *mate*.
+    minds[r].intention = Intention::Avoid;
+    minds[r].memory = Some(shoal::mind::Memory { intention: Intention::Mate, target: t(f) });
+    courtship::exchange(&mut minds, &w.fish);
+    assert!(minds[f].courtship.heard.unwrap().to_me);
+    // The third touch: after the step's stage changes a Mated event, then both courtships
+    // end (in fish order) and Δt_L ← 0.
+    let before = vec![Stage::None, Stage::Ascending, Stage::None];
+    for i in [f, r] {
+        minds[i].courtship.stage = Stage::Nuzzling;
+        minds[i].since_mating = 100.0;
+    }
+    minds[r].courtship.partner = Some(t(f));
+    minds[r].courtship.touches = courtship::TOUCHES_TO_MATE;
+    minds[f].courtship.partner = Some(t(r));
+    let mut events = Vec::new();
+    courtship::settle(&mut minds, &before, &w.fish, &mut events);
+    let id = |i: usize| w.id(i);
+    assert_eq!(
+        events,
+        [
+            WorldEvent::CourtshipStage { fish: id(f), stage: 4 },
+            WorldEvent::CourtshipStage { fish: id(r), stage: 4 },
+            WorldEvent::Mated { male: id(r), female: id(f) },
+            WorldEvent::CourtshipStage { fish: id(f), stage: 0 },
+            WorldEvent::CourtshipStage { fish: id(r), stage: 0 },
+        ]
+    );
+    for i in [f, r] {
+        assert_eq!(minds[i].courtship.stage, Stage::None);
+        assert_eq!(minds[i].since_mating, 0.0);
+    }
+}

@@ -648,7 +648,7 @@ pub fn settle(minds: &mut [MindState], before: &[Stage], fish: &[Fish], events: 
             continue;
         }
         events.push(WorldEvent::Mated { male: id(i), female: id(j) });
-        for k in [i, j] {
+        for k in [i.min(j), i.max(j)] {
             minds[k].mated();
             minds[k].courtship.reset();
             events.push(WorldEvent::CourtshipStage { fish: id(k), stage: Stage::None.code() });
