@@ -306,6 +306,12 @@ fn fixtures() -> Vec<(String, Vec<u8>)> {
     let mut world = scene::build_world(&scene);
     let header = capture::header(&scene, &world);
     add_frame("world-step0", &capture::frame(&world, &[]));
+    // The stepped frame is of swimming bodies driven by their swim controllers, with the
+    // minds off: it changes with the physics, not with every tuning of the minds.
+    world.autonomous = false;
+    for (i, f) in world.fish.iter_mut().enumerate() {
+        f.motor.speed = [0.9, 0.5, 0.0][i % 3];
+    }
     let mut events = Vec::new();
     for _ in 0..30 {
         world.step();
