@@ -6,8 +6,10 @@
 //
 // It starts `target/release/shoal view` on free ports, loads the page and checks what a
 // person would see: the page connects, the canvas shows the scene and it moves, the HUD
-// counts the fishes, picking a fish opens the inspector, a replay scrubs to a frame, and a
-// page speaking another protocol version is told so. Screenshots go to test-artifacts/. It
+// counts the fishes, picking a fish (by the test hook and by a click) opens the inspector
+// with the server's inspect stream, a habit changed there reaches the server, pause stops
+// the frames, a replay scrubs to a frame, and a page speaking another protocol version is
+// told so. Screenshots go to test-artifacts/. It
 // also prints two figures (docs/viewer.md): the page's JS time per frame, and the bytes per
 // second streamed for 1,000 fishes at 30 frames a second.
 
@@ -142,7 +144,7 @@ after(async () => {
   if (profile) rmSync(profile, { recursive: true, force: true });
 });
 
-test("the live tank: the page connects, draws moving fishes, counts them, inspects one", { timeout: SLOW * 2 }, async () => {
+test("the live tank: the page connects, draws moving fishes, counts them, inspects and edits one, pauses", { timeout: SLOW * 2 }, async () => {
   const server = await startServer([TANK]);
   const page = await openPage(server.url);
   await page.waitForFunction(() => window.shoal && window.shoal.renderedFrames > 20, null, { timeout: SLOW });
@@ -178,7 +180,59 @@ test("the live tank: the page connects, draws moving fishes, counts them, inspec
   const species = (await page.locator("#inspector-species").textContent()).trim();
   assert.ok(INTENTIONS.includes(intention), intention);
   assert.equal(species, "default");
+  // The server's inspect stream reaches the page: the sex, and the habits become editable.
+  await page.waitForFunction(
+    () => document.getElementById("inspector-sex")?.textContent?.trim() !== "…" && !document.getElementById("habits")?.disabled,
+    null,
+    { timeout: 30_000 },
+  );
   await page.screenshot({ path: join(ARTIFACTS, "inspector.png") });
+
+  // A habit changed in the inspector is the server's: another client inspecting the same
+  // fish is told so.
+  await page.selectOption("#habit-light", "dark");
+  const seen = await page.evaluate(async () => {
+    const ws = new WebSocket(`ws://${location.host}/ws`, ["shoal.v1"]);
+    ws.binaryType = "arraybuffer";
+    return new Promise((ok) => {
+      ws.onopen = () => ws.send(JSON.stringify({ cmd: "inspect", fish: 3 }));
+      ws.onmessage = (e) => {
+        if (typeof e.data === "string") return ok(e.data);
+        const b = new Uint8Array(e.data);
+        if (b[0] !== 4) return;
+        ws.close();
+        ok(JSON.parse(new TextDecoder().decode(b.subarray(1))).habits.likes_light);
+      };
+      setTimeout(() => ok("no inspect message in 20 s"), 20_000);
+    });
+  });
+  assert.equal(seen, "dark", "the light habit set in the inspector");
+
+  // Pause stops the frames; play brings them back.
+  await page.click("#btn-pause");
+  await page.waitForTimeout(1000);
+  const pausedAt = await page.evaluate(() => window.shoal.frameCount);
+  await page.waitForTimeout(2000);
+  const stillAt = await page.evaluate(() => window.shoal.frameCount);
+  assert.ok(stillAt - pausedAt <= 1, `${stillAt - pausedAt} frames came in 2 s of pause`);
+  await page.click("#btn-pause");
+  await page.waitForFunction((n) => window.shoal.frameCount > n + 10, stillAt, { timeout: 30_000 });
+
+  // A click on a fish picks it (a fish may hide behind a rock or another: try each).
+  await page.click("#inspector-close");
+  await page.locator("#inspector").waitFor({ state: "hidden", timeout: 10_000 });
+  let clicked = null;
+  for (let id = 0; id < 10 && clicked === null; id++) {
+    const at = await page.evaluate((id) => window.shoal.fishScreenPosition(id), id);
+    if (!at) continue;
+    await page.mouse.click(at.x, at.y);
+    await page.waitForTimeout(300);
+    if (await page.locator("#inspector").isVisible()) clicked = id;
+  }
+  assert.notEqual(clicked, null, "no click on a fish opened the inspector");
+  const picked = Number((await page.locator("#inspector-id").textContent()).trim());
+  console.log(`clicked fish ${clicked}, the inspector shows fish ${picked}`);
+  assert.ok(picked >= 0 && picked < 10, `inspector of fish ${picked}`);
 
   const ms = await page.evaluate(() => ({
     mean: window.shoal.meanFrameMs,
