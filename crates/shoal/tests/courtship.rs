@@ -387,3 +387,77 @@ fn the_signal_tells_the_three_cases_and_mating_ends_the_courtship() {
         assert_eq!(minds[i].since_mating, 0.0);
     }
 }
+
+#[test]
+fn mate_choice_by_species_proximity_and_for_females_size() {
+    use shoal::mind::{focus, Habits, SelfView, SpeciesMind, Surroundings};
+    use shoal::senses::{Percept, PerceptKind, Sensed, Senses};
+    use shoal::world::water::Tank;
+
+    let species = [SpeciesMind::builtin("default"), SpeciesMind::builtin("default")];
+    let habits = Habits::of(&species[0]);
+    let frame = BodyFrame { com: DVec3::new(3.0, 2.5, 2.0), forward: DVec3::X, left: DVec3::Y, up: DVec3::Z };
+    let me = |male: bool| SelfView {
+        index: 0,
+        frame: &frame,
+        snout: frame.com + DVec3::X * 0.15,
+        velocity: DVec3::ZERO,
+        length: 0.3,
+        male,
+        species: 0,
+    };
+    // A fish `index` of `species`, `size` long, `d` metres ahead and to the side by `side`.
+    let fish = |index: u32, species: u16, size: f32, d: f64, side: f64| {
+        let at = frame.com + DVec3::new(d, side, 0.0);
+        Percept {
+            kind: PerceptKind::Fish,
+            sensed: Sensed::Sight,
+            species,
+            index,
+            generation: 0,
+            distance: at.distance(frame.com) as f32,
+            size,
+            color: [0; 3],
+            direction: (at - frame.com).normalize().as_vec3(),
+            velocity: glam::Vec3::ZERO,
+            position: at,
+        }
+    };
+    let tank = Tank::default();
+    // Fish 0 is "me"; 1-3 females, 4-6 males.
+    let males = [true, false, false, false, true, true, true];
+    let choose =
+        |me: &SelfView, percepts: Vec<Percept>, current: Option<Target>, court: &courtship::Courtship| {
+            let senses = Senses { percepts, ..Senses::default() };
+            let world = Surroundings { senses: &senses, species: &species, tank: &tank, males: &males };
+            focus::mate(me, &habits, &world, &males, current, court).map(|(t, _)| t)
+        };
+    let t = |i: u32| Some(Target::Fish { index: i, generation: 0 });
+    let none = courtship::Courtship::default();
+    // A male: his own species at 2 m over another at 1.5 m (which costs double), a nearer one
+    // of his own over both.
+    let (m, f) = (me(true), me(false));
+    assert_eq!(choose(&m, vec![fish(1, 0, 0.3, 2.0, 0.0), fish(2, 1, 0.3, 1.5, 0.0)], None, &none), t(1));
+    let three = vec![fish(1, 0, 0.3, 2.0, 0.0), fish(2, 1, 0.3, 1.5, 0.0), fish(3, 0, 0.3, 1.0, 0.5)];
+    assert_eq!(choose(&m, three, None, &none), t(3));
+    // A female: a male 1.3 times as large at 2 m over one of her size at 1 m.
+    let two = || vec![fish(4, 0, 0.3, 1.0, 0.0), fish(5, 0, 0.39, 2.0, 0.0)];
+    assert_eq!(choose(&f, two(), None, &none), t(5));
+    // Being looped by the small one, she keeps him against the larger at 2 m (persistence:
+    // the larger must be cheaper by more than a body length), turns to the larger at 1.2 m,
+    // but never to a smaller one, however near (a small male at 0.3 m would otherwise win
+    // over her partner at 1.5 m).
+    let looping = courtship::Courtship { stage: Stage::Looping, partner: t(4), ..Default::default() };
+    assert_eq!(choose(&f, two(), t(4), &looping), t(4));
+    let closer = vec![fish(4, 0, 0.3, 1.0, 0.0), fish(5, 0, 0.39, 1.2, 0.0)];
+    assert_eq!(choose(&f, closer, t(4), &looping), t(5));
+    let near_small = vec![fish(4, 0, 0.3, 1.5, 0.0), fish(6, 0, 0.25, 0.3, 0.1)];
+    assert_eq!(choose(&f, near_small.clone(), t(4), &looping), t(4));
+    assert_eq!(choose(&f, near_small, t(4), &none), t(6));
+    // A shunned male is not chosen; a committed fish keeps its partner, or none in sight.
+    let shun = courtship::Courtship { shun: Some((t(5).unwrap(), 30.0)), ..Default::default() };
+    assert_eq!(choose(&f, two(), None, &shun), t(4));
+    let circling = courtship::Courtship { stage: Stage::Circling, partner: t(4), ..Default::default() };
+    assert_eq!(choose(&f, two(), t(4), &circling), t(4));
+    assert_eq!(choose(&f, vec![fish(5, 0, 0.39, 2.0, 0.0)], t(4), &circling), None);
+}
