@@ -517,6 +517,17 @@ async fn two_pages_watch_the_same_world_at_most_30_frames_a_second() {
     // The same frames go to both.
     let common = sa.iter().filter(|x| sb.contains(x)).count();
     assert!(common as f64 >= 0.8 * sa.len().min(sb.len()) as f64, "{sa:?} / {sb:?}");
+
+    // Each page is told about the fish it inspects, and only that one.
+    send(&mut a, r#"{"cmd":"inspect","fish":1}"#).await;
+    send(&mut b, r#"{"cmd":"inspect","fish":7}"#).await;
+    let (ma, mb) = tokio::join!(gather(&mut a, 1.5), gather(&mut b, 1.5));
+    let fishes = |ms: &[Message]| -> Vec<u64> {
+        ms.iter().filter_map(|m| json_of(m, 4)).map(|v| v["fish"].as_u64().unwrap()).collect()
+    };
+    let (fa, fb) = (fishes(&ma), fishes(&mb));
+    assert!(!fa.is_empty() && fa.iter().all(|&f| f == 1), "page a: {fa:?}");
+    assert!(!fb.is_empty() && fb.iter().all(|&f| f == 7), "page b: {fb:?}");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
