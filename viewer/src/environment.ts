@@ -137,6 +137,49 @@ function rockMesh(r: Rock, i: number, material: MeshStandardMaterial): Mesh {
   return m;
 }
 
+/** Time and light of the caustics: the surface's moving light pattern on the seabed and rocks. */
+export const caustics = { time: { value: 0 }, surface: { value: 3 }, attenuation: { value: 0.08 } };
+
+/**
+ * Adds caustics to a standard material: bright moving lines where the waves focus the
+ * light, fading with depth as the light does (`world.light.attenuation`).
+ */
+function withCaustics(m: MeshStandardMaterial): MeshStandardMaterial {
+  m.onBeforeCompile = (shader) => {
+    shader.uniforms.uCausticTime = caustics.time;
+    shader.uniforms.uSurface = caustics.surface;
+    shader.uniforms.uAttenuation = caustics.attenuation;
+    shader.vertexShader = shader.vertexShader
+      .replace("#include <common>", "#include <common>\nvarying vec3 vCausticPos;")
+      .replace("#include <begin_vertex>", "#include <begin_vertex>\nvCausticPos = (modelMatrix * vec4(transformed, 1.0)).xyz;");
+    shader.fragmentShader = shader.fragmentShader
+      .replace(
+        "#include <common>",
+        `#include <common>
+varying vec3 vCausticPos;
+uniform float uCausticTime;
+uniform float uSurface;
+uniform float uAttenuation;
+float causticAt(vec2 p, float t) {
+  vec2 q = p * 2.5;
+  float c = sin(q.x * 1.7 + t * 0.9 + sin(q.y * 1.3 + t * 0.7))
+          + sin(q.y * 1.9 - t * 0.8 + sin(q.x * 1.1 - t * 0.6))
+          + sin((q.x + q.y) * 1.3 + t * 1.1);
+  return pow(1.0 - abs(c) / 3.0, 8.0);
+}`,
+      )
+      .replace(
+        "#include <emissivemap_fragment>",
+        `#include <emissivemap_fragment>
+float causticDepth = max(uSurface - vCausticPos.y, 0.0);
+// Lit from above only: faces turned down get none (normal is in view space).
+float causticUp = clamp(dot(normal, (viewMatrix * vec4(0.0, 1.0, 0.0, 0.0)).xyz), 0.0, 1.0);
+totalEmissiveRadiance += diffuseColor.rgb * 0.6 * causticAt(vCausticPos.xz, uCausticTime) * exp(-uAttenuation * causticDepth) * causticUp;`,
+      );
+  };
+  return m;
+}
+
 /** The water box's static parts: seabed, rocks, surface and the tank's edges. */
 export function buildStatic(info: SceneInfo, seabedHeight: (x: number, y: number) => number): Group {
   const g = new Group();
@@ -166,12 +209,14 @@ export function buildStatic(info: SceneInfo, seabedHeight: (x: number, y: number
   }
   bed.setAttribute("color", new BufferAttribute(colors, 3));
   bed.computeVertexNormals();
-  const seabed = new Mesh(bed, new MeshStandardMaterial({ vertexColors: true, roughness: 1 }));
+  caustics.surface.value = sz;
+  caustics.attenuation.value = info.lightAttenuation;
+  const seabed = new Mesh(bed, withCaustics(new MeshStandardMaterial({ vertexColors: true, roughness: 1 })));
   seabed.receiveShadow = true;
   seabed.name = "seabed";
   g.add(seabed);
 
-  const rockMat = new MeshStandardMaterial({ color: new Color().setHex(0x6e655b, SRGBColorSpace), roughness: 0.95, flatShading: true });
+  const rockMat = withCaustics(new MeshStandardMaterial({ color: new Color().setHex(0x6e655b, SRGBColorSpace), roughness: 0.95, flatShading: true }));
   info.rocks.forEach((r, i) => {
     const m = rockMesh(r, i, rockMat);
     m.castShadow = true;

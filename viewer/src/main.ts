@@ -29,7 +29,7 @@ import {
 } from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import { toThree } from "./coords";
-import { basis, buildStatic, FoodParticles, Hook, Plants, setupWater, updateFog } from "./environment";
+import { basis, buildStatic, caustics, FoodParticles, Hook, Plants, setupWater, updateFog } from "./environment";
 import { FishSchool } from "./fishes";
 import {
   cautionLabel,
@@ -705,6 +705,7 @@ function loop(): void {
       showBanner(`could not draw the frame: ${(e as Error).message}`, false);
     }
   }
+  caustics.time.value = performance.now() / 1000;
   try {
     updateOverlays();
     controls.update();
