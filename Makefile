@@ -3,8 +3,8 @@ CARGO ?= cargo
 NPM ?= npm
 # Where `make run` serves the viewer.
 PORT ?= 8080
-# Debian's Chromium drives the browser test (never a downloaded one); ffmpeg is there for
-# turning captured videos into other formats.
+# Debian's Chromium runs the browser test (never a downloaded one); ffmpeg's ffprobe checks
+# the video the page captures.
 CHROMIUM ?= /usr/bin/chromium
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 

@@ -9,7 +9,7 @@
 // counts the fishes, picking a fish (by the test hook and by a click) opens the inspector
 // with the server's inspect stream, a habit changed there reaches the server, pause stops
 // the frames, a replay scrubs to a frame, and a page speaking another protocol version is
-// told so. Screenshots go to test-artifacts/. It
+// told so; the capture button's video is checked with ffprobe (from Debian's ffmpeg). Screenshots go to test-artifacts/. It
 // also prints two figures (docs/viewer.md): the page's JS time per frame, and the bytes per
 // second streamed for 1,000 fishes at 30 frames a second.
 
@@ -26,6 +26,7 @@ import { chromium } from "playwright-core";
 const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), "../..");
 const SHOAL = process.env.SHOAL_BIN ?? join(ROOT, "target/release/shoal");
 const CHROMIUM = process.env.CHROMIUM ?? "/usr/bin/chromium";
+const FFPROBE = process.env.FFPROBE ?? "ffprobe";
 const ARTIFACTS = join(ROOT, "test-artifacts");
 const TANK = join(ROOT, "scenes/tank.toml");
 const THOUSAND = join(ROOT, "viewer/e2e/thousand.toml");
@@ -241,6 +242,33 @@ test("the live tank: the page connects, draws moving fishes, counts them, inspec
   }));
   console.log(`FIGURE page JS time per frame, 10 fishes: ${ms.mean.toFixed(2)} ms mean over ${ms.frames} frames`);
   assert.ok(ms.mean > 0 && Number.isFinite(ms.mean), JSON.stringify(ms));
+  await page.close();
+  stop(server);
+});
+
+test("the capture button records a WebM video of the view that ffprobe decodes", { timeout: SLOW }, async () => {
+  const server = await startServer([TANK]);
+  const page = await openPage(server.url);
+  await page.waitForFunction(() => window.shoal && window.shoal.renderedFrames > 5, null, { timeout: SLOW });
+  await page.click("#btn-capture");
+  await page.waitForTimeout(4000);
+  const download = page.waitForEvent("download", { timeout: 30_000 });
+  await page.click("#btn-capture");
+  const file = join(ARTIFACTS, "capture.webm");
+  await (await download).saveAs(file);
+  const probe = spawnSync(
+    FFPROBE,
+    ["-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries", "stream=codec_name,width,height,nb_read_frames", "-of", "json", file],
+    { encoding: "utf8" },
+  );
+  assert.equal(probe.status, 0, `ffprobe: ${probe.stderr}`);
+  const stream = JSON.parse(probe.stdout).streams[0];
+  console.log(`capture: ${JSON.stringify(stream)}`);
+  assert.match(stream.codec_name, /^vp[89]$/);
+  const size = await page.evaluate(() => [document.getElementById("view").width, document.getElementById("view").height]);
+  assert.deepEqual([stream.width, stream.height], size, "the video is the canvas");
+  // 4 s of a moving view: at least a few frames even from a slow software renderer.
+  assert.ok(Number(stream.nb_read_frames) >= 5, `${stream.nb_read_frames} frames`);
   await page.close();
   stop(server);
 });
