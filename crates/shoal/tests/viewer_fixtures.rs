@@ -191,7 +191,6 @@ fn fish_nodes(snout: [f32; 3], len: f32, bend: f32) -> [[f32; 3]; FISH_NODES] {
     n
 }
 
-#[allow(clippy::too_many_arguments)]
 fn fish(
     id: u32,
     generation: u32,
