@@ -61,6 +61,9 @@ struct Run {
     since_mating: [f64; 2],
     /// Times the pair's bodies came to overlap: in all, and while nuzzling.
     contacts: [u32; 2],
+    /// Times the male, nuzzling, turned to avoiding her (§6.3: "an inappropriate approach
+    /// angle which triggers the avoiding-fish response").
+    avoided: u32,
 }
 
 /// Runs the two-fish courtship scene until the first mating or [`LIMIT_S`].
@@ -114,6 +117,14 @@ fn court(seed: u64) -> Run {
                     if i == f && stage == Stage::Nuzzling.code() {
                         run.rise[k] = com(&w, i).z - z_at_ascent[k];
                     }
+                }
+                WorldEvent::IntentionChanged { fish, to, .. }
+                    if fish.index as usize == m
+                        && to == Intention::Avoid.code()
+                        && w.minds[m].courtship.stage == Stage::Nuzzling
+                        && matches!(w.minds[m].focus, shoal::mind::Focus::Avoid { fish: true, .. }) =>
+                {
+                    run.avoided += 1;
                 }
                 WorldEvent::FishInterpenetration { .. } => {
                     run.contacts[0] += 1;
@@ -182,8 +193,8 @@ fn a_pair_loops_circles_ascends_nuzzles_and_mates() {
         eprintln!(
             "seed {seed}: looping {:.1} s, circling {:.1} s, ascending {:.1} s, nuzzling {:.1} s, \
              mated {t:.1} s; {} loops (bearing wound {:.2} turns), touches at {:.3?} m; rise F {:.2} m, M {:.2} m; \
-             bodies met {}x ({} while nuzzling)",
-            sm[0].0, sm[1].0, sf[2].0, sf[3].0, run.loops, run.wound, run.touches, run.rise[0], run.rise[1], run.contacts[0], run.contacts[1]
+             bodies met {}x ({} while nuzzling); {} approaches turned to avoiding her",
+            sm[0].0, sm[1].0, sf[2].0, sf[3].0, run.loops, run.wound, run.touches, run.rise[0], run.rise[1], run.contacts[0], run.contacts[1], run.avoided
         );
         mated.push(seed);
     }
