@@ -216,7 +216,7 @@ export function buildStatic(info: SceneInfo, seabedHeight: (x: number, y: number
   seabed.name = "seabed";
   g.add(seabed);
 
-  const rockMat = withCaustics(new MeshStandardMaterial({ color: new Color().setHex(0x6e655b, SRGBColorSpace), roughness: 0.95, flatShading: true }));
+  const rockMat = withCaustics(new MeshStandardMaterial({ color: new Color().setHex(0x8a8174, SRGBColorSpace), roughness: 0.95, flatShading: true }));
   info.rocks.forEach((r, i) => {
     const m = rockMesh(r, i, rockMat);
     m.castShadow = true;

@@ -367,7 +367,7 @@ function patternDark(pattern: string, s: number, j: number, seed: number): numbe
   switch (pattern) {
     case "stripes":
       // A dark lateral line along each flank.
-      return u > 0.15 && u < 0.85 && Math.abs(up) < 0.3 && Math.abs(side) > 0.9 ? 1 : 0;
+      return u > 0.15 && u < 0.85 && Math.abs(up) < 0.45 && Math.abs(side) > 0.9 ? 1 : 0;
     case "bars":
       // Vertical bands across the back and flanks.
       return u > 0.2 && u < 0.85 && up > -0.4 && Math.sin(u * 28) > 0.3 ? 1 : 0;

@@ -323,6 +323,7 @@ function onHeader(h: Header): void {
   sceneInfo = readScene(h.scene, h.scene_format);
   if (sceneInfo.error) showBanner(`${sceneInfo.error}; the seabed and rocks are not drawn`, false);
   ui.title.textContent = sceneInfo.name ? `Shoal · ${sceneInfo.name}` : "Shoal";
+  ui.title.title = `${h.software || "shoal"}, seed ${h.seed}, dt ${h.dt.toPrecision(4)} s`;
   // Rebuild the static world.
   if (staticGroup) {
     scene.remove(staticGroup);
