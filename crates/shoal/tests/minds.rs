@@ -182,65 +182,6 @@ fn named(name: &str, length: f64) -> Species {
     Species { name: name.into(), ..Species::default_species().with_length(length) }
 }
 
-/// Moves fish `i` rigidly so that its centre of mass is at `to`, heading along `heading`.
-fn place(w: &mut World, i: usize, to: DVec3, heading: DVec3) {
-    let sp = w.fish[i].species;
-    w.fish[i].body = w.species[sp].body.spawn(to, heading);
-    let c = com(w, i);
-    for x in w.fish[i].body.x.iter_mut() {
-        *x += to - c;
-    }
-    w.fish[i].last_com = to;
-}
-
-#[test]
-fn prey_that_sees_a_predator_escapes_and_gains_distance_when_the_predator_is_behind() {
-    let (mut gained, mut behind, mut seen) = (0, 0, 0);
-    for trial in 0..10u64 {
-        let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
-        let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, trial);
-        w.enable_minds();
-        let a = trial as f64 * 0.63;
-        w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::new(a.cos(), a.sin(), 0.0));
-        // A predator held still by the test (its mind off), out of sight at first.
-        w.add_fish(1, DVec3::new(2.0, 2.0, 5.0), DVec3::X);
-        w.minds[1].enabled = false;
-        w.minds[0].stomach = 10.0;
-        // The prey cruises (wanders) for 6 s, then the predator appears 1.2 m away.
-        for _ in 0..6 * 60 {
-            w.step();
-        }
-        let b = trial as f64 * 2.1;
-        let at = com(&w, 0) + DVec3::new(1.2 * b.cos(), 1.2 * b.sin(), 0.0);
-        place(&mut w, 1, at, DVec3::new(-b.cos(), -b.sin(), 0.0));
-        let rear = (com(&w, 0) - at).dot(heading_of(&w, 0)) > 0.0;
-        w.step();
-        w.step();
-        if w.minds[0].fear == 0.0 {
-            eprintln!("trial {trial}: the predator is in the blind cone behind");
-            continue;
-        }
-        seen += 1;
-        assert_eq!(w.minds[0].intention, Intention::Escape, "trial {trial}");
-        assert!(w.minds[0].fear > 0.8, "trial {trial}: F = {}", w.minds[0].fear);
-        let d0 = com(&w, 0).distance(com(&w, 1));
-        for _ in 0..5 * 60 {
-            w.step();
-        }
-        let d1 = com(&w, 0).distance(com(&w, 1));
-        eprintln!("trial {trial}: predator {} d {d0:.2} -> {d1:.2} m", if rear { "behind" } else { "ahead" });
-        gained += usize::from(d1 > d0);
-        if rear {
-            behind += 1;
-            assert!(d1 > d0 + 0.1, "trial {trial}: fled a predator behind it only {d0:.2} -> {d1:.2} m");
-        }
-    }
-    eprintln!(
-        "distance gained in 5 s: {gained}/{seen} trials that saw the predator ({behind} with it behind)"
-    );
-    assert!(seen >= 7 && behind >= 3, "{seen} {behind}");
-}
-
 /// Polarization (length of the mean unit heading) and mean nearest-neighbour distance in body
 /// lengths of the live fishes of `w`.
 fn school_metrics(w: &World, bl: f64) -> (f64, f64) {

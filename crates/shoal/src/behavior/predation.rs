@@ -4,24 +4,49 @@
 
 use glam::DVec3;
 
-use super::{chasing_target, heading_error_deg, pitch_towards, Actuators, BodyView, TURN_THRESHOLD_DEG};
+use super::{heading_error_deg, pitch_towards, Actuators, BodyView, TURN_THRESHOLD_DEG};
 use crate::body::topology::Side;
 use crate::world::SpeciesTraits;
 
 /// Seconds ahead, at most, that a hunting predator leads its prey.
 pub const LEAD_MAX_S: f64 = 2.0;
+/// Body lengths from the mouth within which a hunting predator aims at the prey itself.
+pub const LEAD_NEAR_BL: f64 = 2.0;
+/// Largest turn a hunting predator asks of one turn-MC, degrees.
+pub const TURN_STEP_DEG: f64 = 45.0;
+
+/// The direction of travel, or the head's heading when hardly moving.
+fn facing(b: &BodyView) -> DVec3 {
+    let v = b.velocity;
+    if v.length() > 0.3 * b.length {
+        v.normalize()
+    } else {
+        b.frame.forward
+    }
+}
 
 /// eating-food on a prey (§6.1): chasing-target at full speed towards where the prey will be
-/// when reached (its position led by its velocity over the time to close the distance, at
-/// most [`LEAD_MAX_S`]), then suck-in: the mouth opens once the prey's centre is within twice the
-/// suction's reach (the prey's body reaches nearer), and the world's suction draws the prey in and swallows it
+/// when reached (its position led by its velocity over the time the predator takes to swim
+/// there, at most [`LEAD_MAX_S`]; the prey itself once near), then suck-in: the mouth opens once the prey's centre is within twice the
+/// reach of the suction on prey (the prey's body reaches nearer), and the world's suction draws the prey in and swallows it
 /// ([`crate::world::suction`]).
 pub fn hunting(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, prey: DVec3, velocity: DVec3) {
-    let reach = traits.suction_radius_bl * b.length;
+    let reach = traits.prey_suction_radius_bl * b.length;
     let d = prey.distance(b.snout);
-    let closing = (b.velocity - velocity).dot((prey - b.snout).normalize_or_zero()).max(0.1 * b.length);
-    let aim = prey + velocity * (d / closing).min(LEAD_MAX_S);
-    chasing_target(b, a, aim, 1.0);
+    // Within LEAD_NEAR_BL the prey itself is aimed at: leading a prey that close only swings
+    // the aim about as it dodges.
+    let own = b.velocity.length().max(0.1 * b.length);
+    let lead = if d < LEAD_NEAR_BL * b.length { 0.0 } else { (d / own).min(LEAD_MAX_S) };
+    let aim = prey + velocity * lead;
+    // Steer in turns of at most TURN_STEP_DEG, so as to re-aim often at a prey that dodges,
+    // by the direction of travel: the head swings with every tail beat, and a threshold on
+    // its heading would send turns at the swing's peaks.
+    let err = heading_error_deg(facing(b), aim - b.snout);
+    if err.abs() > TURN_THRESHOLD_DEG && !a.motor.turning() {
+        a.motor.request_turn(a.params, err.clamp(-TURN_STEP_DEG, TURN_STEP_DEG));
+    }
+    a.motor.speed = 1.0;
+    a.motor.pitch = pitch_towards(aim - b.snout, b.frame.pitch());
     *a.mouth_open = d < 2.0 * reach;
 }
 
@@ -29,8 +54,7 @@ pub fn hunting(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, prey: DV
 /// predator, turning at once and on until heading away: 90° turn-MCs one after another, and
 /// a last smaller one. While the predator is within 30° of dead ahead the side of a turn under
 /// way is kept, so that a predator whose bearing flips from side to side with every tail
-/// beat is fled round one way, not by a turn that reverses each step. A predator in front
-/// is fled in depth too: the fish pitches away from it (up if it is below, down if above).
+/// beat is fled round one way, not by a turn that reverses each step.
 pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3) {
     let com = b.frame.com;
     let away = (com - predator).normalize_or_zero();
@@ -39,9 +63,7 @@ pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3) {
     // Full speed once heading away; while still facing the predator the tail stops beating
     // (the turn-MC bends the body round as fast without it) so as not to swim at it.
     a.motor.speed = if err.abs() > 90.0 { 0.0 } else { 1.0 };
-    let ahead = (predator - com).dot(b.frame.forward) > 0.0;
-    let climb = if ahead { if com.z >= predator.z { 0.5 } else { -0.5 } } else { 0.0 };
-    a.motor.pitch = pitch_towards(away + DVec3::Z * climb, b.frame.pitch());
+    a.motor.pitch = pitch_towards(away, b.frame.pitch());
     if err.abs() <= TURN_THRESHOLD_DEG {
         return;
     }
@@ -61,7 +83,12 @@ pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3) {
     let angle = angle.clamp(-90.0, 90.0);
     if let Some(t) = a.motor.turn {
         let want = a.params.turn_mc(angle.abs());
-        if t.side == side && (t.queued > 0 || t.params.hold >= want.hold - 1e-9) {
+        let p = t.params;
+        // A turn whose hold is over would now release its bend, and the body spring back by a
+        // good part of what it turned: a new one takes over instead, while much is left.
+        let releasing = t.t > (p.r0 / p.s0.max(1e-9)).max(p.r1 / p.s1.max(1e-9)) + p.hold;
+        let renew = releasing && angle.abs() > 45.0;
+        if t.side == side && (t.queued > 0 || t.params.hold >= want.hold - 1e-9) && !renew {
             return;
         }
     }

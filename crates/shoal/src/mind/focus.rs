@@ -164,8 +164,29 @@ pub fn locate(world: &Surroundings, target: Target, mate: bool) -> Option<Focus>
 /// prey, it means to suck them in): those of any other kind.
 pub fn without_prey(senses: &Senses, world: &Surroundings) -> Senses {
     let mut s = senses.clone();
-    s.percepts.retain(|p| !is_fish(p) || world.species.get(p.species as usize).is_some_and(|s| s.kind == Kind::Predator));
+    let predator =
+        |p: &Percept| world.species.get(p.species as usize).is_some_and(|s| s.kind == Kind::Predator);
+    s.percepts.retain(|p| !is_fish(p) || predator(p));
     s
+}
+
+/// Body lengths within which a hunting predator strikes at its prey rather than turn from a
+/// rock or wall beyond it (a choice; the paper is silent).
+pub const STRIKE_BL: f64 = 3.0;
+
+/// Whether a hunting predator keeps on at its prey `target` despite the static obstacle of
+/// `avoid`: the prey is within [`STRIKE_BL`] of the mouth, within 45° of the heading, and
+/// nearer than the obstacle by a body length.
+pub fn strike(me: &SelfView, avoid: &Focus, world: &Surroundings, target: Option<Target>) -> bool {
+    let Focus::Avoid { point, fish: false, .. } = *avoid else { return false };
+    let Some(p) = target.and_then(|t| world.senses.percepts.iter().find(|p| matches(p, t))) else {
+        return false;
+    };
+    let to = p.position - me.snout;
+    let d = to.length();
+    d < STRIKE_BL * me.length
+        && me.frame.forward.angle_between(to.normalize_or_zero()) < std::f64::consts::FRAC_PI_4
+        && point.distance(me.snout) > d + me.length
 }
 
 /// Picks the candidate of least cost, keeping `current` unless another is cheaper by more

@@ -52,9 +52,12 @@ pub const BETA2: f64 = 0.2;
 /// it would stop fleeing as soon as it began (a choice: the paper does not say).
 pub const ESCAPE_MEMORY_S: f64 = 3.0;
 /// What one prey swallowed adds to a predator's stomach nₑ (§6.1; the paper counts food in
-/// unnamed units): one meal, as a food particle is to other fishes, so the built-in predator
-/// (α = 3) is satiated, H < r = 0.2, by its third prey in quick succession.
-pub const PREY_MEAL: f64 = 1.0;
+/// unnamed units): half the built-in predator's appetite α = 3, so that two prey caught in
+/// quick succession, or three within a minute or so, satiate it (H < r = 0.2). A prey counted
+/// as one particle's worth would, at the rate the built-in predator catches them (one in 20 to
+/// 40 s), be digested (p₀: 1.2% a second) about as fast as it is caught, and no predator would
+/// ever be satiated.
+pub const PREY_MEAL: f64 = 1.5;
 /// Seconds an avoidance of a rock or wall goes on after the obstacle left the collision
 /// sensitivity box: the turn away leaves the box at once, and a schooling or chasing fish
 /// would otherwise steer straight back at the rock before it has passed it (a choice: the
@@ -435,7 +438,12 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
         || matches!(st.memory, Some(Memory { intention: Intention::Eat, target: Target::Fish { .. } }));
     let hunted = (hunting && kind == Kind::Predator).then(|| focus::without_prey(seen.senses, world));
     let seen = &Surroundings { senses: hunted.as_ref().unwrap_or(seen.senses), ..*seen };
-    if let Some(avoid) = focus::collision(me, &st.habits, seen, in_formation) {
+    let avoid = focus::collision(me, &st.habits, seen, in_formation);
+    // ...and strikes at a prey nearer than the rock or wall it would turn from.
+    let striking =
+        |a: &Focus| hunting && kind == Kind::Predator && focus::strike(me, a, world, previous_target);
+    let avoid = avoid.filter(|a| !striking(a));
+    if let Some(avoid) = avoid {
         if matches!(previous, Intention::Eat | Intention::Mate) {
             if let Some(t) = previous_target {
                 st.memory = Some(Memory { intention: previous, target: t });

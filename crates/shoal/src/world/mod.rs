@@ -48,6 +48,14 @@ pub struct SpeciesTraits {
     pub suction_speed_bl: f64,
     /// Distance from the mouth within which a particle is swallowed, body lengths.
     pub eat_radius_bl: f64,
+    /// Reach of an open predator mouth's suction on prey fish, body lengths (§6.1's suck-in:
+    /// a gulp that draws in a whole fish reaches farther than one that takes a particle).
+    #[serde(default = "default_prey_suction")]
+    pub prey_suction_radius_bl: f64,
+}
+
+fn default_prey_suction() -> f64 {
+    1.0
 }
 
 impl Default for SpeciesTraits {
@@ -59,6 +67,7 @@ impl Default for SpeciesTraits {
             suction_radius_bl: 0.6,
             suction_speed_bl: 3.0,
             eat_radius_bl: 0.12,
+            prey_suction_radius_bl: default_prey_suction(),
         }
     }
 }
@@ -988,7 +997,8 @@ impl World {
         for p in suction::pulls(self) {
             let (i, j) = (p.predator as usize, p.prey as usize);
             let sp = &self.species[self.fish[i].species];
-            if !self.fish[j].alive || !suction::at_mouth(&sp.traits, sp.body.length, p.mouth, &self.fish[j].body) {
+            let prey = &self.fish[j];
+            if !prey.alive || !suction::at_mouth(&sp.traits, sp.body.length, p.mouth, &prey.body) {
                 continue;
             }
             let (predator, prey) = (self.id(i), self.id(j));

@@ -2,7 +2,7 @@
 //!
 //! An open predator mouth draws water in, and a prey fish in that flow is carried towards the
 //! mouth: each of the prey's nodes within the suction's reach in front of the mouth
-//! ([`SpeciesTraits::suction_radius_bl`] of the predator's length) feels the drag of water
+//! ([`SpeciesTraits::prey_suction_radius_bl`] of the predator's length) feels the drag of water
 //! flowing to the mouth at [`SpeciesTraits::suction_speed_bl`] times `1 − l/reach` (`l` the
 //! node's distance from the mouth), relaxing its speed towards that flow in [`SUCTION_TAU_S`].
 //! The force acts on the prey only: nothing pushes the predator, which gets there by its own
@@ -62,7 +62,7 @@ pub(super) fn pulls(w: &World) -> Vec<Pull> {
         }
         let bl = sp.body.length;
         let mouth = f.body.x[SNOUT];
-        let radius = sp.traits.suction_radius_bl * bl;
+        let radius = sp.traits.prey_suction_radius_bl * bl;
         let forward = BodyFrame::of(&sp.body, &f.body).forward;
         near.clear();
         w.fish_grid.query(mouth, radius + max_bl, &mut near);
@@ -73,7 +73,14 @@ pub(super) fn pulls(w: &World) -> Vec<Pull> {
             if !g.alive || !can_swallow(Kind::Predator, bl, kind_of(w, g.species), gl) {
                 continue;
             }
-            out.push(Pull { predator: i as u32, prey: j, mouth, forward, radius, speed: sp.traits.suction_speed_bl * bl });
+            out.push(Pull {
+                predator: i as u32,
+                prey: j,
+                mouth,
+                forward,
+                radius,
+                speed: sp.traits.suction_speed_bl * bl,
+            });
         }
     }
     out.sort_by_key(|p| (p.prey, p.predator));

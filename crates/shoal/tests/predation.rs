@@ -1,0 +1,296 @@
+//! Predation, escape and scatter (paper §6.1, §6.2), measured in the real world, headless:
+//! the minds drive the fishes only through their motor controllers and mouths, and an open
+//! predator mouth's suction is the only thing that draws a prey in.
+
+use std::path::Path;
+
+use glam::DVec3;
+use shoal::body::BodyFrame;
+use shoal::mind::Intention;
+use shoal::scene;
+use shoal::world::water::Tank;
+use shoal::world::{Species, World, WorldEvent};
+
+fn named(name: &str, length: f64) -> Species {
+    Species { name: name.into(), ..Species::default_species().with_length(length) }
+}
+
+fn com(w: &World, i: usize) -> DVec3 {
+    BodyFrame::of(&w.species[w.fish[i].species].body, &w.fish[i].body).com
+}
+
+fn heading_of(w: &World, i: usize) -> DVec3 {
+    BodyFrame::of(&w.species[w.fish[i].species].body, &w.fish[i].body).forward
+}
+
+/// Moves fish `i` rigidly so that its centre of mass is at `to`, heading along `heading`.
+fn place(w: &mut World, i: usize, to: DVec3, heading: DVec3) {
+    let sp = w.fish[i].species;
+    w.fish[i].body = w.species[sp].body.spawn(to, heading);
+    let c = com(w, i);
+    for x in w.fish[i].body.x.iter_mut() {
+        *x += to - c;
+    }
+    w.fish[i].last_com = to;
+}
+
+/// The shipped predator scene (one predator, six schooling prey, five rocks in an 8 × 6 × 4 m
+/// tank) with another seed.
+fn predator_scene(seed: u64) -> World {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/predator.toml");
+    let mut s = scene::load(path).unwrap_or_else(|e| panic!("{e}"));
+    s.seed = seed;
+    scene::build_world(&s)
+}
+
+fn predator_of(w: &World) -> usize {
+    (0..w.fish.len()).find(|&i| w.species[w.fish[i].species].name == "predator").expect("a predator")
+}
+
+/// A still predator with its mouth held open and a still prey (both minds off), broadside,
+/// its centre `gap` metres in front of the mouth (negative: behind the predator's tail). The
+/// time the prey is swallowed, within 3 s.
+fn suck_in(gap: f64) -> Option<f64> {
+    let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
+    let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, 0);
+    w.enable_minds();
+    w.add_fish(1, DVec3::new(10.0, 10.0, 5.0), DVec3::X);
+    w.add_fish(0, DVec3::new(5.0, 5.0, 5.0), DVec3::Y);
+    let mouth = w.fish[0].body.x[0];
+    let at = if gap >= 0.0 { mouth + DVec3::X * gap } else { com(&w, 0) - DVec3::X * (0.3 - gap) };
+    place(&mut w, 1, at, DVec3::Y);
+    for m in w.minds.iter_mut() {
+        m.enabled = false;
+    }
+    w.fish[0].mouth_open = true;
+    let before = w.fish[0].body.x;
+    for _ in 0..3 * 60 {
+        w.step();
+        if w.events.iter().any(|e| matches!(e, WorldEvent::PreyEaten { .. })) {
+            assert!(!w.fish[1].alive, "the swallowed prey is removed");
+            // Nothing pulled the predator: its body lies where it lay (it neither swims nor
+            // is drawn to the prey; the water barely stirs it).
+            let moved = w.fish[0].body.x.iter().zip(&before).map(|(a, b)| a.distance(*b)).fold(0.0, f64::max);
+            assert!(moved < 0.01, "the predator moved {moved:.3} m");
+            return Some(w.time);
+        }
+    }
+    None
+}
+
+#[test]
+fn an_open_predator_mouth_sucks_in_and_swallows_a_prey_within_reach_only() {
+    // The built-in predator (0.5 m) reaches 0.5 m; the prey is 0.2 m long.
+    for gap in [0.1, 0.25, 0.4] {
+        let t = suck_in(gap);
+        eprintln!("prey {gap} m in front of the mouth: swallowed at {t:?}");
+        assert!(t.is_some_and(|t| t < 2.5), "{gap} m: {t:?}");
+    }
+    for gap in [0.75, -0.1] {
+        assert_eq!(suck_in(gap), None, "{gap} m");
+    }
+}
+
+#[test]
+fn a_predator_among_six_prey_and_rocks_eats_three_in_180_s_and_rests_while_satiated() {
+    for seed in 1..=3u64 {
+        let mut w = predator_scene(seed);
+        let p = predator_of(&w);
+        let pid = w.id(p);
+        let r = w.species_minds[w.fish[p].species].constants.r;
+        let mut eaten = Vec::new();
+        let (mut satiated, mut satiated_since, mut rests) = (false, 0.0, Vec::new());
+        for _ in 0..180 * 60 {
+            w.step();
+            let meal = w.events.iter().any(|e| matches!(e, WorldEvent::PreyEaten { .. }));
+            for e in &w.events {
+                if let WorldEvent::PreyEaten { predator, prey } = *e {
+                    assert_eq!(predator, pid, "seed {seed}: only the predator eats");
+                    assert!(!w.fish[prey.index as usize].alive, "seed {seed}: the prey is removed");
+                    assert!(!satiated, "seed {seed}: a prey eaten at {:.1} s while satiated", w.time);
+                    eaten.push(w.time);
+                }
+            }
+            let m = &w.minds[p];
+            if m.hunger < r {
+                if !satiated {
+                    satiated_since = w.time;
+                }
+                satiated = true;
+                // Satiated: the predator no longer hunts (the step of the meal itself chose
+                // its intention before the meal).
+                if !meal {
+                    assert!(
+                        matches!(m.intention, Intention::Wander | Intention::Avoid),
+                        "seed {seed}: {:?} at {:.1} s with H = {:.2}",
+                        m.intention,
+                        w.time,
+                        m.hunger
+                    );
+                    assert!(!w.fish[p].mouth_open, "seed {seed}");
+                }
+            } else if satiated {
+                satiated = false;
+                rests.push(w.time - satiated_since);
+            }
+        }
+        let alive = w.fish.iter().filter(|f| f.alive).count();
+        assert_eq!(alive, 7 - eaten.len(), "seed {seed}");
+        let times: Vec<String> = eaten.iter().map(|t| format!("{t:.1}")).collect();
+        let rests: Vec<String> = rests.iter().map(|t| format!("{t:.1}")).collect();
+        eprintln!(
+            "seed {seed}: prey eaten at {} s; satiated (H < r) for {} s",
+            times.join(", "),
+            rests.join(", ")
+        );
+        assert!(eaten.len() >= 3, "seed {seed}: only {} prey eaten in 180 s", eaten.len());
+        assert!(!rests.is_empty() || satiated, "seed {seed}: never satiated");
+    }
+}
+
+#[test]
+fn predation_steps_identically_on_any_thread_count() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let mut w = predator_scene(2);
+        let mut eaten = 0;
+        for _ in 0..22 * 60 {
+            pool.install(|| w.step());
+            eaten += w.events.iter().filter(|e| matches!(e, WorldEvent::PreyEaten { .. })).count();
+        }
+        (w, eaten)
+    };
+    let ((a, ea), (b, eb)) = (run(1), run(2));
+    assert!(ea >= 1, "a prey is eaten in the run");
+    assert_eq!(ea, eb);
+    for (x, y) in a.fish.iter().zip(&b.fish) {
+        assert_eq!(x.alive, y.alive);
+        assert_eq!(x.body, y.body);
+    }
+    assert_eq!(a.minds, b.minds);
+}
+
+/// One escape trial: a prey cruising (wandering) for 6 s, then a predator (held still, its
+/// mind off) placed 1.2 m away at `bearing_deg` from the prey's heading (0 dead ahead,
+/// positive to the left). None if the prey does not see it (the blind cone behind); else the
+/// distances between their centres when it does and 5 s later.
+fn escape_trial(seed: u64, bearing_deg: f64) -> Option<(f64, f64)> {
+    let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
+    let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, seed);
+    w.enable_minds();
+    let a = seed as f64 * 0.63;
+    w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::new(a.cos(), a.sin(), 0.0));
+    w.add_fish(1, DVec3::new(2.0, 2.0, 5.0), DVec3::X);
+    w.minds[1].enabled = false;
+    w.minds[0].stomach = 10.0;
+    for _ in 0..6 * 60 {
+        w.step();
+    }
+    let h = heading_of(&w, 0);
+    let h = DVec3::new(h.x, h.y, 0.0).normalize();
+    let b = bearing_deg.to_radians();
+    let dir = h * b.cos() + DVec3::Z.cross(h) * b.sin();
+    let at = com(&w, 0) + dir * 1.2;
+    place(&mut w, 1, at, -dir);
+    w.step();
+    w.step();
+    if w.minds[0].fear == 0.0 {
+        return None;
+    }
+    assert_eq!(w.minds[0].intention, Intention::Escape, "seed {seed}, bearing {bearing_deg}");
+    assert!(w.minds[0].fear > 0.8, "F = {}", w.minds[0].fear);
+    let d0 = com(&w, 0).distance(com(&w, 1));
+    for _ in 0..5 * 60 {
+        w.step();
+    }
+    Some((d0, com(&w, 0).distance(com(&w, 1))))
+}
+
+#[test]
+fn prey_that_sees_a_predator_at_any_bearing_gains_distance_from_it_in_5_s() {
+    let (mut gained, mut seen) = (0, 0);
+    for k in 0..12 {
+        let bearing = k as f64 * 30.0;
+        let mut line = format!("bearing {bearing:>3.0}°:");
+        for seed in 0..4 {
+            match escape_trial(seed, bearing) {
+                None => line += " unseen",
+                Some((d0, d1)) => {
+                    seen += 1;
+                    gained += usize::from(d1 > d0);
+                    line += &format!(" {d0:.2}→{d1:.2}");
+                }
+            }
+        }
+        eprintln!("{line} m");
+    }
+    let rate = gained as f64 / seen as f64;
+    eprintln!("distance gained in 5 s in {gained} of {seen} trials that saw the predator ({rate:.2})");
+    assert!(seen >= 30, "{seen} trials saw the predator");
+    assert!(rate >= 0.75, "{rate:.2}");
+}
+
+/// Polarization (length of the mean unit heading) of the live fishes of species 0.
+fn polarization(w: &World) -> f64 {
+    let live: Vec<usize> = (0..w.fish.len()).filter(|&i| w.fish[i].alive && w.fish[i].species == 0).collect();
+    let h: DVec3 = live.iter().map(|&i| heading_of(w, i)).sum();
+    h.length() / live.len() as f64
+}
+
+/// Centre of the live fishes of species 0.
+fn school_centre(w: &World) -> DVec3 {
+    let live: Vec<usize> = (0..w.fish.len()).filter(|&i| w.fish[i].alive && w.fish[i].species == 0).collect();
+    live.iter().map(|&i| com(w, i)).sum::<DVec3>() / live.len() as f64
+}
+
+/// Twelve schooling prey school for 40 s; then a hungry predator appears 5 m to the side of
+/// the school, heading for it. Polarization over the 10 s before it appears, and while it is
+/// within 2 m of the school's centre (sampled every half second over the next 30 s), with
+/// the number of such samples.
+fn scatter_run(seed: u64) -> (f64, f64, usize) {
+    let tank = Tank { size: DVec3::new(30.0, 30.0, 10.0), ..Tank::default() };
+    let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, seed);
+    w.enable_minds();
+    for i in 0..12u64 {
+        let a = (i * 5 + seed) as f64 * 0.37;
+        let p =
+            DVec3::new(14.0 + (i % 4) as f64 * 0.6, 14.0 + (i / 4) as f64 * 0.6, 5.0 + 0.05 * (i % 3) as f64);
+        w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0));
+        w.minds[i as usize].stomach = 10.0;
+    }
+    let (mut before, mut n_before) = (0.0, 0);
+    for k in 0..40 * 60 {
+        w.step();
+        if k >= 30 * 60 && k % 30 == 0 {
+            before += polarization(&w);
+            n_before += 1;
+        }
+    }
+    let c = school_centre(&w);
+    let h: DVec3 = (0..12).map(|i| heading_of(&w, i)).sum::<DVec3>();
+    let h = DVec3::new(h.x, h.y, 0.0).normalize_or_zero();
+    let h = if h == DVec3::ZERO { DVec3::X } else { h };
+    let at = (c + DVec3::Z.cross(h) * 5.0).clamp(DVec3::splat(1.0), w.tank.size - DVec3::splat(1.0));
+    let predator = w.add_fish(1, at, (c - at).normalize());
+    let p = predator.index as usize;
+    let (mut during, mut n_during) = (0.0, 0);
+    for k in 0..30 * 60 {
+        w.step();
+        if k % 30 == 0 && com(&w, p).distance(school_centre(&w)) < 2.0 {
+            during += polarization(&w);
+            n_during += 1;
+        }
+    }
+    (before / n_before as f64, during / n_during.max(1) as f64, n_during)
+}
+
+#[test]
+fn a_school_scatters_as_a_predator_closes_in() {
+    for seed in 0..3 {
+        let (before, during, n) = scatter_run(seed);
+        eprintln!("seed {seed}: polarization {before:.2} schooling, {during:.2} with the predator within 2 m ({n} samples)");
+        assert!(before > 0.8, "seed {seed}: the school was not formed ({before:.2})");
+        assert!(n >= 10, "seed {seed}: the predator was within 2 m only {n} times");
+        assert!(during < before - 0.2, "seed {seed}: polarization {before:.2} → {during:.2}");
+    }
+}
