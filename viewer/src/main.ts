@@ -327,6 +327,12 @@ function onHeader(h: Header): void {
   // Rebuild the static world.
   if (staticGroup) {
     scene.remove(staticGroup);
+    staticGroup.traverse((o) => {
+      if (o instanceof Mesh || o instanceof LineSegments) {
+        o.geometry.dispose();
+        for (const m of Array.isArray(o.material) ? o.material : [o.material]) m.dispose();
+      }
+    });
   }
   for (const c of [...scene.children]) if (c.type.endsWith("Light")) scene.remove(c);
   setupWater(scene, sceneInfo);

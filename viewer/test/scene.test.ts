@@ -1,3 +1,4 @@
+/// <reference types="node" />
 import { expect, it } from "vitest";
 import { parseHeader } from "../src/protocol";
 import { readScene, seabedHeight } from "../src/scene";
@@ -32,4 +33,21 @@ it("the seabed is bilinear in its height field", () => {
   expect(seabedHeight(s, 1, 0)).toBeCloseTo(0.5, 12);
   expect(seabedHeight(s, 1, 0.5)).toBeCloseTo(0.5, 12);
   expect(seabedHeight(s, 0, 1)).toBe(0.5);
+});
+
+it("reads every shipped scene file: all its rocks, and the reef's height field", async () => {
+  const { readdirSync, readFileSync } = await import("node:fs");
+  const dir = new URL("../../scenes/", import.meta.url);
+  const files = readdirSync(dir).filter((f) => f.endsWith(".toml"));
+  expect(files.length).toBeGreaterThan(5);
+  for (const f of files) {
+    const text = readFileSync(new URL(f, dir), "utf8");
+    const s = readScene(text);
+    expect(s.error, f).toBeNull();
+    expect(s.rocks.length, f).toBe(text.match(/^\[\[rock\]\]/gm)?.length ?? 0);
+    if (/^heights\s*=/m.test(text)) {
+      expect(s.seabed.length, f).toBeGreaterThanOrEqual(2);
+      expect(s.seabed.every((row) => row.length === s.seabed[0].length), f).toBe(true);
+    }
+  }
 });
