@@ -151,6 +151,9 @@ fn run(
             (Shown::Replay { frames, header: Box::new(header), cursor: 0, pending, start }, record_dt)
         }
     };
+    // A recording's own timing is not trusted to be sane: an absurd step would stall the
+    // loop or make it spin.
+    let tick = if tick.is_finite() { tick.clamp(1e-4, 10.0) } else { 1.0 / 60.0 };
     let mut sim = Sim {
         shown,
         out,
