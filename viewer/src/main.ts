@@ -554,12 +554,21 @@ function setFollow(on: boolean): void {
   }
 }
 
+let lastFollow = performance.now();
+
+/**
+ * Moves the orbit's target and the eye together towards the followed fish, so the user's
+ * orbit about it is kept; eased (a quarter-second time constant) so that the body's own
+ * wag does not shake the view.
+ */
 function followFish(): void {
+  const now = performance.now();
+  const dt = Math.min(0.25, (now - lastFollow) / 1000);
+  lastFollow = now;
   if (!following || selected === null) return;
   const pose = fishes.poseOf(selected);
   if (!pose) return;
-  // Keep the user's orbit about the fish: move target and eye together.
-  const d = pose.centre.clone().sub(controls.target);
+  const d = pose.centre.clone().sub(controls.target).multiplyScalar(1 - Math.exp(-dt / 0.25));
   controls.target.add(d);
   camera.position.add(d);
 }
@@ -697,7 +706,6 @@ function applyFrame(f: Frame): void {
   ui.time.textContent = f.time.toFixed(1);
   if (status?.mode === "replay") showReplayFrame();
   updateInspector();
-  followFish();
 }
 
 function loop(): void {
@@ -714,6 +722,7 @@ function loop(): void {
   }
   caustics.time.value = performance.now() / 1000;
   try {
+    followFish();
     updateOverlays();
     controls.update();
     updateFog(scene, camera.position.distanceTo(controls.target), sceneInfo.visibility);
