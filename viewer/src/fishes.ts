@@ -111,9 +111,14 @@ export class FishSchool {
     let colorsChanged = false;
     this.slotById.clear();
     const p = this.p;
-    for (let i = 0; i < n; i++) {
-      const f = frame.fishes[i];
+    // Slots are filled in frame order; a fish with a non-finite node (the world resets such a
+    // body) is left out, so that it cannot poison the bounds that picking relies on.
+    let i = 0;
+    for (const f of frame.fishes) {
       const nd = f.nodes;
+      let finite = true;
+      for (let k = 0; k < 3 * FISH_NODES; k++) finite &&= Number.isFinite(nd[k]);
+      if (!finite) continue;
       for (let k = 0; k < FISH_NODES; k++) toThreeArray(p, 3 * k, nd[3 * k], nd[3 * k + 1], nd[3 * k + 2]);
       writeFish(p, posA, nrmA, i * VERTS_PER_FISH);
       const key = `${f.id}/${f.generation}/${f.species}`;
@@ -136,17 +141,19 @@ export class FishSchool {
       }
       this.pose(i, f.id, f.species, p);
       this.slotById.set(f.id, i);
+      i++;
     }
-    this.count = n;
+    const drawn = i;
+    this.count = drawn;
     // Shadows of a crowd cost a second pass over every vertex for little to see.
-    this.mesh.castShadow = n <= 300;
-    this.poses.length = n;
-    this.keys.length = Math.max(this.keys.length, n);
-    this.geometry.setDrawRange(0, 3 * TRIS_PER_FISH * n);
+    this.mesh.castShadow = drawn <= 300;
+    this.poses.length = drawn;
+    this.keys.length = Math.max(this.keys.length, drawn);
+    this.geometry.setDrawRange(0, 3 * TRIS_PER_FISH * drawn);
     pos.needsUpdate = true;
     nrm.needsUpdate = true;
     if (colorsChanged) col.needsUpdate = true;
-    this.wireGeometry.setDrawRange(0, 2 * SPRINGS.length * n);
+    this.wireGeometry.setDrawRange(0, 2 * SPRINGS.length * drawn);
     if (showWire) wpos.needsUpdate = true;
   }
 

@@ -97,3 +97,18 @@ describe("plants", () => {
     }
   });
 });
+
+describe("a fish with a non-finite node", () => {
+  it("is left out, and the others are still drawn and picked", () => {
+    const f = decodeFrame(fixtureBytes("world-step30.bin"));
+    f.fishes[2].nodes[10] = NaN;
+    const school = new FishSchool();
+    school.update(f, header);
+    expect(school.poseOf(f.fishes[2].id)).toBeNull();
+    expect(school.allPoses().length).toBe(f.fishes.length - 1);
+    const pose = school.poseOf(f.fishes[3].id)!;
+    const side = new Vector3().crossVectors(pose.forward, pose.up).normalize();
+    const eye = pose.centre.clone().addScaledVector(side, 1);
+    expect(school.pick(new Raycaster(eye, pose.centre.clone().sub(eye).normalize()))).toBe(f.fishes[3].id);
+  });
+});
