@@ -292,7 +292,7 @@ function handle(data: ArrayBuffer | string): void {
   switch (m.type) {
     case "error":
       // A protocol mismatch closes the connection: say so and do not retry.
-      if (/protocol/i.test(m.message)) fatal = true;
+      if (/protocol mismatch/i.test(m.message)) fatal = true;
       showBanner(m.message, fatal);
       break;
     case "header":
