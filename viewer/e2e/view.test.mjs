@@ -409,7 +409,8 @@ test("1,000 fishes: bytes per second streamed at 30 frames a second, and the pag
   );
   console.log(
     `FIGURE 1,000 fishes, live: ${mb(l.bytesPerSecond)} MB/s (${l.framesPerSecond.toFixed(1)} frames/s, ` +
-      `${(l.bytesPerFrame / 1e3).toFixed(1)} kB a frame, the world at ${l.status?.steps_per_s?.toFixed(1)} steps/s)`,
+      `${(l.bytesPerFrame / 1e3).toFixed(1)} kB a frame; the server at ${l.status?.steps_per_s?.toFixed(1)} steps/s ` +
+      `sending ${l.status?.frames_per_s?.toFixed(1)} frames/s)`,
   );
   console.log(`FIGURE page JS time per frame, 1,000 fishes: ${ms.mean.toFixed(2)} ms mean over ${ms.frames} frames`);
   writeFileSync(join(ARTIFACTS, "figures-1000.json"), JSON.stringify({ replay: r, live: l, page: ms }, null, 2));

@@ -289,6 +289,10 @@ async fn the_status_says_mode_simulated_time_and_fishes_alive() {
     // About a second of simulated time passes between two statuses at real time.
     assert!(tb > ta + 0.3 && tb < ta + 3.0, "time went from {ta} to {tb}");
     assert!(b["steps_per_s"].as_f64().unwrap() > 10.0, "{b}");
+    // Frames go out at the default 30 a second (fewer only on a machine that cannot step
+    // that fast).
+    let fps = b["frames_per_s"].as_f64().unwrap();
+    assert!(fps > 5.0 && fps <= 31.0, "{b}");
     // Pausing is reported at once.
     send(&mut ws, r#"{"cmd":"pause"}"#).await;
     until(&mut ws, 3.0, "a paused status", |m| json_of(m, 3).filter(|v| v["paused"] == true)).await;

@@ -115,6 +115,9 @@ struct Sim {
     /// A frame is due: something changed since the last one sent.
     dirty: bool,
     steps_per_s: f64,
+    /// Frames sent per second of wall time, over the last second.
+    frames_per_s: f64,
+    frames_sent: u64,
     /// Set when the status changed (pause, speed, seek) and should go out now.
     status_due: bool,
     /// A seek moved the cursor, and the frame there has not gone out yet.
@@ -163,6 +166,8 @@ fn run(
         single: false,
         dirty: true,
         steps_per_s: 0.0,
+        frames_per_s: 0.0,
+        frames_sent: 0,
         status_due: false,
         sought: false,
     };
@@ -197,7 +202,9 @@ fn run(
             next_frame = (next_frame + frame_period).max(now);
         }
         if last_status.elapsed() >= STATUS_PERIOD {
-            sim.steps_per_s = steps_since as f64 / last_status.elapsed().as_secs_f64();
+            let span = last_status.elapsed().as_secs_f64();
+            sim.steps_per_s = steps_since as f64 / span;
+            sim.frames_per_s = std::mem::take(&mut sim.frames_sent) as f64 / span;
             steps_since = 0;
             last_status = Instant::now();
             sim.status_due = true;
@@ -272,6 +279,7 @@ impl Sim {
             }
         };
         let _ = self.out.send(m);
+        self.frames_sent += 1;
     }
 
     fn status(&self) -> Vec<u8> {
@@ -291,6 +299,7 @@ impl Sim {
                 "time": time,
                 "fish": fish,
                 "steps_per_s": self.steps_per_s,
+                "frames_per_s": self.frames_per_s,
                 "paused": self.paused,
                 "speed": self.speed,
                 "frame": frame,
