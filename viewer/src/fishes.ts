@@ -11,6 +11,8 @@ import {
   LineSegments,
   Mesh,
   MeshStandardMaterial,
+  Points,
+  PointsMaterial,
   Raycaster,
   Vector3,
 } from "three";
@@ -37,8 +39,11 @@ export interface FishPose {
 export class FishSchool {
   readonly mesh: Mesh;
   readonly wire: LineSegments;
+  /** The 23 point masses of each body, drawn with the springs (Fig. 2). */
+  readonly nodes: Points;
   private readonly geometry = new BufferGeometry();
   private readonly wireGeometry = new BufferGeometry();
+  private readonly nodeGeometry = new BufferGeometry();
   private capacity = 0;
   private count = 0;
   private keys: string[] = [];
@@ -56,6 +61,10 @@ export class FishSchool {
     this.wire.frustumCulled = false;
     this.wire.renderOrder = 10;
     this.wire.visible = false;
+    this.nodes = new Points(this.nodeGeometry, new PointsMaterial({ color: 0xffffff, size: 3, sizeAttenuation: false, depthTest: false, toneMapped: false }));
+    this.nodes.frustumCulled = false;
+    this.nodes.renderOrder = 11;
+    this.wire.add(this.nodes);
     this.grow(16);
   }
 
@@ -92,6 +101,8 @@ export class FishSchool {
     this.wireGeometry.dispose();
     this.wireGeometry.setAttribute("position", attr(wpos));
     this.wireGeometry.setAttribute("color", new BufferAttribute(wcol, 3));
+    this.nodeGeometry.dispose();
+    this.nodeGeometry.setAttribute("position", attr(new Float32Array(3 * FISH_NODES * cap)));
     this.capacity = cap;
   }
 
@@ -107,6 +118,8 @@ export class FishSchool {
     const nrmA = nrm.array as Float32Array;
     const colA = col.array as Float32Array;
     const wA = wpos.array as Float32Array;
+    const npos = this.nodeGeometry.getAttribute("position") as BufferAttribute;
+    const nA = npos.array as Float32Array;
     const showWire = this.wire.visible;
     let colorsChanged = false;
     this.slotById.clear();
@@ -129,6 +142,7 @@ export class FishSchool {
         colorsChanged = true;
       }
       if (showWire) {
+        nA.set(p, 3 * FISH_NODES * i);
         let o = 6 * SPRINGS.length * i;
         for (const s of SPRINGS) {
           wA[o++] = p[3 * s.a];
@@ -154,7 +168,11 @@ export class FishSchool {
     nrm.needsUpdate = true;
     if (colorsChanged) col.needsUpdate = true;
     this.wireGeometry.setDrawRange(0, 2 * SPRINGS.length * drawn);
-    if (showWire) wpos.needsUpdate = true;
+    this.nodeGeometry.setDrawRange(0, FISH_NODES * drawn);
+    if (showWire) {
+      wpos.needsUpdate = true;
+      npos.needsUpdate = true;
+    }
   }
 
   private pose(i: number, id: number, species: number, p: Float32Array): void {
