@@ -9,6 +9,7 @@ import {
   BufferGeometry,
   Color,
   ConeGeometry,
+  DoubleSide,
   EdgesGeometry,
   BoxGeometry,
   Group,
@@ -167,7 +168,14 @@ targetLine.renderOrder = 11;
 targetLine.visible = false;
 const viewVolume = new Mesh(
   new SphereGeometry(1, 32, 16, 0, Math.PI * 2, 0, (150 * Math.PI) / 180),
-  new MeshBasicMaterial({ color: 0x80e0ff, wireframe: true, transparent: true, opacity: 0.12, depthWrite: false }),
+  new MeshBasicMaterial({ color: 0x80e0ff, transparent: true, opacity: 0.08, side: DoubleSide, depthWrite: false, fog: false }),
+);
+// Its rim and a few meridians, so the blind cone behind reads at a glance.
+viewVolume.add(
+  new LineSegments(
+    new EdgesGeometry(new SphereGeometry(1, 8, 6, 0, Math.PI * 2, 0, (150 * Math.PI) / 180), 1),
+    new LineBasicMaterial({ color: 0x80e0ff, transparent: true, opacity: 0.35, fog: false }),
+  ),
 );
 viewVolume.visible = false;
 const collisionBox = new LineSegments(new EdgesGeometry(new BoxGeometry(2, 2, 2)), new LineBasicMaterial({ color: 0xff9050 }));
@@ -521,6 +529,9 @@ function updateOverlays(): void {
     if (Math.abs(g.parameters.thetaLength - half) > 1e-6) {
       viewVolume.geometry.dispose();
       viewVolume.geometry = new SphereGeometry(1, 32, 16, 0, Math.PI * 2, 0, half);
+      const edges = viewVolume.children[0] as LineSegments;
+      edges.geometry.dispose();
+      edges.geometry = new EdgesGeometry(new SphereGeometry(1, 8, 6, 0, Math.PI * 2, 0, half), 1);
     }
   }
   const box = inspect?.habits?.sensitivity_box;
