@@ -195,11 +195,14 @@ fn run(
         }
         let step_period = Duration::from_secs_f64(tick / sim.speed);
         let now = Instant::now();
-        // Half a step of slack, so that a frame due between two steps goes out with the
-        // nearer one; over any span the frames still number at most fps × span + 1.
+        // Frames are due on a schedule one period apart, each sent with the step nearest to
+        // it (half a step of slack either way), so that steps of 1/60 s give exactly 30
+        // frames a second. A frame sent later than that moves the schedule on rather than
+        // letting the next follow sooner: any span of T seconds holds at most
+        // fps × (T + one step) + 1 frames.
         if sim.dirty && now + step_period / 2 >= next_frame {
             sim.send_frame();
-            next_frame = (next_frame + frame_period).max(now);
+            next_frame = (next_frame + frame_period).max(now + frame_period.saturating_sub(step_period / 2));
         }
         if last_status.elapsed() >= STATUS_PERIOD {
             let span = last_status.elapsed().as_secs_f64();
