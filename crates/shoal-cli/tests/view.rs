@@ -552,3 +552,18 @@ async fn a_frame_message_round_trips_through_the_recording_codec() {
     // A truncated message is not a frame.
     assert!(shoal::record::decode_frame_payload(&bytes[1..bytes.len() / 2]).is_none());
 }
+
+#[test]
+fn a_frame_rate_out_of_range_is_refused_with_a_reason() {
+    for fps in ["0", "241", "2.5", "fast"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_shoal"))
+            .args(["view", &tank(), "--port", "0", "--fps", fps])
+            .stdin(Stdio::null())
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "--fps {fps} was accepted");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("--fps"), "--fps {fps}: {err}");
+        assert!(out.stdout.is_empty(), "--fps {fps} started a server");
+    }
+}
