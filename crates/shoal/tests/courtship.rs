@@ -234,7 +234,7 @@ fn a_larger_rival_can_win_the_female_during_looping() {
         // A switch to a larger male while looping: §6.3's courtship competition.
         let to_larger: Vec<_> = switches
             .iter()
-            .filter(|&&(_, from, to, stage)| size(&w, to) > size(&w, from) && stage <= Stage::Looping)
+            .filter(|&&(_, from, to, stage)| size(&w, to) > size(&w, from) && stage == Stage::Looping)
             .collect();
         eprintln!(
             "seed {seed}: female's partners (time, fish, stage) {partners:.1?}; switches to a larger \

@@ -24,7 +24,9 @@
 //!   counts the times his mouth reaches the moving point; Shoal counts a **loop only when his
 //!   bearing around her has wound a full 360°** in his looping direction since the last
 //!   counted one, while within [`LOOP_FAR_RADII`] circle radii of her: a real circuit around
-//!   her, which dithering near the point cannot fake. At [`LOOPS_TO_CIRCLE`] (the paper's 6)
+//!   her, which dithering near the point cannot fake. The mind counts it every step
+//!   ([`Courtship::observe`]), so that the part of a loop swum while avoiding something is
+//!   neither lost nor the other way's part dropped. At [`LOOPS_TO_CIRCLE`] (the paper's 6)
 //!   he turns to circling.
 //! - *Circling*: both chase the other's tail (a point half a body length behind the partner's
 //!   centre along its direction of travel). It ends when the female's own heading has wound
@@ -35,8 +37,9 @@
 //!   her abdomen, his fins pitching him up after her.
 //! - *Nuzzling*: she hovers (brake); he approaches her abdomen from below — a point
 //!   [`BELOW_BL`] under it until he is within [`UNDER_BL`] of it horizontally, then the
-//!   abdomen itself; when it is inside his turning circle he swims on out of it and comes
-//!   back round, as eating-food does — and a **touch** is his mouth (the snout node) within [`TOUCH_BL`] of his
+//!   abdomen itself, slowly, so that his fins can raise him before he overshoots; when it is
+//!   inside his turning circle he swims on out of it and comes back round, as eating-food
+//!   does — and a **touch** is his mouth (the snout node) within [`TOUCH_BL`] of his
 //!   body lengths of her abdomen point ([`BELLY_BL`] of her length below her centre, her
 //!   underside at the widest ring), coming from below her centre. After a touch he backs off
 //!   (slow, fins pitched down) for [`BACKOFF_S`] and tries again; at [`TOUCHES_TO_MATE`] (the
@@ -207,6 +210,53 @@ impl Courtship {
             || (self.male && self.stage == Stage::Looping && self.heard.is_some_and(|h| h.to_me))
     }
 
+    /// The mind's count of the ritual's circuits, every step whatever the intention (a loop
+    /// interrupted by avoiding something goes on counting): a looping male's bearing around
+    /// the female he perceives, a circling female's own heading. While she is out of sight
+    /// the last bearing is kept, and the turn made meanwhile is counted on sight again (as
+    /// the smallest angle between the two bearings).
+    pub fn observe(&mut self, me: &SelfView, senses: &Senses) {
+        self.male = me.male;
+        if self.male && self.stage == Stage::Looping {
+            let Some(t) = self.partner else { return };
+            let Some(p) = senses.percepts.iter().find(|p| {
+                p.kind == PerceptKind::Fish && Target::Fish { index: p.index, generation: p.generation } == t
+            }) else {
+                return;
+            };
+            let rel = horizontal(me.frame.com - p.position);
+            if self.sense == 0.0 {
+                self.sense = sense_of(rel, me.velocity, me.frame.forward);
+            }
+            if rel.length() > LOOP_FAR_RADII * LOOP_RADIUS_BL * p.size as f64 {
+                // Too far to be looping around her: the partial circuit does not count.
+                self.winding = 0.0;
+                self.last_bearing = None;
+                return;
+            }
+            let bearing = rel.y.atan2(rel.x);
+            if let Some(last) = self.last_bearing {
+                self.winding += wrap(bearing - last);
+            }
+            self.last_bearing = Some(bearing);
+            if self.winding * self.sense >= TAU {
+                self.loops += 1;
+                self.winding -= self.sense * TAU;
+            }
+        } else {
+            self.last_bearing = None;
+        }
+        if !self.male && self.stage == Stage::Circling {
+            let h = me.frame.forward.y.atan2(me.frame.forward.x);
+            if let Some(last) = self.last_heading {
+                self.circled += wrap(h - last);
+            }
+            self.last_heading = Some(h);
+        } else {
+            self.last_heading = None;
+        }
+    }
+
     /// While nuzzling, what the collision check is to see: `senses` less the fishes outside
     /// [`TIGHT_BOX`] (rocks, walls, seabed and surface keep the full box); else none.
     pub fn tight_senses(&self, me: &SelfView, senses: &Senses) -> Option<Senses> {
@@ -247,6 +297,18 @@ impl Courtship {
                 }
             }
         }
+    }
+}
+
+/// The way a fish at `rel` from the female (horizontal) is going round her: +1
+/// counter-clockwise seen from above, −1 clockwise.
+fn sense_of(rel: DVec2, velocity: DVec3, forward: DVec3) -> f64 {
+    let v = horizontal(velocity);
+    let v = if v.length_squared() > 1e-12 { v } else { horizontal(forward) };
+    if rel.perp_dot(v) >= 0.0 {
+        1.0
+    } else {
+        -1.0
     }
 }
 
@@ -293,9 +355,6 @@ pub fn tick(st: &mut MindState, dt: f64) {
         c.shun = if left > dt { Some((t, left - dt)) } else { None };
     }
     if st.intention != Intention::Mate && c.stage != Stage::None {
-        // Not tracked while away: the bearing is taken afresh on return.
-        c.last_bearing = None;
-        c.last_heading = None;
         c.lost += dt;
         if c.lost > ABANDON_S {
             c.reset();
@@ -358,11 +417,16 @@ fn enter(c: &mut Courtship, stage: Stage) {
     }
 }
 
-/// Case 1: follow the partner around with chasing-target at its centre.
+/// Case 1: follow the partner around with chasing-target at its centre, holding back (no
+/// swimming, braking a fast approach) within one and a half body lengths so as not to run
+/// into it.
 fn follow(b: &BodyView, a: &mut Actuators, her: DVec3) {
     let d = chasing_target(b, a, her, 0.6);
     if d < 1.5 * b.length {
-        a.motor.speed = 0.2;
+        a.motor.speed = 0.0;
+        if b.velocity.length() > 0.3 * b.length {
+            a.motor.brake = 0.5;
+        }
     }
 }
 
@@ -495,11 +559,7 @@ fn female(
         }
         Stage::Circling => {
             chase_tail(b, a, him, velocity, size);
-            let h = b.frame.forward.y.atan2(b.frame.forward.x);
-            if let Some(last) = c.last_heading {
-                c.circled += wrap(h - last);
-            }
-            c.last_heading = Some(h);
+            // Her turns are counted by `Courtship::observe`.
             if c.circled.abs() >= CIRCLING_TURNS * TAU {
                 enter(c, Stage::Ascending);
             }
@@ -530,31 +590,14 @@ fn hover(b: &BodyView, a: &mut Actuators) {
     }
 }
 
-/// Looping: chase the point ahead on the circle about her, and count the circuits.
+/// Looping: chase the point ahead on the circle about her (the circuits are counted by
+/// [`Courtship::observe`]).
 fn looping(c: &mut Courtship, b: &BodyView, a: &mut Actuators, her: DVec3, size: f64) {
-    let com = b.frame.com;
-    let rel = horizontal(com - her);
+    let rel = horizontal(b.frame.com - her);
     let radius = LOOP_RADIUS_BL * size;
     let bearing = rel.y.atan2(rel.x);
     if c.sense == 0.0 {
-        // Loop the way he is already going round her.
-        let v = horizontal(b.velocity);
-        let v = if v.length_squared() > 1e-12 { v } else { horizontal(b.frame.forward) };
-        c.sense = if rel.perp_dot(v) >= 0.0 { 1.0 } else { -1.0 };
-    }
-    if rel.length() > LOOP_FAR_RADII * radius {
-        // Too far to be looping around her: the partial circuit does not count.
-        c.winding = 0.0;
-        c.last_bearing = None;
-    } else {
-        if let Some(last) = c.last_bearing {
-            c.winding += wrap(bearing - last);
-        }
-        c.last_bearing = Some(bearing);
-        if c.winding * c.sense >= TAU {
-            c.loops += 1;
-            c.winding -= c.sense * TAU;
-        }
+        c.sense = sense_of(rel, b.velocity, b.frame.forward);
     }
     let phi = bearing + c.sense * LOOP_LEAD_DEG.to_radians();
     let bob = BOB_BL * size * (TAU * c.timer / BOB_PERIOD_S).sin();
@@ -620,7 +663,14 @@ fn nuzzle(c: &mut Courtship, b: &BodyView, a: &mut Actuators, her: DVec3, size: 
         a.motor.pitch = pitch_towards(p - b.snout, b.frame.pitch());
         return;
     }
-    let d = chasing_target(b, a, p, if b.snout.distance(p) > 2.0 * bl { 0.6 } else { 0.3 });
+    let speed = if under {
+        0.2
+    } else if b.snout.distance(p) > 2.0 * bl {
+        0.6
+    } else {
+        0.3
+    };
+    let d = chasing_target(b, a, p, speed);
     if d < 1.5 * bl && b.velocity.dot(b.frame.forward) > 0.5 * bl {
         a.motor.brake = 0.5;
     }

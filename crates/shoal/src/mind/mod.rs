@@ -429,7 +429,9 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
 
     // 1. Avoid.
     let in_formation = previous == Intention::School;
-    // While nuzzling the box is tight to the body towards fishes (§6.3).
+    // The courtship's circuits are counted whatever the intention (§6.3); while nuzzling the
+    // box is tight to the body towards fishes.
+    st.courtship.observe(me, world.senses);
     st.courtship.headroom = world.tank.size.z - me.frame.com.z;
     let tight = st.courtship.tight_senses(me, world.senses);
     let seen = &Surroundings { senses: tight.as_ref().unwrap_or(world.senses), ..*world };
