@@ -472,3 +472,22 @@ fn mate_choice_by_species_proximity_and_for_females_size() {
     assert_eq!(choose(&f, two(), t(4), &circling), t(4));
     assert_eq!(choose(&f, vec![fish(5, 0, 0.39, 2.0, 0.0)], t(4), &circling), None);
 }
+
+#[test]
+fn a_courtship_resumed_from_a_snapshot_goes_on_as_the_original() {
+    // Mid-looping, through JSON (as `shoal run --snapshot` writes it) and back.
+    let mut a = world("courtship.toml", 1);
+    while !(a.minds.iter().any(|m| m.courtship.stage == Stage::Looping && m.courtship.loops >= 1)) {
+        a.step();
+        assert!(a.time < LIMIT_S, "never looped");
+    }
+    let json = serde_json::to_string(&a.state()).unwrap();
+    let mut b = world("courtship.toml", 1);
+    b.restore(serde_json::from_str(&json).unwrap()).unwrap();
+    for _ in 0..30 * 60 {
+        a.step();
+        b.step();
+        assert_eq!(a.events, b.events, "at {:.2} s", a.time);
+    }
+    assert_eq!(a.state(), b.state());
+}
