@@ -491,3 +491,13 @@ fn a_courtship_resumed_from_a_snapshot_goes_on_as_the_original() {
     }
     assert_eq!(a.state(), b.state());
 }
+
+#[test]
+fn stage_codes_are_the_recording_format_s() {
+    use shoal::record::courtship as codes;
+    assert_eq!(Stage::None.code(), codes::NONE);
+    assert_eq!(Stage::Looping.code(), codes::LOOPING);
+    assert_eq!(Stage::Circling.code(), codes::CIRCLING);
+    assert_eq!(Stage::Ascending.code(), codes::ASCENDING);
+    assert_eq!(Stage::Nuzzling.code(), codes::NUZZLING);
+}
