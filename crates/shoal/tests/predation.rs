@@ -208,25 +208,33 @@ fn escape_trial(seed: u64, bearing_deg: f64) -> Option<(f64, f64)> {
 
 #[test]
 fn prey_that_sees_a_predator_at_any_bearing_gains_distance_from_it_in_5_s() {
+    // Twelve bearings, 30° apart, four seeds each; the three bearings within 30° of dead
+    // astern fall in the prey's blind cone.
     let (mut gained, mut seen) = (0, 0);
     for k in 0..12 {
         let bearing = k as f64 * 30.0;
+        let off_bow = bearing.min(360.0 - bearing);
         let mut line = format!("bearing {bearing:>3.0}°:");
+        let mut won = 0;
         for seed in 0..4 {
             match escape_trial(seed, bearing) {
                 None => line += " unseen",
                 Some((d0, d1)) => {
                     seen += 1;
-                    gained += usize::from(d1 > d0);
+                    won += usize::from(d1 > d0);
                     line += &format!(" {d0:.2}→{d1:.2}");
+                    if off_bow >= 90.0 {
+                        assert!(d1 > d0 + 0.05, "bearing {bearing}, seed {seed}: {d0:.2} → {d1:.2} m");
+                    }
                 }
             }
         }
-        eprintln!("{line} m");
+        gained += won;
+        eprintln!("{line} m: gained in {won}");
     }
     let rate = gained as f64 / seen as f64;
     eprintln!("distance gained in 5 s in {gained} of {seen} trials that saw the predator ({rate:.2})");
-    assert!(seen >= 30, "{seen} trials saw the predator");
+    assert!(seen >= 36, "{seen} trials saw the predator");
     assert!(rate >= 0.75, "{rate:.2}");
 }
 
@@ -293,4 +301,25 @@ fn a_school_scatters_as_a_predator_closes_in() {
         assert!(n >= 10, "seed {seed}: the predator was within 2 m only {n} times");
         assert!(during < before - 0.2, "seed {seed}: polarization {before:.2} → {during:.2}");
     }
+}
+
+/// The predator scene over more seeds: the times prey are eaten (a measurement).
+#[test]
+#[ignore]
+fn measure_predation_over_seeds() {
+    let mut third = Vec::new();
+    for seed in 1..=8u64 {
+        let mut w = predator_scene(seed);
+        let mut eaten = Vec::new();
+        for _ in 0..180 * 60 {
+            w.step();
+            eaten.extend(
+                w.events.iter().filter(|e| matches!(e, WorldEvent::PreyEaten { .. })).map(|_| w.time),
+            );
+        }
+        let times: Vec<String> = eaten.iter().map(|t| format!("{t:.1}")).collect();
+        eprintln!("seed {seed}: {} prey, at {} s; {:?}", eaten.len(), times.join(", "), w.health);
+        third.push(eaten.get(2).copied());
+    }
+    eprintln!("third prey by 180 s in {} of 8 seeds", third.iter().flatten().count());
 }

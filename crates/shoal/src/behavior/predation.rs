@@ -50,8 +50,8 @@ pub fn hunting(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, prey: DV
     *a.mouth_open = d < 2.0 * reach;
 }
 
-/// escaping (§6.2: "a prey fish flees from a predator"): swim at full speed away from the
-/// predator, turning at once and on until heading away: 90° turn-MCs one after another, and
+/// escaping (§1, §6.2: prey "take evasive action"; the paper leaves the routine undescribed):
+/// swim at full speed away from the predator, turning at once and on until heading away: 90° turn-MCs one after another, and
 /// a last smaller one. While the predator is within 30° of dead ahead the side of a turn under
 /// way is kept, so that a predator whose bearing flips from side to side with every tail
 /// beat is fled round one way, not by a turn that reverses each step.
@@ -60,9 +60,12 @@ pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3) {
     let away = (com - predator).normalize_or_zero();
     let away = if away == DVec3::ZERO { b.frame.forward } else { away };
     let err = heading_error_deg(b.frame.forward, away);
-    // Full speed once heading away; while still facing the predator the tail stops beating
-    // (the turn-MC bends the body round as fast without it) so as not to swim at it.
-    a.motor.speed = if err.abs() > 90.0 { 0.0 } else { 1.0 };
+    // Full speed once heading away; while the fish still travels towards the predator its
+    // tail stops beating (the turn-MC bends the body round as fast without it, measured), so
+    // as not to swim at it. The direction of travel, not the head's, which swings ahead of
+    // it in a turn.
+    let towards = heading_error_deg(facing(b), away).abs() > 90.0;
+    a.motor.speed = if towards { 0.0 } else { 1.0 };
     a.motor.pitch = pitch_towards(away, b.frame.pitch());
     if err.abs() <= TURN_THRESHOLD_DEG {
         return;

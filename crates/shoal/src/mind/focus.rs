@@ -172,11 +172,12 @@ pub fn without_prey(senses: &Senses, world: &Surroundings) -> Senses {
 
 /// Body lengths within which a hunting predator strikes at its prey rather than turn from a
 /// rock or wall beyond it (a choice; the paper is silent).
-pub const STRIKE_BL: f64 = 3.0;
+pub const STRIKE_BL: f64 = 5.0;
 
 /// Whether a hunting predator keeps on at its prey `target` despite the static obstacle of
-/// `avoid`: the prey is within [`STRIKE_BL`] of the mouth, within 45° of the heading, and
-/// nearer than the obstacle by a body length.
+/// `avoid`: the prey is within [`STRIKE_BL`] of the mouth and within 45° of the heading, and
+/// the obstacle is a wall, the surface or the seabed (the prey is inside the tank, so the way
+/// to it never crosses them) or a rock farther than the prey by a body length.
 pub fn strike(me: &SelfView, avoid: &Focus, world: &Surroundings, target: Option<Target>) -> bool {
     let Focus::Avoid { point, fish: false, .. } = *avoid else { return false };
     let Some(p) = target.and_then(|t| world.senses.percepts.iter().find(|p| matches(p, t))) else {
@@ -184,9 +185,18 @@ pub fn strike(me: &SelfView, avoid: &Focus, world: &Surroundings, target: Option
     };
     let to = p.position - me.snout;
     let d = to.length();
+    let size = world.tank.size;
+    let (floor, _) = world.tank.seabed_at(point.x, point.y);
+    let e = 1e-9;
+    let boundary = point.x <= e
+        || point.y <= e
+        || point.x >= size.x - e
+        || point.y >= size.y - e
+        || point.z >= size.z - e
+        || point.z <= floor + e;
     d < STRIKE_BL * me.length
         && me.frame.forward.angle_between(to.normalize_or_zero()) < std::f64::consts::FRAC_PI_4
-        && point.distance(me.snout) > d + me.length
+        && (boundary || point.distance(me.snout) > d + me.length)
 }
 
 /// Picks the candidate of least cost, keeping `current` unless another is cheaper by more

@@ -1,4 +1,5 @@
-//! Suck-in of prey (paper §6.1: "a predator ... opens its mouth ... and sucks in the prey").
+//! Suck-in of prey (paper §6.1: to suck in prey the fish "opens its mouth and, while the mouth
+//! is open, exerts vacuum forces on fishes", added to their external nodal forces).
 //!
 //! An open predator mouth draws water in, and a prey fish in that flow is carried towards the
 //! mouth: each of the prey's nodes within the suction's reach in front of the mouth
