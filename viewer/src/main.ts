@@ -29,6 +29,7 @@ import {
   WebGLRenderer,
 } from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
+import { cameraAt, type CameraScript } from "./camera";
 import { toThree } from "./coords";
 import { basis, buildStatic, caustics, FoodParticles, Hook, Plants, setupWater, updateFog } from "./environment";
 import { FishSchool } from "./fishes";
@@ -74,6 +75,7 @@ const ui = {
   speed: $<HTMLSelectElement>("speed"),
   wireframe: $<HTMLButtonElement>("btn-wireframe"),
   follow: $<HTMLButtonElement>("btn-follow"),
+  sceneCamera: $<HTMLButtonElement>("btn-camera"),
   capture: $<HTMLButtonElement>("btn-capture"),
   replay: $("replay"),
   scrubber: $<HTMLInputElement>("scrubber"),
@@ -229,6 +231,10 @@ let inspect: Inspect | null = null;
 let habitsShownFor: number | null = null;
 let baseBox: [number, number, number] | null = null;
 let following = false;
+/** Whether the scene's scripted camera drives the view (and its script, when it has one). */
+let scripted = false;
+let cameraScript: CameraScript | null = null;
+let lastSceneText: string | null = null;
 let wireframe = false;
 let paused = false;
 const replayIndex = new ReplayIndex();
@@ -347,6 +353,14 @@ function onHeader(h: Header): void {
   staticGroup = buildStatic(sceneInfo, (x, y) => seabedHeight(sceneInfo, x, y));
   scene.add(staticGroup);
   placeCamera(sceneInfo);
+  // The scene camera: offered when the scene has a script, and on when a scene is first
+  // shown (the paper's animations were scripted); the same scene sent again after a
+  // reconnection keeps the user's choice.
+  cameraScript = sceneInfo.cameraScript;
+  ui.sceneCamera.hidden = cameraScript === null;
+  const newScene = h.scene !== lastSceneText;
+  lastSceneText = h.scene;
+  setScripted(cameraScript !== null && (newScene || scripted));
   if (selected !== null) send({ cmd: "inspect", fish: selected });
 }
 
@@ -549,6 +563,7 @@ function updateOverlays(): void {
 // Camera following
 
 function setFollow(on: boolean): void {
+  if (on) setScripted(false);
   if (on && selected === null && frame && frame.fishes.length > 0) pickFish(frame.fishes[0].id);
   following = on && selected !== null;
   ui.follow.setAttribute("aria-pressed", String(following));
@@ -583,6 +598,46 @@ function followFish(): void {
   controls.target.add(d);
   camera.position.add(d);
 }
+
+// ---------------------------------------------------------------------------------------
+// The scene's scripted camera
+
+/** Turns the scripted camera on (which turns following off) or off; off without a script. */
+function setScripted(on: boolean): void {
+  scripted = on && cameraScript !== null;
+  ui.sceneCamera.setAttribute("aria-pressed", String(scripted));
+  if (scripted && following) setFollow(false);
+  if (scripted) driveCamera();
+}
+
+const lookAt = new Vector3();
+
+/**
+ * Puts the camera where the script has it at the simulated time of the frame on screen
+ * (0 before the first frame). The orbit's target goes to the looked-at point, so that the
+ * fog is measured from it and an orbit started from here turns about it.
+ */
+function driveCamera(): void {
+  if (!scripted || !cameraScript) return;
+  const v = cameraAt(cameraScript, frame?.time ?? 0);
+  toThree(...v.position, camera.position);
+  toThree(...v.lookAt, lookAt);
+  controls.target.copy(lookAt);
+  camera.lookAt(lookAt);
+  if (camera.fov !== v.fov) {
+    camera.fov = v.fov;
+    camera.updateProjectionMatrix();
+  }
+}
+
+// A user's orbit, zoom or pan (a camera change between the orbit's start and end events,
+// so that a click to pick a fish does not count) hands the view back to the user.
+let orbiting = false;
+controls.addEventListener("start", () => (orbiting = true));
+controls.addEventListener("end", () => (orbiting = false));
+controls.addEventListener("change", () => {
+  if (orbiting && scripted) setScripted(false);
+});
 
 // ---------------------------------------------------------------------------------------
 // Capture
@@ -652,6 +707,7 @@ ui.step.addEventListener("click", () => {
 ui.speed.addEventListener("change", () => send({ cmd: "speed", value: Number(ui.speed.value) }));
 ui.wireframe.addEventListener("click", toggleWireframe);
 ui.follow.addEventListener("click", () => setFollow(!following));
+ui.sceneCamera.addEventListener("click", () => setScripted(!scripted));
 ui.capture.addEventListener("click", toggleCapture);
 ui.inspClose.addEventListener("click", () => pickFish(null));
 
@@ -701,6 +757,7 @@ window.addEventListener("keydown", (e) => {
   } else if (e.key === ".") ui.step.click();
   else if (e.key === "w") toggleWireframe();
   else if (e.key === "f") setFollow(!following);
+  else if (e.key === "c") setScripted(!scripted);
   else if (e.key === "Escape") pickFish(null);
 });
 
@@ -735,7 +792,10 @@ function loop(): void {
   try {
     followFish();
     updateOverlays();
-    controls.update();
+    // While the script drives the camera the orbit is left alone: its update would apply
+    // what is left of a damped drag on top of the script's view.
+    if (scripted) driveCamera();
+    else controls.update();
     updateFog(scene, camera.position.distanceTo(controls.target), sceneInfo.visibility);
     renderer?.render(scene, camera);
   } catch (e) {
@@ -786,6 +846,10 @@ const api = {
   },
   get webgl() {
     return renderer !== null;
+  },
+  /** Whether the scene's scripted camera drives the view. */
+  get cameraScripted() {
+    return scripted;
   },
 };
 declare global {

@@ -1,9 +1,10 @@
 // What the page draws from the header's `scene` string (the resolved scene TOML, see
 // docs/scenes.md): the water box, the seabed, rocks, the light and the camera's first
-// keyframe. Anything missing or unreadable falls back to defaults, so a page still shows
+// keyframe and script. Anything missing or unreadable falls back to defaults, so a page still shows
 // the fishes when the scene cannot be read.
 
 import { parse } from "smol-toml";
+import { cameraScriptFrom, type CameraScript } from "./camera";
 
 export type Vec3 = [number, number, number];
 
@@ -22,6 +23,8 @@ export interface SceneInfo {
   lightAttenuation: number;
   rocks: Rock[];
   camera: { position: Vec3; look_at: Vec3; fov_deg: number } | null;
+  /** The scripted camera's keyframes (camera.ts), null when the scene has none. */
+  cameraScript: CameraScript | null;
   /** Why the scene could not be read, if it could not. */
   error: string | null;
 }
@@ -34,6 +37,7 @@ export const DEFAULT_SCENE: SceneInfo = {
   lightAttenuation: 0.08,
   rocks: [],
   camera: null,
+  cameraScript: null,
   error: null,
 };
 
@@ -83,6 +87,7 @@ export function readScene(text: string, format = "toml"): SceneInfo {
       k0 && vec3(k0.position) && vec3(k0.look_at)
         ? { position: k0.position, look_at: k0.look_at, fov_deg: num(k0.fov_deg) ? k0.fov_deg : 50 }
         : null,
+    cameraScript: cameraScriptFrom(doc.camera),
     error: null,
   };
 }
