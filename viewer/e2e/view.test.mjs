@@ -109,6 +109,24 @@ async function pixelStats(page, png, other) {
   );
 }
 
+/** The page's JS time per frame (`window.shoal.meanFrameMs`) over the next `seconds`, with
+ * the first frames (mesh building, shader compiling) left out: the mean over the frames
+ * drawn in that span, from the running mean and count before and after; and the running mean
+ * since the page loaded. */
+async function frameTime(page, seconds) {
+  const read = () => page.evaluate(() => ({ mean: window.shoal.meanFrameMs, frames: window.shoal.renderedFrames }));
+  const a = await read();
+  await page.waitForTimeout(seconds * 1000);
+  const b = await read();
+  const frames = b.frames - a.frames;
+  return { steady: (b.mean * b.frames - a.mean * a.frames) / frames, frames, seconds, overall: b.mean, total: b.frames };
+}
+
+const describe = (ms) =>
+  `${ms.steady.toFixed(2)} ms mean over ${ms.frames} frames drawn in ${ms.seconds} s ` +
+  `(${(ms.frames / ms.seconds).toFixed(1)} a second) ` +
+  `[${ms.overall.toFixed(2)} ms over all ${ms.total} since the page loaded]`;
+
 async function openPage(url) {
   const page = await context.newPage();
   page.on("pageerror", (e) => console.log(`page error: ${e.message}`));
@@ -235,13 +253,9 @@ test("the live tank: the page connects, draws moving fishes, counts them, inspec
   console.log(`clicked fish ${clicked}, the inspector shows fish ${picked}`);
   assert.ok(picked >= 0 && picked < 10, `inspector of fish ${picked}`);
 
-  const ms = await page.evaluate(() => ({
-    mean: window.shoal.meanFrameMs,
-    last: window.shoal.lastFrameMs,
-    frames: window.shoal.renderedFrames,
-  }));
-  console.log(`FIGURE page JS time per frame, 10 fishes: ${ms.mean.toFixed(2)} ms mean over ${ms.frames} frames`);
-  assert.ok(ms.mean > 0 && Number.isFinite(ms.mean), JSON.stringify(ms));
+  const ms = await frameTime(page, 5);
+  console.log(`FIGURE page JS time per frame, 10 fishes: ${describe(ms)}`);
+  assert.ok(ms.steady > 0 && Number.isFinite(ms.steady), JSON.stringify(ms));
   await page.close();
   stop(server);
 });
@@ -387,9 +401,8 @@ test("1,000 fishes: bytes per second streamed at 30 frames a second, and the pag
 
   // The page, drawing 1,000 fishes at 30 frames a second.
   const page = await openPage(replay.url);
-  await page.waitForFunction(() => window.shoal && window.shoal.renderedFrames > 10, null, { timeout: SLOW });
-  await page.waitForTimeout(5000);
-  const ms = await page.evaluate(() => ({ mean: window.shoal.meanFrameMs, frames: window.shoal.renderedFrames }));
+  await page.waitForFunction(() => window.shoal && window.shoal.renderedFrames > 5, null, { timeout: SLOW });
+  const ms = await frameTime(page, 10);
   await page.screenshot({ path: join(ARTIFACTS, "thousand.png") });
   await page.close();
   console.log("1,000 fishes: page measured; counting the replay's stream");
@@ -412,7 +425,7 @@ test("1,000 fishes: bytes per second streamed at 30 frames a second, and the pag
       `${(l.bytesPerFrame / 1e3).toFixed(1)} kB a frame; the server at ${l.status?.steps_per_s?.toFixed(1)} steps/s ` +
       `sending ${l.status?.frames_per_s?.toFixed(1)} frames/s)`,
   );
-  console.log(`FIGURE page JS time per frame, 1,000 fishes: ${ms.mean.toFixed(2)} ms mean over ${ms.frames} frames`);
+  console.log(`FIGURE page JS time per frame, 1,000 fishes: ${describe(ms)}`);
   writeFileSync(join(ARTIFACTS, "figures-1000.json"), JSON.stringify({ replay: r, live: l, page: ms }, null, 2));
   for (const m of [r, l]) {
     // Never more than the cap: 30 a second, give or take the few that a delayed delivery
@@ -423,5 +436,5 @@ test("1,000 fishes: bytes per second streamed at 30 frames a second, and the pag
   }
   // The replay costs the server nothing to produce: it keeps up even on a loaded machine.
   assert.ok(r.frames >= 10 * seconds, `the replay streamed only ${r.frames} frames in ${r.seconds} s`);
-  assert.ok(ms.mean > 0 && Number.isFinite(ms.mean), JSON.stringify(ms));
+  assert.ok(ms.steady > 0 && Number.isFinite(ms.steady), JSON.stringify(ms));
 });
