@@ -8,10 +8,11 @@
 // person would see: the page connects, the canvas shows the scene and it moves, the HUD
 // counts the fishes, picking a fish (by the test hook and by a click) opens the inspector
 // with the server's inspect stream, a habit changed there reaches the server, pause stops
-// the frames, a replay scrubs to a frame, and a page speaking another protocol version is
-// told so; the capture button's video is checked with ffprobe (from Debian's ffmpeg). Screenshots go to test-artifacts/. It
-// also prints two figures (docs/viewer.md): the page's JS time per frame, and the bytes per
-// second streamed for 1,000 fishes at 30 frames a second.
+// the frames, the capture button's video decodes (ffprobe, from Debian's ffmpeg), a replay
+// scrubs to a frame, and a page speaking another protocol version is told so. Screenshots go
+// to test-artifacts/. It also prints the figures of docs/viewer.md (lines starting FIGURE):
+// the page's JS time per frame, and the bytes per second streamed for 1,000 fishes at 30
+// frames a second.
 
 import { after, before, test } from "node:test";
 import assert from "node:assert/strict";
