@@ -1,5 +1,8 @@
-//! `shoal view`: the server streams the live world over its WebSocket protocol, refuses
-//! foreign pages and paths outside the page, and never waits for a slow client.
+//! `shoal view`: the server streams the live world (or a replay) over its WebSocket protocol
+//! to any number of pages, at most `--fps` frames a second with every event in between;
+//! reports its status; streams a fish's inspect message and applies habit edits; answers bad
+//! commands with a reason; refuses foreign pages and paths outside the page; and never waits
+//! for a slow client.
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
