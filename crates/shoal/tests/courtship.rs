@@ -454,14 +454,13 @@ fn mate_choice_by_species_proximity_and_for_females_size() {
     // A female: a male 1.3 times as large at 2 m over one of her size at 1 m.
     let two = || vec![fish(4, 0, 0.3, 1.0, 0.0), fish(5, 0, 0.39, 2.0, 0.0)];
     assert_eq!(choose(&f, two(), None, &none), t(5));
-    // Being looped by the small one, she keeps him against the larger at 2 m (persistence:
-    // the larger must be cheaper by more than a body length), turns to the larger at 1.2 m,
-    // but never to a smaller one, however near (a small male at 0.3 m would otherwise win
-    // over her partner at 1.5 m).
+    // Being looped by the small one, she turns to the larger at 2 m as soon as he is cheaper,
+    // size weighed (joining the display is enough: no persistence holds her), but never to a
+    // smaller one, however near (a small male at 0.3 m would otherwise win over her partner
+    // at 1.5 m). Not being looped, persistence holds her to the one she has.
     let looping = courtship::Courtship { stage: Stage::Looping, partner: t(4), ..Default::default() };
-    assert_eq!(choose(&f, two(), t(4), &looping), t(4));
-    let closer = vec![fish(4, 0, 0.3, 1.0, 0.0), fish(5, 0, 0.39, 1.2, 0.0)];
-    assert_eq!(choose(&f, closer, t(4), &looping), t(5));
+    assert_eq!(choose(&f, two(), t(4), &looping), t(5));
+    assert_eq!(choose(&f, two(), t(4), &none), t(4));
     let near_small = vec![fish(4, 0, 0.3, 1.5, 0.0), fish(6, 0, 0.25, 0.3, 0.1)];
     assert_eq!(choose(&f, near_small.clone(), t(4), &looping), t(4));
     assert_eq!(choose(&f, near_small, t(4), &none), t(6));

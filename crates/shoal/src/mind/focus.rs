@@ -311,7 +311,9 @@ pub fn mate(
             d * species * (me.length / p.size.max(1e-3) as f64).powi(3)
         }
     };
-    let chosen = choose(candidates.map(|p| (p, cost(p))), current, h.persistence * me.length)?;
+    // Joining the display is enough for a larger male: no persistence holds her to the smaller.
+    let threshold = if larger_than.is_some() { 0.0 } else { h.persistence * me.length };
+    let chosen = choose(candidates.map(|p| (p, cost(p))), current, threshold)?;
     Some((target_of(chosen), mate_focus(chosen)))
 }
 
