@@ -50,8 +50,9 @@
 //!
 //! **Competition (§6.3).** Until circling begins a female keeps choosing by size and distance
 //! ([`crate::mind::focus::mate`]), but while being looped she turns only to a larger male
-//! ("a new larger male fish if the latter joins in the looping display"): a larger male who
-//! comes close enough wins her, and the first male, now in case 2, gives up after his
+//! ("a new larger male fish if the latter joins in the looping display"), as soon as he is
+//! the cheaper, size weighed, with no persistence holding her: a larger male who comes close
+//! enough wins her, and the first male, now in case 2, gives up after his
 //! display time. From circling on both are committed to each other.
 //!
 //! **Abandonment.** A courtship whose partner is lost — not intending to mate with this fish,
