@@ -171,8 +171,8 @@ pub fn behave(st: &mut MindState, b: &BodyView, traits: &SpeciesTraits, a: &mut 
             courtship::mating(st, b, a, position, velocity, size, dt);
             Behavior::Mating
         }
-        (Intention::Escape, Focus::Escape { predator, .. }) => {
-            escaping(b, a, predator);
+        (Intention::Escape, Focus::Escape { predator, velocity }) => {
+            escaping(b, a, predator, velocity);
             Behavior::Escaping
         }
         (Intention::School, Focus::School { centre, heading, nearest, .. }) => {

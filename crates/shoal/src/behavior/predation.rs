@@ -55,9 +55,15 @@ pub fn hunting(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, prey: DV
 /// a last smaller one. While the predator is within 30° of dead ahead the side of a turn under
 /// way is kept, so that a predator whose bearing flips from side to side with every tail
 /// beat is fled round one way, not by a turn that reverses each step.
-pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3) {
+pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3, velocity: DVec3) {
     let com = b.frame.com;
-    let away = (com - predator).normalize_or_zero();
+    let from = com - predator;
+    // Off the predator's line of travel as well as away from it: the fishes on either side of
+    // its path flee to their own side, and a school before a charging predator parts.
+    let path = velocity.normalize_or_zero();
+    let off = from - path * from.dot(path);
+    let off = if velocity.length() > 0.5 * b.length { off.normalize_or_zero() } else { DVec3::ZERO };
+    let away = (from.normalize_or_zero() + off).normalize_or_zero();
     let away = if away == DVec3::ZERO { b.frame.forward } else { away };
     let err = heading_error_deg(b.frame.forward, away);
     // Full speed once heading away; while the fish still travels towards the predator its
