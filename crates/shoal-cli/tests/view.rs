@@ -570,3 +570,31 @@ fn a_frame_rate_out_of_range_is_refused_with_a_reason() {
         assert!(out.stdout.is_empty(), "--fps {fps} started a server");
     }
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_eaten_fish_cannot_be_inspected_or_edited() {
+    let predator = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/predator.toml");
+    let s = start(&[predator.to_str().unwrap()]);
+    let mut ws = page(&s).await;
+    // At 16 times real time the predator catches a prey within a few seconds of wall time
+    // (its scene's own tests: the third prey within 180 s simulated, in every seed tried).
+    send(&mut ws, r#"{"cmd":"speed","value":16}"#).await;
+    let prey = until(&mut ws, 90.0, "a prey eaten", |m| {
+        frame_of(m).and_then(|f| {
+            f.events.iter().find_map(|e| match e {
+                shoal::record::Event::PreyEaten { prey, .. } => Some(*prey),
+                _ => None,
+            })
+        })
+    })
+    .await;
+    send(&mut ws, &format!(r#"{{"cmd":"inspect","fish":{prey}}}"#)).await;
+    let e = until(&mut ws, 5.0, "an error", error_of).await;
+    assert!(e.contains(&format!("fish {prey} is not in the world")), "{e}");
+    send(&mut ws, &format!(r#"{{"cmd":"habits","fish":{prey},"habits":{{"schools":true}}}}"#)).await;
+    let e = until(&mut ws, 5.0, "an error", error_of).await;
+    assert!(e.contains(&format!("fish {prey} is not in the world")), "{e}");
+    // The page is not sent inspect messages of it.
+    let later = gather(&mut ws, 1.0).await.iter().filter(|m| json_of(m, 4).is_some()).count();
+    assert_eq!(later, 0);
+}
