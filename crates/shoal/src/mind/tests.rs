@@ -137,10 +137,18 @@ fn an_obstacle_in_the_box_means_avoid_with_constraints_and_memory() {
         st.memory,
         Some(Memory { intention: Intention::Eat, target: Target::Food { index: 7, generation: 0 } })
     );
-    // The rock cleared, a closer particle appeared: the remembered one is resumed.
+    // The rock cleared, a closer particle appeared: the avoidance goes on for
+    // AVOID_MEMORY_S, then the remembered particle is resumed.
     senses.obstacles.clear();
     senses.percepts.push(food_at(8, fr.com + DVec3::new(0.6, 0.0, 0.0), m.snout));
+    let mut avoiding = 0;
     run(&mut st, &m, &senses, &sm);
+    while st.intention == Intention::Avoid && avoiding < 1000 {
+        avoiding += 1;
+        run(&mut st, &m, &senses, &sm);
+    }
+    let went_on = avoiding as f64 / 60.0;
+    assert!((went_on - super::AVOID_MEMORY_S).abs() <= 1.0 / 60.0 + 1e-9, "avoided {went_on} s more");
     assert_eq!(st.intention, Intention::Eat);
     assert_eq!(st.target, Some(Target::Food { index: 7, generation: 0 }));
     assert_eq!(st.memory, None);
