@@ -572,14 +572,54 @@ fn a_frame_rate_out_of_range_is_refused_with_a_reason() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn an_eaten_fish_cannot_be_inspected_or_edited() {
+async fn an_eaten_fish_is_no_longer_inspected_and_cannot_be_edited() {
     let predator = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/predator.toml");
     let s = start(&[predator.to_str().unwrap()]);
     let mut ws = page(&s).await;
+    let header = until(&mut ws, 5.0, "the header", |m| json_of(m, 1)).await;
+    let first = until(&mut ws, 5.0, "a frame", frame_of).await;
+    let prey: Vec<u32> = first
+        .fishes
+        .iter()
+        .filter(|f| header["species"][f.species as usize]["kind"] == "prey")
+        .map(|f| f.id)
+        .collect();
+    assert!(prey.len() >= 2, "{prey:?}");
+    // One more page for each prey, inspecting it and reading everything it is sent until
+    // told to stop: the error it got, if any, and the inspect messages after it.
+    let (stop, stopped) = tokio::sync::watch::channel(false);
+    let mut watchers = Vec::new();
+    for &id in &prey {
+        let mut w = page(&s).await;
+        send(&mut w, &format!(r#"{{"cmd":"inspect","fish":{id}}}"#)).await;
+        let mut stopped = stopped.clone();
+        watchers.push((
+            id,
+            tokio::spawn(async move {
+                let (mut error, mut after, mut before) = (None::<String>, 0, 0);
+                loop {
+                    tokio::select! {
+                        _ = stopped.changed() => return (error, before, after),
+                        m = w.next() => match m {
+                            Some(Ok(m)) => {
+                                if let Some(e) = error_of(&m) {
+                                    error.get_or_insert(e);
+                                } else if json_of(&m, 4).is_some() {
+                                    if error.is_some() { after += 1 } else { before += 1 }
+                                }
+                            }
+                            _ => return (error, before, after),
+                        },
+                    }
+                }
+            }),
+        ));
+    }
     // At 16 times real time the predator catches a prey within a few seconds of wall time
     // (its scene's own tests: the third prey within 180 s simulated, in every seed tried).
     send(&mut ws, r#"{"cmd":"speed","value":16}"#).await;
-    let prey = until(&mut ws, 90.0, "a prey eaten", |m| {
+    let mut eaten = Vec::new();
+    let caught = until(&mut ws, 90.0, "a prey eaten", |m| {
         frame_of(m).and_then(|f| {
             f.events.iter().find_map(|e| match e {
                 shoal::record::Event::PreyEaten { prey, .. } => Some(*prey),
@@ -588,13 +628,38 @@ async fn an_eaten_fish_cannot_be_inspected_or_edited() {
         })
     })
     .await;
-    send(&mut ws, &format!(r#"{{"cmd":"inspect","fish":{prey}}}"#)).await;
+    eaten.push(caught);
+    // Two more seconds for the watchers, noting any other prey eaten meanwhile.
+    for m in gather(&mut ws, 2.0).await {
+        if let Some(f) = frame_of(&m) {
+            for e in &f.events {
+                if let shoal::record::Event::PreyEaten { prey, .. } = e {
+                    eaten.push(*prey);
+                }
+            }
+        }
+    }
+    send(&mut ws, r#"{"cmd":"pause"}"#).await;
+    stop.send(true).unwrap();
+    for (id, task) in watchers {
+        let (error, before, after) = task.await.unwrap();
+        assert!(before >= 1, "the page inspecting fish {id} got no inspect message");
+        if eaten.contains(&id) {
+            // Told once, and its stream stopped.
+            let e =
+                error.unwrap_or_else(|| panic!("the page inspecting fish {id} was not told it was eaten"));
+            assert!(e.contains(&format!("fish {id} is not in the world")), "{e}");
+            assert_eq!(after, 0, "inspect messages of fish {id} after it was eaten");
+        } else {
+            assert!(error.is_none(), "fish {id} (not eaten): {error:?}");
+        }
+    }
+
+    // Asked about afterwards, or edited, it is refused with the same reason.
+    send(&mut ws, &format!(r#"{{"cmd":"inspect","fish":{caught}}}"#)).await;
     let e = until(&mut ws, 5.0, "an error", error_of).await;
-    assert!(e.contains(&format!("fish {prey} is not in the world")), "{e}");
-    send(&mut ws, &format!(r#"{{"cmd":"habits","fish":{prey},"habits":{{"schools":true}}}}"#)).await;
+    assert!(e.contains(&format!("fish {caught} is not in the world")), "{e}");
+    send(&mut ws, &format!(r#"{{"cmd":"habits","fish":{caught},"habits":{{"schools":true}}}}"#)).await;
     let e = until(&mut ws, 5.0, "an error", error_of).await;
-    assert!(e.contains(&format!("fish {prey} is not in the world")), "{e}");
-    // The page is not sent inspect messages of it.
-    let later = gather(&mut ws, 1.0).await.iter().filter(|m| json_of(m, 4).is_some()).count();
-    assert_eq!(later, 0);
+    assert!(e.contains(&format!("fish {caught} is not in the world")), "{e}");
 }
