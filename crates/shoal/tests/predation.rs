@@ -198,7 +198,9 @@ fn escape_trial(seed: u64, bearing_deg: f64) -> Option<(f64, f64)> {
         return None;
     }
     assert_eq!(w.minds[0].intention, Intention::Escape, "seed {seed}, bearing {bearing_deg}");
-    assert!(w.minds[0].fear > 0.8, "F = {}", w.minds[0].fear);
+    // F ≥ f₁ = 0.5: escape, not school (less than 1/1.2 when only the far end of the predator's
+    // body is in view).
+    assert!(w.minds[0].fear >= 0.5, "F = {}", w.minds[0].fear);
     let d0 = com(&w, 0).distance(com(&w, 1));
     for _ in 0..5 * 60 {
         w.step();
@@ -208,15 +210,15 @@ fn escape_trial(seed: u64, bearing_deg: f64) -> Option<(f64, f64)> {
 
 #[test]
 fn prey_that_sees_a_predator_at_any_bearing_gains_distance_from_it_in_5_s() {
-    // Twelve bearings, 30° apart, four seeds each; the three bearings within 30° of dead
-    // astern fall in the prey's blind cone.
+    // Twelve bearings, 30° apart, ten seeds each; the bearings within 30° of dead astern fall
+    // in the prey's blind cone.
     let (mut gained, mut seen) = (0, 0);
     for k in 0..12 {
         let bearing = k as f64 * 30.0;
         let off_bow = bearing.min(360.0 - bearing);
         let mut line = format!("bearing {bearing:>3.0}°:");
         let mut won = 0;
-        for seed in 0..4 {
+        for seed in 0..10 {
             match escape_trial(seed, bearing) {
                 None => line += " unseen",
                 Some((d0, d1)) => {
@@ -234,8 +236,8 @@ fn prey_that_sees_a_predator_at_any_bearing_gains_distance_from_it_in_5_s() {
     }
     let rate = gained as f64 / seen as f64;
     eprintln!("distance gained in 5 s in {gained} of {seen} trials that saw the predator ({rate:.2})");
-    assert!(seen >= 36, "{seen} trials saw the predator");
-    assert!(rate >= 0.75, "{rate:.2}");
+    assert!(seen >= 90, "{seen} trials saw the predator");
+    assert!(rate >= 0.8, "{rate:.2}");
 }
 
 /// Polarization (length of the mean unit heading) of the live fishes of species 0.
@@ -296,7 +298,10 @@ fn scatter_run(seed: u64) -> (f64, f64, usize) {
 fn a_school_scatters_as_a_predator_closes_in() {
     for seed in 0..3 {
         let (before, during, n) = scatter_run(seed);
-        eprintln!("seed {seed}: polarization {before:.2} schooling, {during:.2} with the predator within 2 m ({n} samples)");
+        eprintln!(
+            "seed {seed}: polarization {before:.2} schooling, {during:.2} with the predator within 2 m \
+             ({n} samples)"
+        );
         assert!(before > 0.8, "seed {seed}: the school was not formed ({before:.2})");
         assert!(n >= 10, "seed {seed}: the predator was within 2 m only {n} times");
         assert!(during < before - 0.2, "seed {seed}: polarization {before:.2} → {during:.2}");
