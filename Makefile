@@ -70,6 +70,8 @@ soak:
 
 ## Throughput figures (see benches/results/).
 bench: build
+	./target/release/shoal bench --fish 10000 --steps 300 --threads 1 --json
+	./target/release/shoal bench --fish 10000 --steps 300 --threads 2 --json
 	./target/release/shoal bench --physics-only --fish 1000 --steps 1000 --threads 1 --json
 	./target/release/shoal bench --physics-only --fish 1000 --steps 1000 --threads 2 --json
 	$(CARGO) bench -p shoal --bench body_step
