@@ -143,7 +143,8 @@ pub fn behave(st: &mut MindState, b: &BodyView, traits: &SpeciesTraits, a: &mut 
         (Intention::Avoid, Focus::Avoid { point, velocity, fish, constraints }) => {
             // A turn away from a rock under way is kept to its side: choosing afresh each
             // step, a fish facing a rock squarely flips between sides and never turns.
-            let committed = !fish && st.behavior == Behavior::AvoidingStaticObstacle as u8 && a.motor.turning();
+            let committed =
+                !fish && st.behavior == Behavior::AvoidingStaticObstacle as u8 && a.motor.turning();
             if !committed {
                 avoiding(b, a, point, velocity, fish, constraints);
             } else {

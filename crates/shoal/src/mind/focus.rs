@@ -153,11 +153,7 @@ fn food_focus(p: &Percept) -> Focus {
 /// food for a food particle or bait, food (prey) or a mate for a fish, by `mate`.
 pub fn locate(world: &Surroundings, target: Target, mate: bool) -> Option<Focus> {
     let p = world.senses.percepts.iter().find(|p| matches(p, target))?;
-    Some(if mate {
-        mate_focus(p)
-    } else {
-        food_focus(p)
-    })
+    Some(if mate { mate_focus(p) } else { food_focus(p) })
 }
 
 /// The senses less the fishes a hunting predator may eat (§6.1: it does not steer clear of

@@ -463,7 +463,12 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
         if left > dt && previous == Intention::Avoid {
             st.clearing = Some((point, left - dt));
             st.intention = Intention::Avoid;
-            st.focus = Focus::Avoid { point, velocity: DVec3::ZERO, fish: false, constraints: Constraints::default() };
+            st.focus = Focus::Avoid {
+                point,
+                velocity: DVec3::ZERO,
+                fish: false,
+                constraints: Constraints::default(),
+            };
             return;
         }
     }
