@@ -4,8 +4,12 @@
 //! during looping; a female whose male courts another chooses again; a courtship whose
 //! partner is lost is abandoned.
 
+mod common;
+
 use std::f64::consts::TAU;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+use common::com;
 
 use glam::DVec3;
 use shoal::behavior::courtship::{self, Stage};
@@ -18,14 +22,7 @@ use shoal::world::{World, WorldEvent};
 const LIMIT_S: f64 = 360.0;
 
 fn world(name: &str, seed: u64) -> World {
-    let path: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes").join(name);
-    let mut s = scene::load(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
-    s.seed = seed;
-    scene::build_world(&s)
-}
-
-fn com(w: &World, i: usize) -> DVec3 {
-    BodyFrame::of(&w.species[w.fish[i].species].body, &w.fish[i].body).com
+    common::scene_world(name, seed)
 }
 
 fn bearing(w: &World, from: usize, about: usize) -> f64 {

@@ -1,8 +1,10 @@
 //! The minds (paper §4–§6; DESIGN §6, §7), measured in the real world, headless: the mind
 //! and behavior stages drive the fishes only through their motor controllers and mouths.
 
+mod common;
+
+use common::{add_twelve, com, heading_of, named, scene_world};
 use glam::DVec3;
-use shoal::body::BodyFrame;
 use shoal::mind::{Intention, Target};
 use shoal::world::food::FoodConfig;
 use shoal::world::obstacles::Rock;
@@ -19,10 +21,6 @@ fn world(seed: u64) -> World {
     w.set_food(FoodConfig { count: 0, respawn_per_minute: 0.0, sink_speed: 0.0, ..FoodConfig::default() });
     w.enable_minds();
     w
-}
-
-fn com(w: &World, i: usize) -> DVec3 {
-    BodyFrame::of(&w.species[w.fish[i].species].body, &w.fish[i].body).com
 }
 
 /// Steps until a particle is eaten or `seconds` pass; the time of the meal.
@@ -178,10 +176,6 @@ fn a_hand_built_world_is_not_autonomous() {
     assert_eq!(w.minds[0].intention, Intention::None);
 }
 
-fn named(name: &str, length: f64) -> Species {
-    Species { name: name.into(), ..Species::default_species().with_length(length) }
-}
-
 /// Polarization (length of the mean unit heading) and mean nearest-neighbour distance in body
 /// lengths of the live fishes of `w`.
 fn school_metrics(w: &World, bl: f64) -> (f64, f64) {
@@ -199,13 +193,7 @@ fn school_of_twelve(seed: u64) -> World {
     let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
     let mut w = World::with_tank(vec![named("prey", 0.2)], tank, seed);
     w.enable_minds();
-    for i in 0..12u64 {
-        let a = (i * 5 + seed) as f64 * 0.37;
-        let p =
-            DVec3::new(9.0 + (i % 4) as f64 * 0.6, 9.0 + (i / 4) as f64 * 0.6, 5.0 + 0.05 * (i % 3) as f64);
-        w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0));
-        w.minds[i as usize].stomach = 10.0;
-    }
+    add_twelve(&mut w, DVec3::new(9.0, 9.0, 5.0), seed);
     w
 }
 
@@ -233,10 +221,6 @@ fn schooling_prey_align_and_keep_about_a_body_length_apart() {
         assert!((0.7..=1.5).contains(&nn), "seed {seed}: nearest neighbour {nn:.2} BL");
         assert!(share > 0.9, "seed {seed}: schooling only {share:.2} of the time");
     }
-}
-
-fn heading_of(w: &World, i: usize) -> DVec3 {
-    BodyFrame::of(&w.species[w.fish[i].species].body, &w.fish[i].body).forward
 }
 
 /// Whether two fishes' bodies interpenetrate: some node of one within a tenth of a body
@@ -557,11 +541,8 @@ fn a_school_meeting_a_rock_splits_around_it_and_rejoins() {
 #[test]
 fn go_fish_a_fish_bites_the_bait_and_is_dragged_to_the_surface() {
     use shoal::body::topology::SNOUT;
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/go-fish.toml");
     for seed in [8u64, 9, 10] {
-        let mut scene = shoal::scene::load(&path).expect("go-fish.toml loads");
-        scene.seed = seed;
-        let mut w = shoal::scene::build_world(&scene);
+        let mut w = scene_world("go-fish.toml", seed);
         let mut hooked_at = None;
         let mut worst_gap: f64 = 0.0;
         while w.time < 150.0 && !w.hook.as_ref().unwrap().finished() {
@@ -578,7 +559,7 @@ fn go_fish_a_fish_bites_the_bait_and_is_dragged_to_the_surface() {
         let id = h.hooked.unwrap_or_else(|| panic!("seed {seed}: no fish took the bait in {:.0} s", w.time));
         let f = w.get(id).unwrap();
         let bl = w.species[f.species].body.length;
-        let below = w.tank.depth() - BodyFrame::of(&w.species[f.species].body, &f.body).com.z;
+        let below = w.tank.depth() - com(&w, id.index as usize).z;
         eprintln!(
             "seed {seed}: hooked at {:.1} s; line up at {:.1} s; the catch {below:.2} m below the surface, mouth at most {worst_gap:.3} m from the hook",
             hooked_at.unwrap(),

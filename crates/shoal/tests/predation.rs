@@ -2,45 +2,18 @@
 //! the minds drive the fishes only through their motor controllers and mouths, and an open
 //! predator mouth's suction is the only thing that draws a prey in.
 
-use std::path::Path;
+mod common;
 
+use common::{add_twelve, com, heading_of, named, place, scene_world};
 use glam::DVec3;
-use shoal::body::BodyFrame;
 use shoal::mind::Intention;
-use shoal::scene;
 use shoal::world::water::Tank;
-use shoal::world::{Species, World, WorldEvent};
-
-fn named(name: &str, length: f64) -> Species {
-    Species { name: name.into(), ..Species::default_species().with_length(length) }
-}
-
-fn com(w: &World, i: usize) -> DVec3 {
-    BodyFrame::of(&w.species[w.fish[i].species].body, &w.fish[i].body).com
-}
-
-fn heading_of(w: &World, i: usize) -> DVec3 {
-    BodyFrame::of(&w.species[w.fish[i].species].body, &w.fish[i].body).forward
-}
-
-/// Moves fish `i` rigidly so that its centre of mass is at `to`, heading along `heading`.
-fn place(w: &mut World, i: usize, to: DVec3, heading: DVec3) {
-    let sp = w.fish[i].species;
-    w.fish[i].body = w.species[sp].body.spawn(to, heading);
-    let c = com(w, i);
-    for x in w.fish[i].body.x.iter_mut() {
-        *x += to - c;
-    }
-    w.fish[i].last_com = to;
-}
+use shoal::world::{World, WorldEvent};
 
 /// The shipped predator scene (one predator, six schooling prey, five rocks in an 8 × 6 × 4 m
 /// tank) with another seed.
 fn predator_scene(seed: u64) -> World {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/predator.toml");
-    let mut s = scene::load(path).unwrap_or_else(|e| panic!("{e}"));
-    s.seed = seed;
-    scene::build_world(&s)
+    scene_world("predator.toml", seed)
 }
 
 fn predator_of(w: &World) -> usize {
@@ -261,13 +234,7 @@ fn scatter_run(seed: u64) -> (f64, f64, usize) {
     let tank = Tank { size: DVec3::new(30.0, 30.0, 10.0), ..Tank::default() };
     let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, seed);
     w.enable_minds();
-    for i in 0..12u64 {
-        let a = (i * 5 + seed) as f64 * 0.37;
-        let p =
-            DVec3::new(14.0 + (i % 4) as f64 * 0.6, 14.0 + (i / 4) as f64 * 0.6, 5.0 + 0.05 * (i % 3) as f64);
-        w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0));
-        w.minds[i as usize].stomach = 10.0;
-    }
+    add_twelve(&mut w, DVec3::new(14.0, 14.0, 5.0), seed);
     let (mut before, mut n_before) = (0.0, 0);
     for k in 0..40 * 60 {
         w.step();

@@ -79,6 +79,17 @@ pub struct Actuators<'a> {
     pub mouth_open: &'a mut bool,
 }
 
+/// The direction of travel, or the head's heading when hardly moving (under 0.3 body
+/// lengths a second).
+pub(crate) fn facing(b: &BodyView) -> DVec3 {
+    let v = b.velocity;
+    if v.length() > 0.3 * b.length {
+        v.normalize()
+    } else {
+        b.frame.forward
+    }
+}
+
 /// Signed heading error to `d` in the horizontal plane, degrees, positive to the left.
 pub fn heading_error_deg(forward: DVec3, d: DVec3) -> f64 {
     let f = DVec2::new(forward.x, forward.y).normalize_or_zero();
@@ -318,9 +329,7 @@ pub fn schooling(b: &BodyView, a: &mut Actuators, centre: DVec3, heading: DVec3,
     };
     // Steer by the direction of travel rather than the head's: the head swings with every
     // tail beat, and a threshold on its heading would send turns at the swing's peaks.
-    let v = b.velocity;
-    let facing = if v.length() > 0.3 * bl { v.normalize() } else { fwd };
-    let err = heading_error_deg(facing, dir);
+    let err = heading_error_deg(facing(b), dir);
     if err.abs() > SCHOOL_TURN_THRESHOLD_DEG && !a.motor.turning() {
         a.motor.request_turn(a.params, err);
     }

@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 
-use super::{heading_error_deg, pitch_towards, Actuators, BodyView, TURN_THRESHOLD_DEG};
+use super::{facing, heading_error_deg, pitch_towards, Actuators, BodyView, TURN_THRESHOLD_DEG};
 use crate::body::topology::Side;
 use crate::world::SpeciesTraits;
 
@@ -18,16 +18,6 @@ pub const LEAD_NEAR_BL: f64 = 2.0;
 pub const ESCAPE_HOLD_S: f64 = 0.5;
 /// Largest turn a hunting predator asks of one turn-MC, degrees.
 pub const TURN_STEP_DEG: f64 = 45.0;
-
-/// The direction of travel, or the head's heading when hardly moving.
-fn facing(b: &BodyView) -> DVec3 {
-    let v = b.velocity;
-    if v.length() > 0.3 * b.length {
-        v.normalize()
-    } else {
-        b.frame.forward
-    }
-}
 
 /// eating-food on a prey (§6.1): chasing-target at full speed towards where the prey will be
 /// when reached (its position led by its velocity over the time the predator takes to swim
