@@ -1,10 +1,16 @@
 /// <reference types="node" />
 // The page's DOM ids are a contract with the browser tests (docs/viewer-page.md): keep them.
-import { readFileSync } from "node:fs";
+import { readdirSync, readFileSync } from "node:fs";
 import { expect, it } from "vitest";
 
 const html = readFileSync(new URL("../index.html", import.meta.url), "utf8");
 const main = readFileSync(new URL("../src/main.ts", import.meta.url), "utf8");
+// The page's script: main.ts and the modules it wires (the elements are looked up in dom.ts).
+const srcDir = new URL("../src/", import.meta.url);
+const script = readdirSync(srcDir)
+  .filter((f) => f.endsWith(".ts"))
+  .map((f) => readFileSync(new URL(f, srcDir), "utf8"))
+  .join("\n");
 const ids = new Set([...html.matchAll(/\bid="([^"]+)"/g)].map((m) => m[1]));
 
 it("index.html has every id the browser tests use, once each", () => {
@@ -36,7 +42,7 @@ it("index.html has every id the browser tests use, once each", () => {
 });
 
 it("every id the page's script looks up is in index.html", () => {
-  const used = [...main.matchAll(/\$(?:<[^>]+>)?\("([^"]+)"\)/g)].map((m) => m[1]);
+  const used = [...script.matchAll(/\$(?:<[^>]+>)?\("([^"]+)"\)/g)].map((m) => m[1]);
   expect(used.length).toBeGreaterThan(30);
   for (const id of used) expect(ids.has(id), id).toBe(true);
 });
