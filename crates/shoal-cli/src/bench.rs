@@ -5,12 +5,13 @@ use std::time::Instant;
 use anyhow::bail;
 use glam::DVec3;
 use serde::Serialize;
+use shoal::scene::species::builtin_mind;
 use shoal::world::fields::{CurrentField, Vortex};
 use shoal::world::food::FoodConfig;
 use shoal::world::obstacles::Rock;
 use shoal::world::plants::PlantConfig;
 use shoal::world::water::Tank;
-use shoal::world::{MindStageTimes, Species, StageTimes, World};
+use shoal::world::{Command, Species, StageTimes, World};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -61,17 +62,21 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         bail!("--fish, --steps and --threads must be at least 1");
     }
     let minds = !a.physics_only && !a.no_minds;
-    let mut world = if a.physics_only { physics_world(a.fish) } else { reef_world(a.fish, minds) };
+    let mut world = if a.physics_only { physics_world(a.fish)? } else { reef_world(a.fish, minds)? };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
-    let motor = world.species[0].motor.clone();
     let turn_every = (2.0 / world.dt()) as usize;
     let run = |world: &mut World, n: usize| {
         for k in 0..n {
             if !minds && k.is_multiple_of(turn_every) {
                 // A quarter of the fishes start a turn every two seconds.
-                for (i, f) in world.fish.iter_mut().enumerate() {
-                    if (i + k / turn_every).is_multiple_of(4) && !f.motor.turning() {
-                        f.motor.request_turn(&motor, if i.is_multiple_of(2) { 45.0 } else { -60.0 });
+                // (Without minds nothing drives the fishes but these commands.)
+                for i in 0..world.state().fish.len() {
+                    if (i + k / turn_every).is_multiple_of(4) && !world.state().motors[i].turning() {
+                        if let Some(id) = world.id(i) {
+                            let degrees = if i.is_multiple_of(2) { 45.0 } else { -60.0 };
+                            // The fish is live (its handle resolved), so the command succeeds.
+                            let _ = world.command(id, Command::Turn { degrees });
+                        }
                     }
                 }
             }
@@ -79,15 +84,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     };
     run(&mut world, (a.steps / 10).max(1));
-    world.stage_times = StageTimes::default();
-    world.mind_stage_times = MindStageTimes::default();
+    world.reset_stage_times();
     let t = Instant::now();
     run(&mut world, a.steps);
     let secs = t.elapsed().as_secs_f64();
-    let percepts: usize = world.senses.iter().map(|s| s.percepts.len()).sum();
+    let percepts: usize = world.state().senses.iter().map(|s| s.percepts.len()).sum();
     let fsps = (a.fish * a.steps) as f64 / secs;
     let per = |t: f64| t / (a.fish * a.steps) as f64 * 1e6;
-    let st = Stages::of(world.stage_times, world.mind_stage_times);
+    let st = Stages::of(world.stage_times());
     let r = Report {
         fish: a.fish,
         steps: a.steps,
@@ -98,7 +102,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         minds,
         stage_seconds: st,
         stage_us_per_fish_step: st.map(per),
-        fish_alive: world.fish.iter().filter(|f| f.alive).count(),
+        fish_alive: world.state().live_count(),
         percepts_per_fish: percepts as f64 / a.fish as f64,
     };
     if a.json {
@@ -131,12 +135,12 @@ struct Stages {
 }
 
 impl Stages {
-    fn of(s: StageTimes, m: MindStageTimes) -> Self {
+    fn of(s: StageTimes) -> Self {
         Self {
             environment: s.environment,
             perceive: s.perceive,
-            mind: m.mind,
-            behave: m.behave,
+            mind: s.mind,
+            behave: s.behave,
             motor: s.motor,
             forces: s.forces,
             integrate: s.integrate,
@@ -160,20 +164,20 @@ impl Stages {
 
 /// Independent fishes on a grid two body lengths apart in open water, headings and speeds
 /// varied.
-fn physics_world(n: usize) -> World {
+fn physics_world(n: usize) -> anyhow::Result<World> {
     let side = (n as f64).cbrt().ceil() as usize;
     let extent = side as f64 * 2.0 + 4.0;
     let tank = Tank { size: DVec3::splat(extent), ..Tank::default() };
-    let mut world = World::with_tank(vec![Species::default_species()], tank, 1);
-    world.physics_only = true;
+    let mut world = World::with_tank(vec![Species::default_species()], tank, 1)?;
+    world.set_physics_only(true);
     for i in 0..n {
         let p = DVec3::new((i % side) as f64, ((i / side) % side) as f64, (i / (side * side)) as f64) * 2.0
             + DVec3::splat(2.0);
         let ang = i as f64 * 2.399;
-        let f = world.add_fish(0, p, DVec3::new(ang.cos(), ang.sin(), 0.0));
-        world.fish[f.index as usize].motor.speed = 0.3 + 0.7 * ((i * 7919) % 100) as f64 / 99.0;
+        let f = world.add_fish(0, p, DVec3::new(ang.cos(), ang.sin(), 0.0))?;
+        world.command(f, Command::Swim { speed: 0.3 + 0.7 * ((i * 7919) % 100) as f64 / 99.0 })?;
     }
-    world
+    Ok(world)
 }
 
 /// A reef at a fixed density, whatever the number of fishes: 0.3 m fishes, one per 16 m³
@@ -182,22 +186,23 @@ fn physics_world(n: usize) -> World {
 /// With `minds`, a reef's population of the built-in species, driven by their minds: of
 /// every 20 fishes 13 schooling prey, 6 pacifists and 1 predator; without, pacifist bodies
 /// on fixed commands.
-fn reef_world(n: usize, minds: bool) -> World {
+fn reef_world(n: usize, minds: bool) -> anyhow::Result<World> {
     let depth = 10.0;
     let side = (n as f64 * 16.0 / depth).sqrt();
     let tank = Tank { size: DVec3::new(side, side, depth), ..Tank::default() };
     let named = |name: &str, length: f64| Species {
         name: name.into(),
+        mind: builtin_mind(name),
         ..Species::default_species().with_length(length)
     };
     let species = vec![named("default", 0.3), named("prey", 0.2), named("predator", 0.5)];
-    let mut world = World::with_tank(species, tank, 1);
+    let mut world = World::with_tank(species, tank, 1)?;
     // A deterministic scatter (golden-ratio sequences) so every size is the same reef.
     let frac = |k: usize, a: f64| (k as f64 * a).fract();
     let area = side * side;
     for k in 0..(area / 160.0).ceil() as usize {
         let c = DVec3::new(frac(k, 0.618_034) * side, frac(k, 0.754_878) * side, 0.0);
-        world.rocks.push(match k % 3 {
+        world.model_mut().rocks.push(match k % 3 {
             0 => Rock::Sphere { centre: c + DVec3::Z * 0.6, radius: 1.2 },
             1 => Rock::Box { centre: c + DVec3::Z * 0.8, half: DVec3::new(1.5, 0.8, 0.8), yaw: k as f64 },
             _ => Rock::Capsule { a: c + DVec3::Z * 0.5, b: c + DVec3::new(2.0, 0.5, 0.5), radius: 0.5 },
@@ -207,7 +212,7 @@ fn reef_world(n: usize, minds: bool) -> World {
         let anchor = DVec3::new(frac(k, 0.569_840) * side, frac(k, 0.362_547) * side, 0.0);
         world.add_plant(PlantConfig { anchor, height: 1.0 + frac(k, 0.3), ..PlantConfig::default() });
     }
-    world.current = CurrentField {
+    world.model_mut().current = CurrentField {
         uniform: DVec3::new(0.02, 0.01, 0.0),
         vortices: (0..4)
             .map(|k| Vortex {
@@ -237,13 +242,18 @@ fn reef_world(n: usize, minds: bool) -> World {
                 _ => 2,
             }
         };
-        let f = world.add_fish(sp, p, DVec3::new(ang.cos(), ang.sin(), 0.0));
-        let fish = &mut world.fish[f.index as usize];
-        fish.motor.speed = 0.3 + 0.7 * ((i * 7919) % 100) as f64 / 99.0;
+        world.add_fish(sp, p, DVec3::new(ang.cos(), ang.sin(), 0.0))?;
+    }
+    // Each fish's starting speed and mouth, written into the state directly: a command would
+    // take the fish out of its mind's hands, and the mouth has no command.
+    let mut state = world.snapshot();
+    for (i, (fish, motor)) in state.fish.iter_mut().zip(state.motors.iter_mut()).enumerate() {
+        motor.speed = 0.3 + 0.7 * ((i * 7919) % 100) as f64 / 99.0;
         fish.mouth_open = !minds && i % 3 == 0;
     }
+    world.restore(state)?;
     if minds {
         world.enable_minds();
     }
-    world
+    Ok(world)
 }

@@ -114,6 +114,9 @@ struct Snapshot {
 }
 
 const SNAPSHOT_FORMAT: &str = "shoal-snapshot";
+/// The snapshot layout's version: 2 since the world's state holds its fishes' bodies, motors,
+/// fins and forces as arrays by slot (version 1 kept them per fish, with the fields in it).
+const SNAPSHOT_VERSION: u32 = 2;
 
 fn load_scene(path: Option<&Path>) -> anyhow::Result<Scene> {
     match path {
@@ -139,7 +142,7 @@ impl std::error::Error for Invalid {}
 
 fn schooling(scene: &Scene, world: &World) -> Vec<SchoolingSpecies> {
     world
-        .species
+        .species()
         .iter()
         .enumerate()
         .filter(|(_, sp)| {
@@ -157,16 +160,17 @@ fn schooling(scene: &Scene, world: &World) -> Vec<SchoolingSpecies> {
 /// Feeds one step into the trajectory hash: the step number, every live fish's nodes, then
 /// every plant node and live food particle, all as exact f64 bits (`docs/recording.md`).
 fn hash_step(h: &mut TrajectoryHasher, world: &World) {
-    h.begin_step(world.steps);
-    for f in world.fish.iter().filter(|f| f.alive) {
-        for p in &f.body.x {
+    h.begin_step(world.steps());
+    for f in world.fishes() {
+        for p in f.nodes() {
             h.add_position(p.to_array());
         }
     }
-    for p in world.plants.iter().flat_map(|p| p.x.iter()) {
+    let state = world.state();
+    for p in state.plants.iter().flat_map(|p| p.x.iter()) {
         h.add_position(p.to_array());
     }
-    for p in world.food.particles.iter().filter(|p| p.alive) {
+    for p in state.food.particles.iter().filter(|p| p.alive) {
         h.add_position(p.pos.to_array());
     }
 }
@@ -217,7 +221,7 @@ impl Loop<'_> {
             }
             pool.install(|| self.world.step());
             hash_step(&mut self.hasher, &self.world);
-            self.pending.extend_from_slice(&self.world.events);
+            self.pending.extend_from_slice(self.world.events());
             if (k + 1) % self.record_every == 0 || k + 1 == steps {
                 let frame = capture::frame(&self.world, &self.pending);
                 self.pending.clear();
@@ -227,13 +231,13 @@ impl Loop<'_> {
                 }
             }
             if let Some((at, path, scene)) = &self.snapshot {
-                if self.world.steps == *at {
+                if self.world.steps() == *at {
                     write_snapshot(path, scene, &self.world, self.hasher.finish())?;
                 }
             }
             if k % 16 == 0 {
                 pb.set_position(k + 1);
-                pb.set_message(format!("t = {:.1} s", self.world.time));
+                pb.set_message(format!("t = {:.1} s", self.world.time()));
             }
         }
         pb.finish_and_clear();
@@ -245,8 +249,8 @@ impl Loop<'_> {
             eprintln!(
                 "{} {} steps ({:.1} s simulated) in {:.1} s{}",
                 if interrupted { "stopped after" } else { "ran" },
-                self.world.steps,
-                self.world.time,
+                self.world.steps(),
+                self.world.time(),
                 secs,
                 if interrupted { " (interrupted; the recording is complete up to here)" } else { "" }
             );
@@ -258,11 +262,11 @@ impl Loop<'_> {
 fn write_snapshot(path: &Path, scene: &str, world: &World, hash_state: u64) -> anyhow::Result<()> {
     let snap = Snapshot {
         format: SNAPSHOT_FORMAT.into(),
-        version: 1,
+        version: SNAPSHOT_VERSION,
         scene: scene.to_string(),
-        seed: world.seed,
+        seed: world.seed(),
         hash_state,
-        state: world.state(),
+        state: world.snapshot(),
     };
     let text = serde_json::to_string(&snap)?;
     std::fs::write(path, text).with_context(|| format!("writing snapshot {}", path.display()))
@@ -305,7 +309,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         None => None,
     };
     let schooling = schooling(&scene, &world);
-    let fish = world.fish.len();
+    let fish = world.state().fish.len();
     let mut lp = Loop {
         world,
         hasher: TrajectoryHasher::new(),
@@ -317,7 +321,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
     };
     let interrupted = lp.run(steps, a.threads, a.quiet)?;
     let s = RunSummary {
-        steps: lp.world.steps,
+        steps: lp.world.steps(),
         fish,
         seed: scene.seed,
         summary: lp.summary.finish(),
@@ -330,23 +334,26 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
 pub fn resume(a: ResumeArgs) -> anyhow::Result<()> {
     let text =
         std::fs::read_to_string(&a.snapshot).with_context(|| format!("reading {}", a.snapshot.display()))?;
-    let snap: Snapshot = serde_json::from_str(&text)
-        .map_err(|e| Invalid(format!("{}: not a Shoal snapshot: {e}", a.snapshot.display())))?;
-    if snap.format != SNAPSHOT_FORMAT || snap.version != 1 {
+    let not_snapshot =
+        |e: serde_json::Error| Invalid(format!("{}: not a Shoal snapshot: {e}", a.snapshot.display()));
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(not_snapshot)?;
+    // The format and version first, so that a snapshot of another version says so rather
+    // than failing on a field this version lacks.
+    let (format, version) = (value["format"].as_str().unwrap_or(""), value["version"].as_u64().unwrap_or(0));
+    if format != SNAPSHOT_FORMAT || version != u64::from(SNAPSHOT_VERSION) {
         return Err(Invalid(format!(
-            "{}: unsupported snapshot {} v{}",
+            "{}: unsupported snapshot {format} v{version} (this build reads v{SNAPSHOT_VERSION})",
             a.snapshot.display(),
-            snap.format,
-            snap.version
         ))
         .into());
     }
+    let snap: Snapshot = serde_json::from_value(value).map_err(not_snapshot)?;
     let scene = scene::parse(&snap.scene, &format!("{} (scene)", a.snapshot.display()))
         .map_err(|e| Invalid(e.to_string()))?;
     let mut world = scene::build_world(&scene);
     world.restore(snap.state).map_err(|e| Invalid(format!("{}: {e}", a.snapshot.display())))?;
     let schooling = schooling(&scene, &world);
-    let fish = world.fish.len();
+    let fish = world.state().fish.len();
     let mut lp = Loop {
         world,
         hasher: TrajectoryHasher::from_state(snap.hash_state),
@@ -358,7 +365,7 @@ pub fn resume(a: ResumeArgs) -> anyhow::Result<()> {
     };
     let interrupted = lp.run(a.steps, a.threads, a.quiet)?;
     let s = RunSummary {
-        steps: lp.world.steps,
+        steps: lp.world.steps(),
         fish,
         seed: snap.seed,
         summary: lp.summary.finish(),

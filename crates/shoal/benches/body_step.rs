@@ -4,8 +4,9 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use glam::DVec3;
 use shoal::body::integrate::External;
 use shoal::body::{self, BodyFrame, StepScratch};
+use shoal::hydro::fish_forces;
 use shoal::motor::{self, calibrate};
-use shoal::world::{fish_forces, Species};
+use shoal::world::Species;
 
 fn bench_body_step(c: &mut Criterion) {
     let sp = Species::default_species();

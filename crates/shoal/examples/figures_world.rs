@@ -15,6 +15,7 @@ fn tank() -> World {
         Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() },
         7,
     )
+    .unwrap()
 }
 
 fn main() {
@@ -25,34 +26,35 @@ fn main() {
         height: 1.2,
         ..PlantConfig::default()
     });
-    w.current = CurrentField::uniform(DVec3::new(0.25, 0.0, 0.0));
+    w.model_mut().current = CurrentField::uniform(DVec3::new(0.25, 0.0, 0.0));
     for _ in 0..1200 {
         w.step();
     }
-    let m = w.plant_models[p].clone();
-    let bent = (w.plants[p].x[STEM_NODES - 1] - m.config.anchor).x / m.config.height;
-    w.current = CurrentField::default();
+    let m = w.model().plant_models[p].clone();
+    let bent = (w.state().plants[p].x[STEM_NODES - 1] - m.config.anchor).x / m.config.height;
+    w.model_mut().current = CurrentField::default();
     for _ in 0..1800 {
         w.step();
     }
     println!(
         "plant: tip downstream {:.1}% of height in 0.25 m/s; {:.2}% off upright 30 s after",
         100.0 * bent,
-        100.0 * m.tip_offset(&w.plants[p]) / m.config.height
+        100.0 * m.tip_offset(&w.state().plants[p]) / m.config.height
     );
     // Food.
     let mut w = tank();
     w.set_food(FoodConfig { count: 10, respawn_per_minute: 0.0, sink_speed: 0.0, ..FoodConfig::default() });
     let u = DVec3::new(0.2, -0.1, 0.0);
-    w.current = CurrentField::uniform(u);
+    w.model_mut().current = CurrentField::uniform(u);
     for _ in 0..60 {
         w.step();
     }
-    let start: Vec<DVec3> = w.food.particles.iter().map(|p| p.pos).collect();
+    let start: Vec<DVec3> = w.state().food.particles.iter().map(|p| p.pos).collect();
     for _ in 0..300 {
         w.step();
     }
     let worst = w
+        .state()
         .food
         .particles
         .iter()
@@ -62,7 +64,7 @@ fn main() {
     println!("food: worst speed error against the current {:.4}%", 100.0 * worst);
     // Light.
     let mut w = tank();
-    w.rocks.push(Rock::Box {
+    w.model_mut().rocks.push(Rock::Box {
         centre: DVec3::new(15.0, 15.0, 4.0),
         half: DVec3::new(1.5, 1.5, 0.3),
         yaw: 0.0,

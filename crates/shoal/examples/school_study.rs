@@ -6,13 +6,15 @@
 use glam::DVec3;
 use shoal::body::BodyFrame;
 use shoal::mind::{Intention, INTENTION_CODES};
+use shoal::scene::species::builtin_mind;
 use shoal::world::water::Tank;
 use shoal::world::{Species, World};
 
 fn metrics(w: &World, bl: f64) -> (f64, f64) {
-    let idx: Vec<usize> = (0..w.fish.len()).filter(|&i| w.fish[i].alive).collect();
+    let st = w.state();
+    let idx: Vec<usize> = st.live().collect();
     let frames: Vec<BodyFrame> =
-        idx.iter().map(|&i| BodyFrame::of(&w.species[w.fish[i].species].body, &w.fish[i].body)).collect();
+        idx.iter().map(|&i| BodyFrame::of(&w.species()[st.fish[i].species].body, &st.bodies[i])).collect();
     let h: DVec3 = frames.iter().map(|f| f.forward).sum();
     let nn: f64 = frames
         .iter()
@@ -35,8 +37,12 @@ fn main() {
     let secs: f64 = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(60.0);
     for seed in 0..4u64 {
         let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
-        let sp = Species { name: "prey".into(), ..Species::default_species().with_length(0.2) };
-        let mut w = World::with_tank(vec![sp], tank, seed);
+        let sp = Species {
+            name: "prey".into(),
+            mind: builtin_mind("prey"),
+            ..Species::default_species().with_length(0.2)
+        };
+        let mut w = World::with_tank(vec![sp], tank, seed).unwrap();
         w.enable_minds();
         for i in 0..n {
             let a = (i * 5 + seed) as f64 * 0.37;
@@ -45,8 +51,8 @@ fn main() {
                 9.0 + (i / 4) as f64 * 0.6,
                 5.0 + 0.05 * (i % 3) as f64,
             );
-            w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0));
-            w.minds[i as usize].stomach = 10.0;
+            let f = w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0)).unwrap();
+            w.mind_mut(f).unwrap().stomach = 10.0;
         }
         let steps = (secs * 60.0) as usize;
         let mut line = format!("seed {seed}:");
@@ -56,19 +62,20 @@ fn main() {
         for k in 0..steps {
             w.step();
             touches += if k < steps / 2 { 0 } else { 1 }
-                * w.events
+                * w.events()
                     .iter()
                     .filter(|e| matches!(e, shoal::world::WorldEvent::FishInterpenetration { .. }))
                     .count();
-            for m in &w.minds {
+            for m in &w.state().minds {
                 counts[m.intention as usize] += 1;
             }
             if k % 600 == 599 {
                 let (p, d) = metrics(&w, 0.2);
-                let c: DVec3 = (0..w.fish.len())
-                    .map(|i| BodyFrame::of(&w.species[0].body, &w.fish[i].body).com)
+                let st = w.state();
+                let c: DVec3 = (0..st.fish.len())
+                    .map(|i| BodyFrame::of(&w.species()[0].body, &st.bodies[i]).com)
                     .sum::<DVec3>()
-                    / w.fish.len() as f64;
+                    / st.fish.len() as f64;
                 let wall = c.x.min(20.0 - c.x).min(c.y).min(20.0 - c.y).min(c.z).min(10.0 - c.z);
                 line += &format!(" {p:.2}/{d:.1}/w{wall:.1}");
             }

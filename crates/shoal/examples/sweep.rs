@@ -50,6 +50,7 @@ fn main() {
         body: BodyModel::new(body, 1.0, int),
         motor: serde_json::from_value(motor).unwrap(),
         traits: Default::default(),
+        mind: Default::default(),
     };
     if mode == "swim" || mode == "all" {
         for p in [0.2, 0.6, 1.0] {

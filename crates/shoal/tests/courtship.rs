@@ -9,10 +9,10 @@ mod common;
 use std::f64::consts::TAU;
 use std::path::Path;
 
-use common::com;
+use common::{com, id};
 
 use glam::DVec3;
-use shoal::behavior::courtship::{self, Stage};
+use shoal::behavior::courtship::{self, Notice, Peer, Stage};
 use shoal::body::BodyFrame;
 use shoal::mind::{Intention, Target};
 use shoal::scene;
@@ -66,35 +66,35 @@ struct Run {
 /// Runs the two-fish courtship scene until the first mating or [`LIMIT_S`].
 fn court(seed: u64) -> Run {
     let mut w = world("courtship.toml", seed);
-    let m = (0..2).find(|&i| w.fish[i].male).expect("a male");
+    let m = (0..2).find(|&i| w.state().fish[i].male).expect("a male");
     let f = 1 - m;
     let mut run = Run::default();
     let mut wound = 0.0;
     let mut last: Option<f64> = None;
     let mut z_at_ascent = [0.0; 2];
-    while w.time < LIMIT_S && run.mated.is_none() {
-        let touches = w.minds[m].courtship.touches;
+    while w.time() < LIMIT_S && run.mated.is_none() {
+        let touches = w.state().minds[m].courtship.touches;
         w.step();
-        let t = w.time;
-        let mating = w.events.iter().any(|e| matches!(e, WorldEvent::Mated { .. }));
-        if w.minds[m].courtship.touches > touches || mating {
+        let t = w.time();
+        let mating = w.events().iter().any(|e| matches!(e, WorldEvent::Mated { .. }));
+        if w.state().minds[m].courtship.touches > touches || mating {
             // A touch this step (the third is the mating, after which the count resets).
-            let bl = w.species[w.fish[f].species].body.length;
+            let bl = w.species()[w.state().fish[f].species].body.length;
             let belly = com(&w, f) - DVec3::Z * courtship::BELLY_BL * bl;
-            run.touches.push(w.fish[m].body.x[0].distance(belly));
+            run.touches.push(w.state().bodies[m].x[0].distance(belly));
             if run.touches.len() == 1 {
                 run.rise[1] = com(&w, m).z - z_at_ascent[1];
             }
         }
         // The male's winding around her while he is looping, from the bodies themselves.
-        if w.minds[m].courtship.stage == Stage::Looping {
+        if w.state().minds[m].courtship.stage == Stage::Looping {
             let b = bearing(&w, m, f);
             if let Some(l) = last {
                 wound += wrap(b - l);
             }
             last = Some(b);
         }
-        for e in &w.events {
+        for e in w.events() {
             match *e {
                 WorldEvent::CourtshipStage { fish, stage } => {
                     let i = fish.index as usize;
@@ -104,7 +104,7 @@ fn court(seed: u64) -> Run {
                         last = Some(bearing(&w, m, f));
                     }
                     if i == m && stage == Stage::Circling.code() {
-                        run.loops = w.minds[m].courtship.loops;
+                        run.loops = w.state().minds[m].courtship.loops;
                         run.wound = wound.abs() / TAU;
                     }
                     let k = if i == f { 0 } else { 1 };
@@ -118,14 +118,17 @@ fn court(seed: u64) -> Run {
                 WorldEvent::IntentionChanged { fish, to, .. }
                     if fish.index as usize == m
                         && to == Intention::Avoid.code()
-                        && w.minds[m].courtship.stage == Stage::Nuzzling
-                        && matches!(w.minds[m].focus, shoal::mind::Focus::Avoid { fish: true, .. }) =>
+                        && w.state().minds[m].courtship.stage == Stage::Nuzzling
+                        && matches!(
+                            w.state().minds[m].focus,
+                            shoal::mind::Focus::Avoid { fish: true, .. }
+                        ) =>
                 {
                     run.avoided += 1;
                 }
                 WorldEvent::FishInterpenetration { .. } => {
                     run.contacts[0] += 1;
-                    if w.minds[m].courtship.stage == Stage::Nuzzling {
+                    if w.state().minds[m].courtship.stage == Stage::Nuzzling {
                         run.contacts[1] += 1;
                     }
                 }
@@ -133,7 +136,7 @@ fn court(seed: u64) -> Run {
                     assert_eq!((male.index as usize, female.index as usize), (m, f));
                     run.mated = Some(t);
                     run.before_mating = run.stages.len();
-                    run.since_mating = [w.minds[f].since_mating, w.minds[m].since_mating];
+                    run.since_mating = [w.state().minds[f].since_mating, w.state().minds[m].since_mating];
                 }
                 _ => {}
             }
@@ -167,7 +170,7 @@ fn a_pair_loops_circles_ascends_nuzzles_and_mates() {
         // ascending, nuzzling, then the mating; the male leads into circling, the female into
         // the ascent and nuzzling.
         let w = world("courtship.toml", seed);
-        let m = (0..2).find(|&i| w.fish[i].male).unwrap();
+        let m = (0..2).find(|&i| w.state().fish[i].male).unwrap();
         let f = 1 - m;
         let sm = last_courtship(&run, m);
         let sf = last_courtship(&run, f);
@@ -203,28 +206,28 @@ fn a_larger_rival_can_win_the_female_during_looping() {
     let mut won = Vec::new();
     for seed in 1..=3u64 {
         let mut w = world("courtship-rival.toml", seed);
-        let f = (0..3).find(|&i| !w.fish[i].male).unwrap();
-        let size = |w: &World, i: usize| w.species[w.fish[i].species].body.length;
+        let f = (0..3).find(|&i| !w.state().fish[i].male).unwrap();
+        let size = |w: &World, i: usize| w.species()[w.state().fish[i].species].body.length;
         let mut partners: Vec<(f64, usize, u8)> = Vec::new();
         let mut switches = Vec::new();
         let mut mated = None;
-        while w.time < LIMIT_S && mated.is_none() {
+        while w.time() < LIMIT_S && mated.is_none() {
             w.step();
-            let st = &w.minds[f];
+            let st = &w.state().minds[f];
             if st.intention == Intention::Mate {
                 if let Some(Target::Fish { index, .. }) = st.courtship.partner {
                     let i = index as usize;
                     if partners.last().is_none_or(|&(_, p, _)| p != i) {
                         if let Some(&(_, p, _)) = partners.last() {
-                            switches.push((w.time, p, i, st.courtship.stage));
+                            switches.push((w.time(), p, i, st.courtship.stage));
                         }
-                        partners.push((w.time, i, st.courtship.stage.code()));
+                        partners.push((w.time(), i, st.courtship.stage.code()));
                     }
                 }
             }
-            for e in &w.events {
+            for e in w.events() {
                 if let WorldEvent::Mated { male, .. } = *e {
-                    mated = Some((w.time, male.index));
+                    mated = Some((w.time(), male.index));
                 }
             }
         }
@@ -248,26 +251,26 @@ fn a_larger_rival_can_win_the_female_during_looping() {
 #[test]
 fn a_courtship_whose_partner_is_lost_is_abandoned() {
     let mut w = world("courtship.toml", 1);
-    let m = (0..2).find(|&i| w.fish[i].male).unwrap();
-    while w.minds[m].courtship.stage != Stage::Looping {
+    let m = (0..2).find(|&i| w.state().fish[i].male).unwrap();
+    while w.state().minds[m].courtship.stage != Stage::Looping {
         w.step();
-        assert!(w.time < LIMIT_S, "never began looping");
+        assert!(w.time() < LIMIT_S, "never began looping");
     }
     // She is gone (as if eaten): nothing more to court.
-    w.fish[1 - m].alive = false;
-    let gone = w.time;
+    w.remove_fish(id(&w, 1 - m)).unwrap();
+    let gone = w.time();
     let limit = courtship::UNSEEN_S + courtship::ABANDON_S + 5.0;
     let ended = loop {
         w.step();
-        let reset = w.events.iter().any(|e| {
+        let reset = w.events().iter().any(|e| {
             matches!(*e, WorldEvent::CourtshipStage { fish, stage } if fish.index as usize == m && stage == 0)
         });
         if reset {
-            break w.time - gone;
+            break w.time() - gone;
         }
-        assert!(w.time - gone < limit, "not abandoned in {limit} s");
+        assert!(w.time() - gone < limit, "not abandoned in {limit} s");
     };
-    assert_eq!(w.minds[m].courtship.stage, Stage::None);
+    assert_eq!(w.state().minds[m].courtship.stage, Stage::None);
     assert!(ended > courtship::ABANDON_S - 1.0, "abandoned after {ended:.1} s: too soon");
     eprintln!("abandoned {ended:.1} s after the partner was lost");
 }
@@ -280,11 +283,11 @@ fn courtship_is_identical_for_any_thread_count() {
         pool.install(|| {
             let mut w = world("courtship-rival.toml", 2);
             let mut events = Vec::new();
-            while w.time < 90.0 {
+            while w.time() < 90.0 {
                 w.step();
-                events.extend(w.events.iter().copied());
+                events.extend(w.events().iter().copied());
             }
-            (w.state(), events)
+            (w.snapshot(), events)
         })
     };
     let (a, ea) = run(1);
@@ -292,8 +295,8 @@ fn courtship_is_identical_for_any_thread_count() {
     assert!(ea.iter().any(|e| matches!(e, WorldEvent::CourtshipStage { .. })), "courting began");
     assert_eq!(ea, eb);
     assert_eq!(a.minds, b.minds);
-    for (x, y) in a.fish.iter().zip(&b.fish) {
-        assert_eq!(x.body, y.body);
+    for (x, y) in a.bodies.iter().zip(&b.bodies) {
+        assert_eq!(x, y);
     }
 }
 
@@ -309,20 +312,20 @@ fn a_female_whose_male_courts_another_chooses_again() {
         let mut s = scene::parse(&text, "courtship-two-females.toml").unwrap();
         s.seed = seed;
         let mut w = scene::build_world(&s);
-        let m = (0..3).find(|&i| w.fish[i].male).unwrap();
+        let m = (0..3).find(|&i| w.state().fish[i].male).unwrap();
         let male = Target::Fish { index: m as u32, generation: 0 };
         let mut shunned = [false; 3];
         let mut mated = None;
-        while w.time < LIMIT_S && mated.is_none() {
+        while w.time() < LIMIT_S && mated.is_none() {
             w.step();
-            for (i, st) in w.minds.iter().enumerate() {
+            for (i, st) in w.state().minds.iter().enumerate() {
                 if i != m && st.courtship.shuns(male) {
                     shunned[i] = true;
                 }
             }
-            for e in &w.events {
+            for e in w.events() {
                 if let WorldEvent::Mated { female, .. } = *e {
-                    mated = Some((w.time, female.index as usize));
+                    mated = Some((w.time(), female.index as usize));
                 }
             }
         }
@@ -342,14 +345,17 @@ fn a_female_whose_male_courts_another_chooses_again() {
 fn the_signal_tells_the_three_cases_and_mating_ends_the_courtship() {
     let w = world("courtship-rival.toml", 1);
     let (m, f, r) = (0usize, 1usize, 2usize);
-    assert!(w.fish[m].male && !w.fish[f].male && w.fish[r].male);
+    let st = w.state();
+    assert!(st.fish[m].male && !st.fish[f].male && st.fish[r].male);
+    let peers: Vec<Peer> =
+        st.fish.iter().map(|x| Peer { alive: x.alive, generation: x.generation, male: x.male }).collect();
     let t = |i: usize| Target::Fish { index: i as u32, generation: 0 };
-    let mut minds = w.minds.clone();
+    let mut minds = st.minds.clone();
     // The male means to mate with her; she is eating: case 1.
     minds[m].intention = Intention::Mate;
     minds[m].target = Some(t(f));
     minds[f].intention = Intention::Eat;
-    courtship::exchange(&mut minds, &w.fish);
+    courtship::exchange(&mut minds, &peers);
     let heard = minds[m].courtship.heard.unwrap();
     assert!(!heard.mating && !heard.to_me);
     // She means to mate with the rival: case 2 for him, case 3 for the rival.
@@ -358,14 +364,14 @@ fn the_signal_tells_the_three_cases_and_mating_ends_the_courtship() {
     minds[r].intention = Intention::Mate;
     minds[r].target = Some(t(f));
     minds[f].courtship.stage = Stage::Looping;
-    courtship::exchange(&mut minds, &w.fish);
+    courtship::exchange(&mut minds, &peers);
     let heard = minds[m].courtship.heard.unwrap();
     assert!(heard.mating && !heard.to_me && heard.stage == Stage::Looping);
     assert!(minds[r].courtship.heard.unwrap().to_me);
     // Avoiding something with *mate* in memory still says *mate*.
     minds[r].intention = Intention::Avoid;
     minds[r].memory = Some(shoal::mind::Memory { intention: Intention::Mate, target: t(f) });
-    courtship::exchange(&mut minds, &w.fish);
+    courtship::exchange(&mut minds, &peers);
     assert!(minds[f].courtship.heard.unwrap().to_me);
     // The third touch: after the step's stage changes a Mated event, then both courtships
     // end (in fish order) and Δt_L ← 0.
@@ -378,16 +384,15 @@ fn the_signal_tells_the_three_cases_and_mating_ends_the_courtship() {
     minds[r].courtship.touches = courtship::TOUCHES_TO_MATE;
     minds[f].courtship.partner = Some(t(r));
     let mut events = Vec::new();
-    courtship::settle(&mut minds, &before, &w.fish, &mut events);
-    let id = |i: usize| w.id(i);
+    courtship::settle(&mut minds, &before, &peers, &mut events);
     assert_eq!(
         events,
         [
-            WorldEvent::CourtshipStage { fish: id(f), stage: 4 },
-            WorldEvent::CourtshipStage { fish: id(r), stage: 4 },
-            WorldEvent::Mated { male: id(r), female: id(f) },
-            WorldEvent::CourtshipStage { fish: id(f), stage: 0 },
-            WorldEvent::CourtshipStage { fish: id(r), stage: 0 },
+            Notice::Stage { fish: f, stage: Stage::Nuzzling },
+            Notice::Stage { fish: r, stage: Stage::Nuzzling },
+            Notice::Mated { male: r, female: f },
+            Notice::Stage { fish: f, stage: Stage::None },
+            Notice::Stage { fish: r, stage: Stage::None },
         ]
     );
     for i in [f, r] {
@@ -398,12 +403,14 @@ fn the_signal_tells_the_three_cases_and_mating_ends_the_courtship() {
 
 #[test]
 fn mate_choice_by_species_proximity_and_for_females_size() {
-    use shoal::mind::{focus, Habits, SelfView, SpeciesMind, Surroundings};
+    use shoal::mind::{focus, Habits, SelfView, Surroundings};
     use shoal::senses::{Percept, PerceptKind, Sensed, Senses};
     use shoal::world::water::Tank;
+    use shoal::world::Species;
 
-    let species = [SpeciesMind::builtin("default"), SpeciesMind::builtin("default")];
-    let habits = Habits::of(&species[0]);
+    let pacifist = || Species { mind: scene::species::builtin_mind("default"), ..Species::default_species() };
+    let species = [pacifist(), pacifist()];
+    let habits = Habits::of(&species[0].mind);
     let frame = BodyFrame { com: DVec3::new(3.0, 2.5, 2.0), forward: DVec3::X, left: DVec3::Y, up: DVec3::Z };
     let me = |male: bool| SelfView {
         index: 0,
@@ -473,17 +480,17 @@ fn mate_choice_by_species_proximity_and_for_females_size() {
 fn a_courtship_resumed_from_a_snapshot_goes_on_as_the_original() {
     // Mid-looping, through JSON (as `shoal run --snapshot` writes it) and back.
     let mut a = world("courtship.toml", 1);
-    while !(a.minds.iter().any(|m| m.courtship.stage == Stage::Looping && m.courtship.loops >= 1)) {
+    while !(a.state().minds.iter().any(|m| m.courtship.stage == Stage::Looping && m.courtship.loops >= 1)) {
         a.step();
-        assert!(a.time < LIMIT_S, "never looped");
+        assert!(a.time() < LIMIT_S, "never looped");
     }
-    let json = serde_json::to_string(&a.state()).unwrap();
+    let json = serde_json::to_string(a.state()).unwrap();
     let mut b = world("courtship.toml", 1);
     b.restore(serde_json::from_str(&json).unwrap()).unwrap();
     for _ in 0..30 * 60 {
         a.step();
         b.step();
-        assert_eq!(a.events, b.events, "at {:.2} s", a.time);
+        assert_eq!(a.events(), b.events(), "at {:.2} s", a.time());
     }
     assert_eq!(a.state(), b.state());
 }

@@ -3,13 +3,13 @@
 
 mod common;
 
-use common::{add_twelve, com, heading_of, named, scene_world};
+use common::{add_twelve, com, heading_of, named, scene_world, spawn_food};
 use glam::DVec3;
 use shoal::mind::{Intention, Target};
 use shoal::world::food::FoodConfig;
 use shoal::world::obstacles::Rock;
 use shoal::world::water::Tank;
-use shoal::world::{Species, World, WorldEvent};
+use shoal::world::{Command, Species, World, WorldEvent};
 
 const BL: f64 = 0.3;
 
@@ -17,7 +17,8 @@ const BL: f64 = 0.3;
 fn world(seed: u64) -> World {
     let sp = Species::default_species().with_length(BL);
     let mut w =
-        World::with_tank(vec![sp], Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() }, seed);
+        World::with_tank(vec![sp], Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() }, seed)
+            .unwrap();
     w.set_food(FoodConfig { count: 0, respawn_per_minute: 0.0, sink_speed: 0.0, ..FoodConfig::default() });
     w.enable_minds();
     w
@@ -25,11 +26,11 @@ fn world(seed: u64) -> World {
 
 /// Steps until a particle is eaten or `seconds` pass; the time of the meal.
 fn until_eaten(w: &mut World, seconds: f64) -> Option<f64> {
-    let end = w.time + seconds;
-    while w.time < end {
+    let end = w.time() + seconds;
+    while w.time() < end {
         w.step();
-        if w.events.iter().any(|e| matches!(e, WorldEvent::FoodEaten { .. })) {
-            return Some(w.time);
+        if w.events().iter().any(|e| matches!(e, WorldEvent::FoodEaten { .. })) {
+            return Some(w.time());
         }
     }
     None
@@ -41,22 +42,22 @@ fn a_hungry_fish_finds_and_eats_food_and_hunger_follows_the_formula() {
         let mut w = world(seed);
         // Heading away from the food by 0°, 52° and 103°.
         let a = seed as f64 * 0.9;
-        w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::new(a.cos(), a.sin(), 0.0));
-        w.food.spawn(DVec3::new(12.0, 11.0, 5.3), false);
-        assert_eq!(w.minds[0].hunger, 1.0, "an empty stomach");
+        w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::new(a.cos(), a.sin(), 0.0)).unwrap();
+        spawn_food(&mut w, DVec3::new(12.0, 11.0, 5.3));
+        assert_eq!(w.state().minds[0].hunger, 1.0, "an empty stomach");
         let t = until_eaten(&mut w, 40.0).unwrap_or_else(|| panic!("seed {seed}: not eaten in 40 s"));
-        assert!(w.food.particles.iter().all(|p| !p.alive));
+        assert!(w.state().food.particles.iter().all(|p| !p.alive));
         // H falls by 1/α at the meal (α = 4)...
-        let c = w.species_minds[0].constants;
-        let h0 = w.minds[0].hunger;
+        let c = w.species()[0].mind.constants;
+        let h0 = w.state().minds[0].hunger;
         assert!((h0 - (1.0 - 1.0 / c.alpha)).abs() < 1e-9, "seed {seed}: H after the meal {h0}");
         // ...and rises with time as H = 1 − nₑR(Δt)/α, R(x) = 1 − p₀x, x in 0.055 s steps.
         for _ in 0..20 * 60 {
             w.step();
         }
-        let dt = w.time - t;
+        let dt = w.time() - t;
         let want = 1.0 - (1.0 - c.p0 * dt / 0.055) / c.alpha;
-        let h = w.minds[0].hunger;
+        let h = w.state().minds[0].hunger;
         assert!((h - want).abs() < 1e-9, "seed {seed}: H {h} after {dt:.2} s, formula {want}");
         assert!(h > h0 + 0.05);
         eprintln!("seed {seed}: eaten at {t:.1} s; H {h0:.3} then {h:.3} after {dt:.1} s");
@@ -67,9 +68,9 @@ fn a_hungry_fish_finds_and_eats_food_and_hunger_follows_the_formula() {
 fn rock_between(seed: u64) -> (World, DVec3) {
     let mut w = world(seed);
     let centre = DVec3::new(10.0, 10.0 + 0.15 * seed as f64 - 0.2, 5.0);
-    w.rocks.push(Rock::Sphere { centre, radius: 1.0 });
-    w.add_fish(0, DVec3::new(7.0, 10.0, 5.0), DVec3::X);
-    w.food.spawn(DVec3::new(13.0, 10.0, 5.0), false);
+    w.model_mut().rocks.push(Rock::Sphere { centre, radius: 1.0 });
+    w.add_fish(0, DVec3::new(7.0, 10.0, 5.0), DVec3::X).unwrap();
+    spawn_food(&mut w, DVec3::new(13.0, 10.0, 5.0));
     (w, centre)
 }
 
@@ -82,12 +83,12 @@ fn a_fish_heading_at_a_rock_turns_away_never_touches_it_and_reaches_the_food() {
         let mut eaten = None;
         for _ in 0..90 * 60 {
             w.step();
-            for x in &w.fish[0].body.x {
+            for x in &w.state().bodies[0].x {
                 closest = closest.min(x.distance(centre) - 1.0);
             }
-            avoided |= w.minds[0].intention == Intention::Avoid;
-            if w.events.iter().any(|e| matches!(e, WorldEvent::FoodEaten { .. })) {
-                eaten = Some(w.time);
+            avoided |= w.state().minds[0].intention == Intention::Avoid;
+            if w.events().iter().any(|e| matches!(e, WorldEvent::FoodEaten { .. })) {
+                eaten = Some(w.time());
                 break;
             }
         }
@@ -96,8 +97,8 @@ fn a_fish_heading_at_a_rock_turns_away_never_touches_it_and_reaches_the_food() {
         // Never touched: every node stayed at least a sixth of a body length off the rock,
         // and contact resolution never had to push one out.
         assert!(closest > BL / 6.0, "seed {seed}: a node came within {closest:.3} m");
-        assert_eq!(w.health.rock_contacts, 0, "seed {seed}");
-        assert_eq!(w.health.obstacle_penetrations, 0, "seed {seed}");
+        assert_eq!(w.health().rock_contacts, 0, "seed {seed}");
+        assert_eq!(w.health().obstacle_penetrations, 0, "seed {seed}");
         assert!(eaten.is_some(), "seed {seed}: the food behind the rock was not reached in 90 s");
     }
 }
@@ -109,22 +110,23 @@ fn an_eat_intention_interrupted_by_avoid_resumes_the_same_target() {
         let first = Some(Target::Food { index: 0, generation: 0 });
         // Chase until the rock interrupts.
         let mut steps = 0;
-        while w.minds[0].intention != Intention::Avoid {
-            assert_eq!(w.minds[0].target.filter(|_| steps > 0), first.filter(|_| steps > 0));
+        while w.state().minds[0].intention != Intention::Avoid {
+            assert_eq!(w.state().minds[0].target.filter(|_| steps > 0), first.filter(|_| steps > 0));
             w.step();
             steps += 1;
             assert!(steps < 30 * 60, "seed {seed}: the rock never interrupted");
         }
         // A decoy much closer than the remembered food (by more than the persistence of one
         // body length): a fish without memory would take it.
-        let snout = w.fish[0].body.x[0];
+        let snout = w.state().bodies[0].x[0];
         let decoy_at = snout + (snout - com(&w, 0)).normalize() * -2.0 * BL + DVec3::Z * 0.1;
-        let decoy = w.food.spawn(decoy_at, false);
-        while w.minds[0].intention == Intention::Avoid {
+        let decoy = spawn_food(&mut w, decoy_at);
+        while w.state().minds[0].intention == Intention::Avoid {
             w.step();
         }
-        assert_eq!(w.minds[0].intention, Intention::Eat, "seed {seed}");
-        assert_eq!(w.minds[0].target, first, "seed {seed}: resumed {:?}, decoy {decoy:?}", w.minds[0].target);
+        assert_eq!(w.state().minds[0].intention, Intention::Eat, "seed {seed}");
+        let target = w.state().minds[0].target;
+        assert_eq!(target, first, "seed {seed}: resumed {target:?}, decoy {decoy:?}");
     }
 }
 
@@ -132,7 +134,7 @@ fn an_eat_intention_interrupted_by_avoid_resumes_the_same_target() {
 fn autonomous_fishes_step_identically_on_any_thread_count() {
     let build = || {
         let mut w = world(11);
-        w.rocks.push(Rock::Sphere { centre: DVec3::new(10.0, 10.0, 5.0), radius: 1.0 });
+        w.model_mut().rocks.push(Rock::Sphere { centre: DVec3::new(10.0, 10.0, 5.0), radius: 1.0 });
         w.set_food(FoodConfig { count: 10, ..FoodConfig::default() });
         for i in 0..12 {
             let a = i as f64 * 0.5;
@@ -140,7 +142,8 @@ fn autonomous_fishes_step_identically_on_any_thread_count() {
                 0,
                 DVec3::new(5.0 + i as f64, 6.0 + (i % 3) as f64 * 3.0, 5.0),
                 DVec3::new(a.cos(), a.sin(), 0.0),
-            );
+            )
+            .unwrap();
         }
         w
     };
@@ -153,33 +156,32 @@ fn autonomous_fishes_step_identically_on_any_thread_count() {
         w
     };
     let (a, b) = (run(1), run(2));
-    for (x, y) in a.fish.iter().zip(&b.fish) {
-        assert_eq!(x.body, y.body);
-        assert_eq!(x.motor, y.motor);
-    }
-    assert_eq!(a.minds, b.minds);
-    let intentions: std::collections::BTreeSet<u8> = a.minds.iter().map(|m| m.intention.code()).collect();
+    let (sa, sb) = (a.state(), b.state());
+    assert_eq!(sa.bodies, sb.bodies);
+    assert_eq!(sa.motors, sb.motors);
+    assert_eq!(sa.minds, sb.minds);
+    let intentions: std::collections::BTreeSet<u8> = sa.minds.iter().map(|m| m.intention.code()).collect();
     assert!(intentions.iter().all(|&c| c > 0), "every fish has an intention: {intentions:?}");
-    assert!(a.mind_stage_times.mind > 0.0 && a.mind_stage_times.behave > 0.0);
+    assert!(a.stage_times().mind > 0.0 && a.stage_times().behave > 0.0);
 }
 
 #[test]
 fn a_hand_built_world_is_not_autonomous() {
     let sp = Species::default_species().with_length(BL);
-    let mut w = World::with_tank(vec![sp], Tank::default(), 0);
-    w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::X);
-    w.fish[0].motor.speed = 0.7;
+    let mut w = World::with_tank(vec![sp], Tank::default(), 0).unwrap();
+    let f = w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::X).unwrap();
+    w.command(f, Command::Swim { speed: 0.7 }).unwrap();
     for _ in 0..60 {
         w.step();
     }
-    assert_eq!(w.fish[0].motor.speed, 0.7, "the caller's command stands");
-    assert_eq!(w.minds[0].intention, Intention::None);
+    assert_eq!(w.state().motors[0].speed, 0.7, "the caller's command stands");
+    assert_eq!(w.state().minds[0].intention, Intention::None);
 }
 
 /// Polarization (length of the mean unit heading) and mean nearest-neighbour distance in body
 /// lengths of the live fishes of `w`.
 fn school_metrics(w: &World, bl: f64) -> (f64, f64) {
-    let n = w.fish.len();
+    let n = w.state().fish.len();
     let coms: Vec<DVec3> = (0..n).map(|i| com(w, i)).collect();
     let h: DVec3 = (0..n).map(|i| heading_of(w, i)).sum();
     let nn: f64 = (0..n)
@@ -191,7 +193,7 @@ fn school_metrics(w: &World, bl: f64) -> (f64, f64) {
 /// Twelve schooling prey started 3 body lengths apart with scattered headings, over 60 s.
 fn school_of_twelve(seed: u64) -> World {
     let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
-    let mut w = World::with_tank(vec![named("prey", 0.2)], tank, seed);
+    let mut w = World::with_tank(vec![named("prey", 0.2)], tank, seed).unwrap();
     w.enable_minds();
     add_twelve(&mut w, DVec3::new(9.0, 9.0, 5.0), seed);
     w
@@ -210,7 +212,7 @@ fn schooling_prey_align_and_keep_about_a_body_length_apart() {
                 pol += p;
                 nn += d;
                 samples += 1;
-                schooling += w.minds.iter().filter(|m| m.intention == Intention::School).count();
+                schooling += w.state().minds.iter().filter(|m| m.intention == Intention::School).count();
             }
         }
         let (pol, nn) = (pol / samples as f64, nn / samples as f64);
@@ -227,7 +229,7 @@ fn schooling_prey_align_and_keep_about_a_body_length_apart() {
 /// length of a node of the other (the bodies are about a fifth of a body length thick, so
 /// nodes that close mean the surfaces cross).
 fn touching(w: &World, i: usize, j: usize) -> bool {
-    let (a, b) = (&w.fish[i].body.x, &w.fish[j].body.x);
+    let (a, b) = (&w.state().bodies[i].x, &w.state().bodies[j].x);
     a.iter().any(|p| b.iter().any(|q| p.distance(*q) < 0.1 * BL))
 }
 
@@ -235,7 +237,7 @@ fn touching(w: &World, i: usize, j: usize) -> bool {
 fn thirty_fishes_among_five_rocks_stay_out_of_them_and_rarely_touch_each_other() {
     let mut w = world(5);
     for (k, c) in [(6.0, 6.0), (14.0, 6.0), (10.0, 10.0), (6.0, 14.0), (14.0, 14.0)].iter().enumerate() {
-        w.rocks.push(Rock::Sphere { centre: DVec3::new(c.0, c.1, 3.0 + k as f64), radius: 1.2 });
+        w.model_mut().rocks.push(Rock::Sphere { centre: DVec3::new(c.0, c.1, 3.0 + k as f64), radius: 1.2 });
     }
     // Plankton that floats (no settling), so that no meal lies on a rock or the seabed.
     w.set_food(FoodConfig { count: 20, sink_speed: 0.0, ..FoodConfig::default() });
@@ -244,27 +246,27 @@ fn thirty_fishes_among_five_rocks_stay_out_of_them_and_rarely_touch_each_other()
         let a = i as f64 * 1.3;
         let p =
             DVec3::new(2.0 + (i % 6) as f64 * 3.2, 2.0 + (i / 6) as f64 * 3.5, 2.0 + (i % 4) as f64 * 1.8);
-        w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0));
+        w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0)).unwrap();
     }
     let seconds = 300.0;
     let mut touching_now = std::collections::BTreeSet::new();
     let (mut episodes, mut meals, mut intentions) = (0u64, 0u64, [0u64; 8]);
     let (mut wall, mut surface) = (0u64, 0u64);
-    let s = w.tank.size;
+    let s = w.model().tank.size;
     let near_wall =
         |x: &DVec3| x.x.min(x.y).min(x.z).min(s.x - x.x).min(s.y - x.y).min(s.z - x.z) < 0.02 * BL;
     for _ in 0..(seconds * 60.0) as usize {
         w.step();
-        meals += w.events.iter().filter(|e| matches!(e, WorldEvent::FoodEaten { .. })).count() as u64;
-        for m in &w.minds {
+        meals += w.events().iter().filter(|e| matches!(e, WorldEvent::FoodEaten { .. })).count() as u64;
+        for m in &w.state().minds {
             intentions[m.intention.code() as usize] += 1;
         }
         let coms: Vec<DVec3> = (0..n).map(|i| com(&w, i)).collect();
         for i in 0..n {
-            if w.fish[i].body.x.iter().any(|x| x.z > s.z - 0.02 * BL) {
+            if w.state().bodies[i].x.iter().any(|x| x.z > s.z - 0.02 * BL) {
                 surface += 1;
             }
-            wall += u64::from(w.fish[i].body.x.iter().any(near_wall));
+            wall += u64::from(w.state().bodies[i].x.iter().any(near_wall));
             for j in i + 1..n {
                 let t = coms[i].distance(coms[j]) < 1.5 * BL && touching(&w, i, j);
                 if t && touching_now.insert((i, j)) {
@@ -280,17 +282,18 @@ fn thirty_fishes_among_five_rocks_stay_out_of_them_and_rarely_touch_each_other()
     eprintln!(
         "{n} fishes, 5 rocks, {seconds} s: rock contacts {}, penetrations {}, wall touches {wall} ({surface} at the surface), \
          fish-fish contacts {episodes} ({per60:.3} per 60 fish-seconds), meals {meals}, intentions {intentions:?}",
-        w.health.rock_contacts, w.health.obstacle_penetrations
+        w.health().rock_contacts,
+        w.health().obstacle_penetrations
     );
-    assert_eq!(w.health.obstacle_penetrations, 0);
+    assert_eq!(w.health().obstacle_penetrations, 0);
     // Node-steps that contact resolution had to push out of a rock or the water's bounds: a
     // few brief grazes in a crowd (measured 68-149 rock and ~1,300 wall node-steps in 9,000
     // fish-seconds; eating at the surface touches it legitimately). Bounded to catch a
     // regression, not zero: see the single-fish rock test for "never touches".
     assert!(
-        (w.health.rock_contacts as f64) < 0.05 * fish_seconds,
+        (w.health().rock_contacts as f64) < 0.05 * fish_seconds,
         "{} rock contacts",
-        w.health.rock_contacts
+        w.health().rock_contacts
     );
     assert!(((wall - surface) as f64) < 0.5 * fish_seconds, "{} wall touches", wall - surface);
     assert!(per60 < 1.0, "{per60} fish-fish contacts per 60 fish-seconds");
@@ -305,23 +308,23 @@ fn a_fish_that_likes_darkness_spends_more_than_the_chance_share_of_time_in_shade
     let chance = 16.0 * 3.15 / (100.0 * 4.0 - 16.0 * 0.5);
     for seed in 0..3u64 {
         let tank = Tank { size: DVec3::new(10.0, 10.0, 4.0), ..Tank::default() };
-        let mut w = World::with_tank(vec![Species::default_species().with_length(BL)], tank, seed);
+        let mut w = World::with_tank(vec![Species::default_species().with_length(BL)], tank, seed).unwrap();
         // A flat 4 × 4 m rock near the surface: the only dark water (light 0.3 × open water;
         // the open water is brighter than 0.73 everywhere in a 4 m tank).
-        w.rocks.push(Rock::Box {
+        w.model_mut().rocks.push(Rock::Box {
             centre: DVec3::new(5.0, 5.0, 3.4),
             half: DVec3::new(2.0, 2.0, 0.25),
             yaw: 0.0,
         });
         w.enable_minds();
-        let mut m = w.species_minds[0].clone();
-        m.likes_light = LightHabit::Dark;
-        w.set_species_mind(0, m);
+        let mut m = w.species()[0].mind.clone();
+        m.habits.likes_light = LightHabit::Dark;
+        w.set_species_mind(0, m).unwrap();
         for i in 0..6 {
             let a = i as f64 * 1.1 + seed as f64;
             let p = DVec3::new(1.5 + i as f64 * 1.4, 1.5 + (i % 2) as f64 * 7.0, 1.5);
-            w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0));
-            w.minds[i].stomach = 1000.0; // sated for the whole run: only habits matter
+            let f = w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0)).unwrap();
+            w.mind_mut(f).unwrap().stomach = 1000.0; // sated for the whole run: only habits matter
         }
         let (mut shade, mut total) = (0u64, 0u64);
         let mut first = [f64::NAN; 6];
@@ -332,11 +335,11 @@ fn a_fish_that_likes_darkness_spends_more_than_the_chance_share_of_time_in_shade
                 total += 1;
                 let inside = (c.x - 5.0).abs() < 2.0 && (c.y - 5.0).abs() < 2.0 && c.z < 3.15;
                 if inside && first[i].is_nan() {
-                    first[i] = w.time;
+                    first[i] = w.time();
                 }
                 shade += u64::from(inside);
                 assert!(matches!(
-                    w.minds[i].intention,
+                    w.state().minds[i].intention,
                     Intention::Wander | Intention::Leave | Intention::Avoid
                 ));
             }
@@ -361,14 +364,14 @@ fn recordings_carry_each_fishs_intention_behavior_and_mental_state() {
     assert_eq!(header.codes.intentions, shoal::mind::INTENTION_CODES.map(String::from).to_vec());
     assert_eq!(header.codes.behaviors, shoal::behavior::BEHAVIOR_CODES.map(String::from).to_vec());
     // A scene's world is autonomous from the start.
-    assert!(w.autonomous);
+    assert!(w.autonomous());
     for _ in 0..30 {
         w.step();
     }
     let f = shoal::record::capture::frame(&w, &[]);
     assert!(!f.fishes.is_empty());
     for x in &f.fishes {
-        let m = &w.minds[x.id as usize];
+        let m = &w.state().minds[x.id as usize];
         assert_eq!(x.intention, m.intention.code());
         assert_eq!(x.behavior, m.behavior);
         assert!(x.intention > 0 && x.behavior > 0, "{x:?}");
@@ -386,16 +389,17 @@ fn a_hungry_fish_takes_the_bait_like_food_and_is_hooked() {
             HookAction::Wait { seconds: 60.0 },
             HookAction::Rise { speed: 0.2 },
         ];
-        w.set_hook(Hook::new(12.0, 10.0, w.tank.size.z, script));
+        let top = w.model().tank.size.z;
+        w.set_hook(Hook::new(12.0, 10.0, top, script), true);
         let a = 0.8 * seed as f64;
-        w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::new(a.cos(), a.sin(), 0.0));
+        w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::new(a.cos(), a.sin(), 0.0)).unwrap();
         let mut hooked = None;
         let mut bait_target = false;
         for _ in 0..60 * 60 {
             w.step();
-            bait_target |= w.minds[0].intention == Intention::Eat;
-            if w.events.iter().any(|e| matches!(e, WorldEvent::Hooked { .. })) {
-                hooked = Some(w.time);
+            bait_target |= w.state().minds[0].intention == Intention::Eat;
+            if w.events().iter().any(|e| matches!(e, WorldEvent::Hooked { .. })) {
+                hooked = Some(w.time());
                 break;
             }
         }
@@ -409,35 +413,34 @@ fn a_hungry_fish_takes_the_bait_like_food_and_is_hooked() {
 #[ignore]
 fn measure_stage_costs() {
     let sp = Species::default_species().with_length(BL);
-    let mut w = World::with_tank(vec![sp], Tank { size: DVec3::new(30.0, 30.0, 8.0), ..Tank::default() }, 3);
+    let mut w =
+        World::with_tank(vec![sp], Tank { size: DVec3::new(30.0, 30.0, 8.0), ..Tank::default() }, 3).unwrap();
     w.set_food(FoodConfig { count: 300, ..FoodConfig::default() });
     for i in 0..2000 {
         let a = i as f64 * 0.77;
         let p =
             DVec3::new(1.0 + (i % 40) as f64 * 0.7, 1.0 + (i / 40) as f64 * 0.55, 1.0 + (i % 7) as f64 * 0.9);
-        w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0));
+        w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0)).unwrap();
     }
     w.enable_minds();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     for _ in 0..60 {
         pool.install(|| w.step());
     }
-    w.stage_times = Default::default();
-    w.mind_stage_times = Default::default();
+    w.reset_stage_times();
     let t = std::time::Instant::now();
     for _ in 0..300 {
         pool.install(|| w.step());
     }
     let fs = 2000.0 * 300.0;
-    let s = w.stage_times;
-    let m = w.mind_stage_times;
+    let s = w.stage_times();
     eprintln!(
         "µs/fish-step: total {:.2} env {:.2} perceive {:.2} mind {:.2} behave {:.2} motor {:.2} forces {:.2} integrate {:.2} resolve {:.2}",
         t.elapsed().as_secs_f64() / fs * 1e6,
         s.environment / fs * 1e6,
         s.perceive / fs * 1e6,
-        m.mind / fs * 1e6,
-        m.behave / fs * 1e6,
+        s.mind / fs * 1e6,
+        s.behave / fs * 1e6,
         s.motor / fs * 1e6,
         s.forces / fs * 1e6,
         s.integrate / fs * 1e6,
@@ -448,7 +451,7 @@ fn measure_stage_costs() {
 /// Clusters of the live fishes of `w`: single linkage, fishes whose centres are within
 /// `link` metres in one cluster; the cluster sizes, largest first.
 fn clusters(w: &World, link: f64) -> Vec<usize> {
-    let idx: Vec<usize> = (0..w.fish.len()).filter(|&i| w.fish[i].alive).collect();
+    let idx: Vec<usize> = w.state().live().collect();
     let coms: Vec<DVec3> = idx.iter().map(|&i| com(w, i)).collect();
     let mut label: Vec<usize> = (0..coms.len()).collect();
     fn root(l: &mut [usize], mut i: usize) -> usize {
@@ -484,7 +487,7 @@ fn a_school_meeting_a_rock_splits_around_it_and_rejoins() {
     let mut split_and_rejoined = 0;
     for seed in 0..6u64 {
         let tank = Tank { size: DVec3::new(30.0, 30.0, 8.0), ..Tank::default() };
-        let mut w = World::with_tank(vec![named("prey", 0.2)], tank, seed);
+        let mut w = World::with_tank(vec![named("prey", 0.2)], tank, seed).unwrap();
         w.enable_minds();
         for i in 0..16u64 {
             let p = DVec3::new(
@@ -492,20 +495,21 @@ fn a_school_meeting_a_rock_splits_around_it_and_rejoins() {
                 13.0 + (i / 4) as f64 * 0.22,
                 4.0 + 0.04 * (i % 3) as f64,
             );
-            w.add_fish(0, p, DVec3::X);
-            w.minds[i as usize].stomach = 10.0;
+            let f = w.add_fish(0, p, DVec3::X).unwrap();
+            w.mind_mut(f).unwrap().stomach = 10.0;
         }
         // The school forms for 20 s; then a pillar of rock 1 m across rises 2 m ahead of it,
         // across its path.
         for _ in 0..20 * 60 {
             w.step();
         }
-        let n = w.fish.len() as f64;
-        let centre: DVec3 = (0..w.fish.len()).map(|i| com(&w, i)).sum::<DVec3>() / n;
-        let heading: DVec3 = (0..w.fish.len()).map(|i| heading_of(&w, i)).sum::<DVec3>();
+        let slots = w.state().fish.len();
+        let n = slots as f64;
+        let centre: DVec3 = (0..slots).map(|i| com(&w, i)).sum::<DVec3>() / n;
+        let heading: DVec3 = (0..slots).map(|i| heading_of(&w, i)).sum::<DVec3>();
         let heading = DVec3::new(heading.x, heading.y, 0.0).normalize();
         let at = centre + heading * 2.0;
-        w.rocks.push(Rock::Capsule {
+        w.model_mut().rocks.push(Rock::Capsule {
             a: DVec3::new(at.x, at.y, 0.0),
             b: DVec3::new(at.x, at.y, 7.0),
             radius: 0.5,
@@ -524,9 +528,10 @@ fn a_school_meeting_a_rock_splits_around_it_and_rejoins() {
         let rejoined = seq.last() == Some(&1);
         eprintln!(
             "seed {seed}: groups over time {seq:?}; rock contacts {} (node-steps), penetrations {}",
-            w.health.rock_contacts, w.health.obstacle_penetrations
+            w.health().rock_contacts,
+            w.health().obstacle_penetrations
         );
-        assert_eq!(w.health.obstacle_penetrations, 0, "seed {seed}");
+        assert_eq!(w.health().obstacle_penetrations, 0, "seed {seed}");
         assert!(rejoined, "seed {seed}: the school did not end as one group: {seq:?}");
         split_and_rejoined += usize::from(split && rejoined && seq[0] == 1);
     }
@@ -545,27 +550,28 @@ fn go_fish_a_fish_bites_the_bait_and_is_dragged_to_the_surface() {
         let mut w = scene_world("go-fish.toml", seed);
         let mut hooked_at = None;
         let mut worst_gap: f64 = 0.0;
-        while w.time < 150.0 && !w.hook.as_ref().unwrap().finished() {
+        while w.time() < 150.0 && !w.state().hook.as_ref().unwrap().finished() {
             w.step();
-            if hooked_at.is_none() && w.events.iter().any(|e| matches!(e, WorldEvent::Hooked { .. })) {
-                hooked_at = Some(w.time);
+            if hooked_at.is_none() && w.events().iter().any(|e| matches!(e, WorldEvent::Hooked { .. })) {
+                hooked_at = Some(w.time());
             }
-            let h = w.hook.as_ref().unwrap();
+            let h = w.state().hook.as_ref().unwrap();
             if let Some(id) = h.hooked {
-                worst_gap = worst_gap.max(w.get(id).unwrap().body.x[SNOUT].distance(h.pos));
+                worst_gap = worst_gap.max(w.fish(id).unwrap().nodes()[SNOUT].distance(h.pos));
             }
         }
-        let h = w.hook.as_ref().unwrap();
-        let id = h.hooked.unwrap_or_else(|| panic!("seed {seed}: no fish took the bait in {:.0} s", w.time));
-        let f = w.get(id).unwrap();
-        let bl = w.species[f.species].body.length;
-        let below = w.tank.depth() - com(&w, id.index as usize).z;
+        let h = w.state().hook.as_ref().unwrap();
+        let id =
+            h.hooked.unwrap_or_else(|| panic!("seed {seed}: no fish took the bait in {:.0} s", w.time()));
+        let f = w.fish(id).unwrap();
+        let bl = f.length();
+        let below = w.model().tank.depth() - com(&w, id.index as usize).z;
         eprintln!(
             "seed {seed}: hooked at {:.1} s; line up at {:.1} s; the catch {below:.2} m below the surface, mouth at most {worst_gap:.3} m from the hook",
             hooked_at.unwrap(),
-            w.time
+            w.time()
         );
-        assert!(h.finished(), "seed {seed}: the line has not risen by {:.0} s", w.time);
+        assert!(h.finished(), "seed {seed}: the line has not risen by {:.0} s", w.time());
         assert!(below < 1.5 * bl, "seed {seed}: the catch is {below:.2} m below the surface");
         assert!(worst_gap < 0.5 * bl, "seed {seed}: the mouth strayed {worst_gap:.3} m from the hook");
     }

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{add_twelve, com, heading_of, named, place, scene_world};
+use common::{add_twelve, com, edit_state, heading_of, id, named, place, scene_world};
 use glam::DVec3;
 use shoal::mind::Intention;
 use shoal::world::water::Tank;
@@ -17,7 +17,9 @@ fn predator_scene(seed: u64) -> World {
 }
 
 fn predator_of(w: &World) -> usize {
-    (0..w.fish.len()).find(|&i| w.species[w.fish[i].species].name == "predator").expect("a predator")
+    (0..w.state().fish.len())
+        .find(|&i| w.species()[w.state().fish[i].species].name == "predator")
+        .expect("a predator")
 }
 
 /// A still predator with its mouth held open and a still prey (both minds off), broadside,
@@ -25,27 +27,30 @@ fn predator_of(w: &World) -> usize {
 /// time the prey is swallowed, within 3 s.
 fn suck_in(gap: f64) -> Option<f64> {
     let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
-    let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, 0);
+    let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, 0).unwrap();
     w.enable_minds();
-    w.add_fish(1, DVec3::new(10.0, 10.0, 5.0), DVec3::X);
-    w.add_fish(0, DVec3::new(5.0, 5.0, 5.0), DVec3::Y);
-    let mouth = w.fish[0].body.x[0];
+    w.add_fish(1, DVec3::new(10.0, 10.0, 5.0), DVec3::X).unwrap();
+    w.add_fish(0, DVec3::new(5.0, 5.0, 5.0), DVec3::Y).unwrap();
+    let mouth = w.state().bodies[0].x[0];
     let at = if gap >= 0.0 { mouth + DVec3::X * gap } else { com(&w, 0) - DVec3::X * (0.3 - gap) };
     place(&mut w, 1, at, DVec3::Y);
-    for m in w.minds.iter_mut() {
-        m.enabled = false;
-    }
-    w.fish[0].mouth_open = true;
-    let before = w.fish[0].body.x;
+    edit_state(&mut w, |_, s| {
+        for m in s.minds.iter_mut() {
+            m.enabled = false;
+        }
+        s.fish[0].mouth_open = true;
+    });
+    let before = w.state().bodies[0].x;
     for _ in 0..3 * 60 {
         w.step();
-        if w.events.iter().any(|e| matches!(e, WorldEvent::PreyEaten { .. })) {
-            assert!(!w.fish[1].alive, "the swallowed prey is removed");
+        if w.events().iter().any(|e| matches!(e, WorldEvent::PreyEaten { .. })) {
+            assert!(!w.state().fish[1].alive, "the swallowed prey is removed");
             // Nothing pulled the predator: its body lies where it lay (it neither swims nor
             // is drawn to the prey; the water barely stirs it).
-            let moved = w.fish[0].body.x.iter().zip(&before).map(|(a, b)| a.distance(*b)).fold(0.0, f64::max);
+            let moved =
+                w.state().bodies[0].x.iter().zip(&before).map(|(a, b)| a.distance(*b)).fold(0.0, f64::max);
             assert!(moved < 0.01, "the predator moved {moved:.3} m");
-            return Some(w.time);
+            return Some(w.time());
         }
     }
     None
@@ -69,25 +74,25 @@ fn a_predator_among_six_prey_and_rocks_eats_three_in_180_s_and_rests_while_satia
     for seed in 1..=3u64 {
         let mut w = predator_scene(seed);
         let p = predator_of(&w);
-        let pid = w.id(p);
-        let r = w.species_minds[w.fish[p].species].constants.r;
+        let pid = id(&w, p);
+        let r = w.species()[w.state().fish[p].species].mind.constants.r;
         let mut eaten = Vec::new();
         let (mut satiated, mut satiated_since, mut rests) = (false, 0.0, Vec::new());
         for _ in 0..180 * 60 {
             w.step();
-            let meal = w.events.iter().any(|e| matches!(e, WorldEvent::PreyEaten { .. }));
-            for e in &w.events {
+            let meal = w.events().iter().any(|e| matches!(e, WorldEvent::PreyEaten { .. }));
+            for e in w.events() {
                 if let WorldEvent::PreyEaten { predator, prey } = *e {
                     assert_eq!(predator, pid, "seed {seed}: only the predator eats");
-                    assert!(!w.fish[prey.index as usize].alive, "seed {seed}: the prey is removed");
-                    assert!(!satiated, "seed {seed}: a prey eaten at {:.1} s while satiated", w.time);
-                    eaten.push(w.time);
+                    assert!(!w.state().fish[prey.index as usize].alive, "seed {seed}: the prey is removed");
+                    assert!(!satiated, "seed {seed}: a prey eaten at {:.1} s while satiated", w.time());
+                    eaten.push(w.time());
                 }
             }
-            let m = &w.minds[p];
+            let m = &w.state().minds[p];
             if m.hunger < r {
                 if !satiated {
-                    satiated_since = w.time;
+                    satiated_since = w.time();
                 }
                 satiated = true;
                 // Satiated: the predator no longer hunts (the step of the meal itself chose
@@ -97,17 +102,17 @@ fn a_predator_among_six_prey_and_rocks_eats_three_in_180_s_and_rests_while_satia
                         matches!(m.intention, Intention::Wander | Intention::Avoid),
                         "seed {seed}: {:?} at {:.1} s with H = {:.2}",
                         m.intention,
-                        w.time,
+                        w.time(),
                         m.hunger
                     );
-                    assert!(!w.fish[p].mouth_open, "seed {seed}");
+                    assert!(!w.state().fish[p].mouth_open, "seed {seed}");
                 }
             } else if satiated {
                 satiated = false;
-                rests.push(w.time - satiated_since);
+                rests.push(w.time() - satiated_since);
             }
         }
-        let alive = w.fish.iter().filter(|f| f.alive).count();
+        let alive = w.state().fish.iter().filter(|f| f.alive).count();
         assert_eq!(alive, 7 - eaten.len(), "seed {seed}");
         let times: Vec<String> = eaten.iter().map(|t| format!("{t:.1}")).collect();
         let rests: Vec<String> = rests.iter().map(|t| format!("{t:.1}")).collect();
@@ -129,18 +134,21 @@ fn predation_steps_identically_on_any_thread_count() {
         let mut eaten = 0;
         for _ in 0..22 * 60 {
             pool.install(|| w.step());
-            eaten += w.events.iter().filter(|e| matches!(e, WorldEvent::PreyEaten { .. })).count();
+            eaten += w.events().iter().filter(|e| matches!(e, WorldEvent::PreyEaten { .. })).count();
         }
         (w, eaten)
     };
     let ((a, ea), (b, eb)) = (run(1), run(2));
     assert!(ea >= 1, "a prey is eaten in the run");
     assert_eq!(ea, eb);
-    for (x, y) in a.fish.iter().zip(&b.fish) {
+    let (sa, sb) = (a.state(), b.state());
+    for (x, y) in sa.fish.iter().zip(&sb.fish) {
         assert_eq!(x.alive, y.alive);
-        assert_eq!(x.body, y.body);
     }
-    assert_eq!(a.minds, b.minds);
+    for (x, y) in sa.bodies.iter().zip(&sb.bodies) {
+        assert_eq!(x, y);
+    }
+    assert_eq!(sa.minds, sb.minds);
 }
 
 /// One escape trial: a prey cruising (wandering) for 6 s, then a predator (held still, its
@@ -149,13 +157,13 @@ fn predation_steps_identically_on_any_thread_count() {
 /// distances between their centres when it does and 5 s later.
 fn escape_trial(seed: u64, bearing_deg: f64) -> Option<(f64, f64)> {
     let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
-    let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, seed);
+    let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, seed).unwrap();
     w.enable_minds();
     let a = seed as f64 * 0.63;
-    w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::new(a.cos(), a.sin(), 0.0));
-    w.add_fish(1, DVec3::new(2.0, 2.0, 5.0), DVec3::X);
-    w.minds[1].enabled = false;
-    w.minds[0].stomach = 10.0;
+    let prey = w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::new(a.cos(), a.sin(), 0.0)).unwrap();
+    let predator = w.add_fish(1, DVec3::new(2.0, 2.0, 5.0), DVec3::X).unwrap();
+    w.mind_mut(predator).unwrap().enabled = false;
+    w.mind_mut(prey).unwrap().stomach = 10.0;
     for _ in 0..6 * 60 {
         w.step();
     }
@@ -167,13 +175,14 @@ fn escape_trial(seed: u64, bearing_deg: f64) -> Option<(f64, f64)> {
     place(&mut w, 1, at, -dir);
     w.step();
     w.step();
-    if w.minds[0].fear == 0.0 {
+    let m = &w.state().minds[0];
+    if m.fear == 0.0 {
         return None;
     }
-    assert_eq!(w.minds[0].intention, Intention::Escape, "seed {seed}, bearing {bearing_deg}");
+    assert_eq!(m.intention, Intention::Escape, "seed {seed}, bearing {bearing_deg}");
     // F ≥ f₁ = 0.5: escape, not school (less than 1/1.2 when only the far end of the predator's
     // body is in view).
-    assert!(w.minds[0].fear >= 0.5, "F = {}", w.minds[0].fear);
+    assert!(m.fear >= 0.5, "F = {}", m.fear);
     let d0 = com(&w, 0).distance(com(&w, 1));
     for _ in 0..5 * 60 {
         w.step();
@@ -215,14 +224,16 @@ fn prey_that_sees_a_predator_at_any_bearing_gains_distance_from_it_in_5_s() {
 
 /// Polarization (length of the mean unit heading) of the live fishes of species 0.
 fn polarization(w: &World) -> f64 {
-    let live: Vec<usize> = (0..w.fish.len()).filter(|&i| w.fish[i].alive && w.fish[i].species == 0).collect();
+    let st = w.state();
+    let live: Vec<usize> = st.live().filter(|&i| st.fish[i].species == 0).collect();
     let h: DVec3 = live.iter().map(|&i| heading_of(w, i)).sum();
     h.length() / live.len() as f64
 }
 
 /// Centre of the live fishes of species 0.
 fn school_centre(w: &World) -> DVec3 {
-    let live: Vec<usize> = (0..w.fish.len()).filter(|&i| w.fish[i].alive && w.fish[i].species == 0).collect();
+    let st = w.state();
+    let live: Vec<usize> = st.live().filter(|&i| st.fish[i].species == 0).collect();
     live.iter().map(|&i| com(w, i)).sum::<DVec3>() / live.len() as f64
 }
 
@@ -232,7 +243,7 @@ fn school_centre(w: &World) -> DVec3 {
 /// the number of such samples.
 fn scatter_run(seed: u64) -> (f64, f64, usize) {
     let tank = Tank { size: DVec3::new(30.0, 30.0, 10.0), ..Tank::default() };
-    let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, seed);
+    let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, seed).unwrap();
     w.enable_minds();
     add_twelve(&mut w, DVec3::new(14.0, 14.0, 5.0), seed);
     let (mut before, mut n_before) = (0.0, 0);
@@ -247,8 +258,8 @@ fn scatter_run(seed: u64) -> (f64, f64, usize) {
     let h: DVec3 = (0..12).map(|i| heading_of(&w, i)).sum::<DVec3>();
     let h = DVec3::new(h.x, h.y, 0.0).normalize_or_zero();
     let h = if h == DVec3::ZERO { DVec3::X } else { h };
-    let at = (c + DVec3::Z.cross(h) * 5.0).clamp(DVec3::splat(1.0), w.tank.size - DVec3::splat(1.0));
-    let predator = w.add_fish(1, at, (c - at).normalize());
+    let at = (c + DVec3::Z.cross(h) * 5.0).clamp(DVec3::splat(1.0), w.model().tank.size - DVec3::splat(1.0));
+    let predator = w.add_fish(1, at, (c - at).normalize()).unwrap();
     let p = predator.index as usize;
     let (mut during, mut n_during) = (0.0, 0);
     for k in 0..30 * 60 {
@@ -286,11 +297,11 @@ fn measure_predation_over_seeds() {
         for _ in 0..180 * 60 {
             w.step();
             eaten.extend(
-                w.events.iter().filter(|e| matches!(e, WorldEvent::PreyEaten { .. })).map(|_| w.time),
+                w.events().iter().filter(|e| matches!(e, WorldEvent::PreyEaten { .. })).map(|_| w.time()),
             );
         }
         let times: Vec<String> = eaten.iter().map(|t| format!("{t:.1}")).collect();
-        eprintln!("seed {seed}: {} prey, at {} s; {:?}", eaten.len(), times.join(", "), w.health);
+        eprintln!("seed {seed}: {} prey, at {} s; {:?}", eaten.len(), times.join(", "), w.health());
         third.push(eaten.get(2).copied());
     }
     eprintln!("third prey by 180 s in {} of 8 seeds", third.iter().flatten().count());

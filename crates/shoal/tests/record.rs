@@ -1,80 +1,17 @@
 //! The `.shoal` recording format (`docs/recording.md`): round trip within the stated
-//! quantization, size per fish, cut-off files, corrupt files, random bytes, and the run
-//! summary and trajectory hash on frames with known answers.
+//! quantization, size per fish, cut-off files, corrupt files and random bytes. (The run
+//! summary and the trajectory hash are `tests/summary.rs`.)
 
 use std::io::Cursor;
 
 use proptest::prelude::*;
+
+mod record_support;
+use record_support::{fish_shape, frames, Rng};
 use shoal::record::{
-    courtship, read_all, summary, trajectory_hash, CodeNames, Event, FishFrame, FoodFrame, Frame, Header,
-    HookFrame, PlantFrame, RecordError, RecordingReader, RecordingWriter, SchoolingSpecies,
-    SpeciesAppearance, TrajectoryHasher, FISH_NODES, FORMAT_VERSION, MAGIC,
+    read_all, CodeNames, FishFrame, Frame, Header, RecordError, RecordingReader, RecordingWriter,
+    SpeciesAppearance, FISH_NODES, FORMAT_VERSION, MAGIC,
 };
-
-/// splitmix64: a tiny deterministic generator, so the test frames are the same every run.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [lo, hi).
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn unit_vector(&mut self) -> [f64; 3] {
-        loop {
-            let v = [self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0)];
-            let n = norm(v);
-            if n > 0.1 && n <= 1.0 {
-                return v.map(|c| c / n);
-            }
-        }
-    }
-}
-
-fn norm(v: [f64; 3]) -> f64 {
-    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-
-/// A fish of length `len` (m) with its snout at `snout`, facing `fwd`, bent sideways by
-/// `bend` (body lengths of tail displacement): the body geometry of DESIGN §3 (rings at 0.15,
-/// 0.35, 0.60, 0.82, 0.88 body lengths, fin tips at 1.0 ± 0.12).
-fn fish_shape(snout: [f64; 3], fwd: [f64; 3], len: f64, bend: f64) -> [[f32; 3]; FISH_NODES] {
-    let world_up = if fwd[2].abs() < 0.9 { [0.0, 0.0, 1.0] } else { [1.0, 0.0, 0.0] };
-    let left = cross(world_up, fwd).map(|c| c / norm(cross(world_up, fwd)));
-    let up = cross(fwd, left);
-    let rings = [
-        (0.15, 0.08, 0.05),
-        (0.35, 0.11, 0.07),
-        (0.60, 0.08, 0.05),
-        (0.82, 0.035, 0.025),
-        (0.88, 0.03, 0.02),
-    ];
-    let at = |axial: f64, dl: f64, du: f64| -> [f32; 3] {
-        let side = dl + bend * axial * axial;
-        [0, 1, 2].map(|c| (snout[c] + len * (-axial * fwd[c] + side * left[c] + du * up[c])) as f32)
-    };
-    let mut nodes = [[0.0f32; 3]; FISH_NODES];
-    nodes[0] = at(0.0, 0.0, 0.0);
-    for (r, &(a, hh, hw)) in rings.iter().enumerate() {
-        // Corners: top-left, top-right, bottom-right, bottom-left (the fish's own left).
-        for (k, (sl, su)) in [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)].into_iter().enumerate() {
-            nodes[1 + 4 * r + k] = at(a, sl * hw, su * hh);
-        }
-    }
-    nodes[21] = at(1.0, 0.0, 0.12);
-    nodes[22] = at(1.0, 0.0, -0.12);
-    nodes
-}
 
 fn header(species: usize) -> Header {
     Header {
@@ -99,68 +36,6 @@ fn header(species: usize) -> Header {
     }
 }
 
-/// A realistic frame: `n` fishes of 0.1–1.5 m anywhere in a 100 m world, with some respawned
-/// (generation > 0), two species, plants, food, the hook and one event of every kind.
-fn frame(rng: &mut Rng, step: u64, n: usize) -> Frame {
-    let fishes = (0..n as u32)
-        .map(|id| FishFrame {
-            id,
-            generation: if id % 17 == 3 { 2 } else { 0 },
-            species: if id < n as u32 / 2 { 0 } else { 1 },
-            nodes: fish_shape(
-                [rng.range(-50.0, 50.0), rng.range(-15.0, 15.0), rng.range(-50.0, 50.0)],
-                rng.unit_vector(),
-                rng.range(0.1, 1.5),
-                rng.range(-0.3, 0.3),
-            ),
-            intention: (id % 7) as u8,
-            behavior: (id % 8) as u8,
-            motor: (id % 3) as u8,
-            hunger: rng.range(0.0, 1.0) as f32,
-            libido: rng.range(0.0, 1.0) as f32,
-            fear: rng.range(0.0, 1.0) as f32,
-        })
-        .collect();
-    let plants = (0..3)
-        .map(|id| PlantFrame {
-            id,
-            // A long plant, a one-node sprout and an empty one: the edge cases of a node block.
-            nodes: (0..[8, 1, 0][id as usize])
-                .map(|k| [id as f32, k as f32 * 0.25 + rng.range(0.0, 0.01) as f32, -20.0])
-                .collect(),
-        })
-        .collect();
-    let food = (0..5)
-        .map(|id| FoodFrame {
-            id: id * 3,
-            pos: [rng.range(-50.0, 50.0) as f32, 1.0, rng.range(-1.0, 1.0) as f32],
-        })
-        .collect();
-    Frame {
-        step,
-        time: step as f64 / 60.0,
-        fishes,
-        plants,
-        food,
-        hook: Some(HookFrame {
-            line_top: [1.0, 15.0, 2.0],
-            hook: [1.0, 3.5, 2.0],
-            hooked_fish: if step & 1 == 0 { Some(7) } else { None },
-        }),
-        events: vec![
-            Event::FoodEaten { fish: 1, food: 3 },
-            Event::PreyEaten { predator: 30, prey: 2 },
-            Event::Hooked { fish: 7 },
-            Event::IntentionChanged { fish: 4, from: 0, to: 1 },
-            Event::CourtshipStage { fish: 5, stage: courtship::CIRCLING },
-            Event::Mated { male: 5, female: 6 },
-            Event::NonfiniteReset { fish: 9 },
-            Event::ObstaclePenetration { fish: 10 },
-            Event::FishInterpenetration { a: 11, b: u32::MAX },
-        ],
-    }
-}
-
 /// Writes a recording; returns the bytes and the end offset of each frame record.
 fn write(header: &Header, frames: &[Frame]) -> (Vec<u8>, Vec<u64>) {
     let mut w = RecordingWriter::new(Vec::new(), header).unwrap();
@@ -172,11 +47,6 @@ fn write(header: &Header, frames: &[Frame]) -> (Vec<u8>, Vec<u64>) {
     let bytes = w.finish().unwrap();
     assert_eq!(bytes.len() as u64, *ends.last().unwrap_or(&(bytes.len() as u64)));
     (bytes, ends)
-}
-
-fn frames(n_frames: u64, n_fish: usize) -> Vec<Frame> {
-    let mut rng = Rng(42);
-    (0..n_frames).map(|s| frame(&mut rng, s, n_fish)).collect()
 }
 
 /// The documented bound on one reconstructed node coordinate: half the block's step, which is
@@ -615,140 +485,4 @@ proptest! {
         b[at] ^= x;
         prop_assert!(read_everything(&b).is_err(), "a change at byte {} went unnoticed", at);
     }
-}
-
-// --- run summary and trajectory hash -------------------------------------------------------
-
-fn fish_at(id: u32, species: u16, snout: [f64; 3], fwd: [f64; 3], len: f64) -> FishFrame {
-    FishFrame {
-        id,
-        generation: 0,
-        species,
-        nodes: fish_shape(snout, fwd, len, 0.0),
-        intention: 0,
-        behavior: 0,
-        motor: 0,
-        hunger: 0.0,
-        libido: 0.0,
-        fear: 0.0,
-    }
-}
-
-#[test]
-fn aligned_school_on_a_grid_has_polarization_one_and_the_grid_spacing() {
-    // 4 × 4 fishes of 0.3 m, 0.45 m apart (1.5 body lengths), all facing +x; species 1 is
-    // a predator far away, facing the other way, which must not count.
-    let (len, gap) = (0.3, 0.45);
-    let school: Vec<FishFrame> = (0..16)
-        .map(|i| fish_at(i, 0, [(i % 4) as f64 * gap, 0.0, (i / 4) as f64 * gap], [1.0, 0.0, 0.0], len))
-        .chain([fish_at(16, 1, [20.0, 0.0, 0.0], [-1.0, 0.0, 0.0], 1.0)])
-        .collect();
-    let f = Frame { fishes: school, ..Default::default() };
-    let s = summary(&[f.clone(), f], &[SchoolingSpecies { species: 0, body_length: len }]);
-    assert!((s.school.polarization_mean - 1.0).abs() < 1e-6, "{:?}", s.school);
-    assert!((s.school.nn_distance_bl_mean - gap / len).abs() < 1e-6, "{:?}", s.school);
-    assert_eq!((s.school.frames, s.school.fish_mean), (1, 16.0), "second half of two frames is one");
-}
-
-#[test]
-fn opposed_headings_cancel_and_only_the_second_half_counts() {
-    let len = 0.3;
-    let line = |dir_of: &dyn Fn(u32) -> [f64; 3]| Frame {
-        fishes: (0..10).map(|i| fish_at(i, 2, [i as f64, 0.0, 0.0], dir_of(i), len)).collect(),
-        ..Default::default()
-    };
-    let opposed = line(&|i| if i % 2 == 0 { [0.0, 0.0, 1.0] } else { [0.0, 0.0, -1.0] });
-    let aligned = line(&|_| [0.0, 1.0, 0.0]);
-    let sp = [SchoolingSpecies { species: 2, body_length: len }];
-
-    let s = summary(&[opposed.clone(), opposed.clone()], &sp);
-    assert!(s.school.polarization_mean < 1e-6, "{:?}", s.school);
-    // Centres 1 m apart along x: the aligned line's neighbour distance.
-    let s = summary(std::slice::from_ref(&aligned), &sp);
-    assert!((s.school.nn_distance_bl_mean - 1.0 / len).abs() < 1e-5, "{:?}", s.school);
-
-    // Three frames of disorder, then three aligned: only the aligned half is measured.
-    let run = [&opposed, &opposed, &opposed, &aligned, &aligned, &aligned];
-    let s = summary(run, &sp);
-    assert!((s.school.polarization_mean - 1.0).abs() < 1e-6, "{:?}", s.school);
-    assert_eq!(s.school.frames, 3);
-
-    // Half of one frame of each kind: the mean over frames.
-    let s = summary([&opposed, &aligned, &opposed, &aligned], &sp);
-    assert!((s.school.polarization_mean - 0.5).abs() < 1e-6, "{:?}", s.school);
-
-    // No schooling species, or fewer than two of its fishes: nothing measured.
-    let s = summary(run, &[]);
-    assert_eq!((s.school.frames, s.school.polarization_mean), (0, 0.0));
-}
-
-#[test]
-fn summary_counts_events_and_health() {
-    let mut rng = Rng(1);
-    let mut fs = frames(3, 2);
-    fs.push(frame(&mut rng, 3, 0));
-    fs[1].events.push(Event::CourtshipStage { fish: 1, stage: courtship::LOOPING });
-    fs[1].events.push(Event::CourtshipStage { fish: 1, stage: courtship::NUZZLING });
-    fs[2].events.push(Event::CourtshipStage { fish: 1, stage: courtship::NONE });
-    let s = summary(&fs, &[]);
-    let e = s.events;
-    // Every frame holds one event of each kind, one of them a circling stage.
-    assert_eq!((e.food_eaten, e.prey_eaten, e.hooked, e.matings), (4, 4, 4, 4));
-    let c = e.courtship_stages;
-    assert_eq!((c.looping, c.circling, c.ascending, c.nuzzling), (1, 4, 0, 1));
-    let h = s.health;
-    assert_eq!((h.nonfinite_resets, h.obstacle_penetrations, h.fish_interpenetrations), (4, 4, 4));
-    // The JSON field names of the run summary (issue 5, item 9).
-    let json = serde_json::to_value(s).unwrap();
-    for key in ["food_eaten", "prey_eaten", "hooked", "matings", "courtship_stages"] {
-        assert!(json["events"].get(key).is_some(), "events.{key}");
-    }
-    for key in ["looping", "circling", "ascending", "nuzzling"] {
-        assert!(json["events"]["courtship_stages"].get(key).is_some(), "{key}");
-    }
-    assert!(
-        json["school"].get("polarization_mean").is_some()
-            && json["school"].get("nn_distance_bl_mean").is_some()
-    );
-    for key in ["nonfinite_resets", "obstacle_penetrations", "fish_interpenetrations"] {
-        assert!(json["health"].get(key).is_some(), "health.{key}");
-    }
-}
-
-#[test]
-fn trajectory_hash_is_fnv1a_over_the_documented_byte_stream() {
-    let steps: Vec<Vec<Vec<[f64; 3]>>> =
-        (0..3).map(|s| (0..2).map(|f| vec![[s as f64, f as f64, 0.5]; FISH_NODES]).collect()).collect();
-    // An independent FNV-1a 64 over: per step, the step as u64 LE, then every x, y, z as f64 LE.
-    let mut stream = Vec::new();
-    for (s, fishes) in steps.iter().enumerate() {
-        stream.extend_from_slice(&(s as u64).to_le_bytes());
-        for p in fishes.iter().flatten().flatten() {
-            stream.extend_from_slice(&p.to_le_bytes());
-        }
-    }
-    let mut h: u64 = 0xcbf29ce484222325;
-    for b in stream {
-        h = (h ^ b as u64).wrapping_mul(0x100000001b3);
-    }
-    let hex = trajectory_hash(&steps);
-    assert_eq!(hex, format!("{h:016x}"));
-    assert_eq!(hex.len(), 16);
-
-    let mut incremental = TrajectoryHasher::new();
-    for (s, fishes) in steps.iter().enumerate() {
-        incremental.begin_step(s as u64);
-        for nodes in fishes {
-            incremental.add_fish(nodes);
-        }
-    }
-    assert_eq!(incremental.hex(), hex);
-
-    // One bit of one coordinate changes the hash; so does the sign of zero.
-    let mut other = steps.clone();
-    other[2][1][22][2] = f64::from_bits(0.5f64.to_bits() ^ 1);
-    assert_ne!(trajectory_hash(&other), hex);
-    let mut zero = steps.clone();
-    zero[0][0][0][0] = -0.0;
-    assert_ne!(trajectory_hash(&zero), hex);
 }

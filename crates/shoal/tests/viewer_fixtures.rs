@@ -17,6 +17,7 @@ use shoal::record::{
     PlantFrame, FISH_NODES,
 };
 use shoal::scene;
+use shoal::world::Command;
 
 /// A small world with everything the viewer draws: three species, rocks of each shape,
 /// plants, food and a hook.
@@ -307,14 +308,15 @@ fn fixtures() -> Vec<(String, Vec<u8>)> {
     add_frame("world-step0", &capture::frame(&world, &[]));
     // The stepped frame is of swimming bodies driven by their swim controllers, with the
     // minds off: it changes with the physics, not with every tuning of the minds.
-    world.autonomous = false;
-    for (i, f) in world.fish.iter_mut().enumerate() {
-        f.motor.speed = [0.9, 0.5, 0.0][i % 3];
+    world.set_autonomous(false);
+    let ids: Vec<_> = world.ids().collect();
+    for (i, id) in ids.into_iter().enumerate() {
+        world.command(id, Command::Swim { speed: [0.9, 0.5, 0.0][i % 3] }).unwrap();
     }
     let mut events = Vec::new();
     for _ in 0..30 {
         world.step();
-        events.extend_from_slice(&world.events);
+        events.extend_from_slice(world.events());
     }
     let stepped = capture::frame(&world, &events);
     assert_eq!(stepped.fishes.len(), 6);

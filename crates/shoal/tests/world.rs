@@ -13,7 +13,7 @@ use shoal::world::hook::{Hook, HookAction};
 use shoal::world::obstacles::Rock;
 use shoal::world::plants::{PlantConfig, STEM_NODES};
 use shoal::world::water::Tank;
-use shoal::world::{FishId, Species, World};
+use shoal::world::{Command, FishId, Species, World};
 
 const BL: f64 = 0.3;
 
@@ -23,27 +23,28 @@ fn species() -> Species {
 
 fn tank_world() -> World {
     World::with_tank(vec![species()], Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() }, 7)
+        .unwrap()
 }
 
 /// A fish at `pos` heading +x, and whether a second fish placed at `angle_deg` from that
 /// heading at `dist` metres is seen by the first.
 fn seen_at(angle_deg: f64, dist: f64, rocks: Vec<Rock>) -> bool {
     let mut w = tank_world();
-    w.rocks = rocks;
-    let me = w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::X);
-    let eye = w.get(me).unwrap().body.x[SNOUT];
+    w.model_mut().rocks = rocks;
+    let me = w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::X).unwrap();
+    let eye = w.fish(me).unwrap().body().x[SNOUT];
     let a = angle_deg.to_radians();
     // Place the other fish so that its centre of mass is at the given angle and distance.
     let target = eye + DVec3::new(a.cos(), a.sin(), 0.0) * dist;
-    let other = w.add_fish(0, target, DVec3::Y);
-    let com = BodyFrame::of(&w.species[0].body, &w.get(other).unwrap().body).com;
+    let other = w.add_fish(0, target, DVec3::Y).unwrap();
+    let com = BodyFrame::of(&w.species()[0].body, &w.fish(other).unwrap().body()).com;
     let shift = target - com;
-    for x in w.fish[other.index as usize].body.x.iter_mut() {
-        *x += shift;
-    }
-    w.fish[other.index as usize].last_com = target;
+    w.translate_fish(other, shift).unwrap();
     w.step();
-    w.senses[me.index as usize].percepts.iter().any(|p| p.kind == PerceptKind::Fish && p.index == other.index)
+    w.state().senses[me.index as usize]
+        .percepts
+        .iter()
+        .any(|p| p.kind == PerceptKind::Fish && p.index == other.index)
 }
 
 #[test]
@@ -76,22 +77,26 @@ fn a_fish_wholly_behind_a_rock_is_not_seen_and_a_partly_hidden_one_is() {
 #[test]
 fn temperature_is_read_at_the_body_centre_and_light_is_lower_in_shade() {
     let mut w = tank_world();
-    w.temperature.vents.push(Vent { position: DVec3::new(4.0, 4.0, 1.0), radius: 1.5, extra: 6.0 });
+    w.model_mut().temperature.vents.push(Vent {
+        position: DVec3::new(4.0, 4.0, 1.0),
+        radius: 1.5,
+        extra: 6.0,
+    });
     // A rock roof over (15, 15).
-    w.rocks.push(Rock::Box {
+    w.model_mut().rocks.push(Rock::Box {
         centre: DVec3::new(15.0, 15.0, 4.0),
         half: DVec3::new(1.5, 1.5, 0.3),
         yaw: 0.0,
     });
-    let warm = w.add_fish(0, DVec3::new(4.0, 4.0, 1.2), DVec3::X);
-    let open = w.add_fish(0, DVec3::new(8.0, 15.0, 2.0), DVec3::X);
-    let shaded = w.add_fish(0, DVec3::new(15.0, 15.0, 2.0), DVec3::X);
+    let warm = w.add_fish(0, DVec3::new(4.0, 4.0, 1.2), DVec3::X).unwrap();
+    let open = w.add_fish(0, DVec3::new(8.0, 15.0, 2.0), DVec3::X).unwrap();
+    let shaded = w.add_fish(0, DVec3::new(15.0, 15.0, 2.0), DVec3::X).unwrap();
     w.step();
     for id in [warm, open, shaded] {
-        let f = w.get(id).unwrap();
-        let com = BodyFrame::of(&w.species[0].body, &f.body).com;
-        let expect = w.temperature.at(com, w.tank.depth());
-        let sensed = &w.senses[id.index as usize];
+        let f = w.fish(id).unwrap();
+        let com = BodyFrame::of(&w.species()[0].body, &f.body()).com;
+        let expect = w.model().temperature.at(com, w.model().tank.depth());
+        let sensed = &w.state().senses[id.index as usize];
         assert!(
             (sensed.temperature - expect).abs() < 1e-12,
             "sensor {} field {}",
@@ -99,7 +104,7 @@ fn temperature_is_read_at_the_body_centre_and_light_is_lower_in_shade() {
             expect
         );
     }
-    let sensed = |id: FishId| &w.senses[id.index as usize];
+    let sensed = |id: FishId| &w.state().senses[id.index as usize];
     assert!(sensed(warm).temperature > sensed(open).temperature + 3.0);
     let (lo, ls) = (sensed(open).light, sensed(shaded).light);
     assert!(ls < 0.5 * lo, "shade {ls:.3} vs open {lo:.3} at the same depth");
@@ -113,18 +118,18 @@ fn a_plant_in_the_world_bends_with_the_current_and_returns_upright() {
         height: 1.2,
         ..PlantConfig::default()
     });
-    w.current = CurrentField::uniform(DVec3::new(0.25, 0.0, 0.0));
+    w.model_mut().current = CurrentField::uniform(DVec3::new(0.25, 0.0, 0.0));
     for _ in 0..1200 {
         w.step();
     }
-    let m = w.plant_models[p].clone();
-    let tip = w.plants[p].x[STEM_NODES - 1] - m.config.anchor;
+    let m = w.model().plant_models[p].clone();
+    let tip = w.state().plants[p].x[STEM_NODES - 1] - m.config.anchor;
     assert!(tip.x > 0.15 * m.config.height, "tip moved {:.3} m downstream", tip.x);
-    w.current = CurrentField::default();
+    w.model_mut().current = CurrentField::default();
     for _ in 0..1800 {
         w.step();
     }
-    let off = m.tip_offset(&w.plants[p]);
+    let off = m.tip_offset(&w.state().plants[p]);
     assert!(off < 0.05 * m.config.height, "tip {off:.3} m from upright 30 s after the current stopped");
 }
 
@@ -133,17 +138,17 @@ fn food_drifts_with_a_uniform_current() {
     let mut w = tank_world();
     w.set_food(FoodConfig { count: 10, respawn_per_minute: 0.0, sink_speed: 0.0, ..FoodConfig::default() });
     let u = DVec3::new(0.2, -0.1, 0.0);
-    w.current = CurrentField::uniform(u);
+    w.model_mut().current = CurrentField::uniform(u);
     for _ in 0..60 {
         w.step();
     }
-    let start: Vec<DVec3> = w.food.particles.iter().map(|p| p.pos).collect();
+    let start: Vec<DVec3> = w.state().food.particles.iter().map(|p| p.pos).collect();
     let steps = 300;
     for _ in 0..steps {
         w.step();
     }
     let t = steps as f64 * w.dt();
-    for (p, s) in w.food.particles.iter().zip(&start) {
+    for (p, s) in w.state().food.particles.iter().zip(&start) {
         let v = (p.pos - *s) / t;
         assert!((v - u).length() < 0.05 * u.length(), "particle moved at {v}, current {u}");
     }
@@ -152,24 +157,24 @@ fn food_drifts_with_a_uniform_current() {
 #[test]
 fn an_open_mouth_sucks_in_food_and_the_event_is_recorded() {
     let mut w = tank_world();
-    let f = w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::X);
+    let f = w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::X).unwrap();
     w.set_food(FoodConfig { count: 0, ..FoodConfig::default() });
-    let mouth = w.get(f).unwrap().body.x[SNOUT];
-    let food = w.food.spawn(mouth + DVec3::X * 0.1, false);
-    let far = w.food.spawn(mouth + DVec3::X * 2.0, false);
-    w.fish[0].mouth_open = true;
+    let mouth = w.fish(f).unwrap().body().x[SNOUT];
+    let food = w.add_food(mouth + DVec3::X * 0.1);
+    let far = w.add_food(mouth + DVec3::X * 2.0);
+    w.command(w.id(0).unwrap(), Command::Mouth { open: true }).unwrap();
     let mut eaten = None;
     for k in 0..120 {
         w.step();
-        if let Some(e) = w.events.iter().find(|e| matches!(e, shoal::world::WorldEvent::FoodEaten { .. })) {
+        if let Some(e) = w.events().iter().find(|e| matches!(e, shoal::world::WorldEvent::FoodEaten { .. })) {
             eaten = Some((k, *e));
             break;
         }
     }
     let (_, e) = eaten.expect("the food in front of the mouth was not eaten within 2 s");
     assert_eq!(e, shoal::world::WorldEvent::FoodEaten { fish: f, food });
-    assert!(w.food.get(food).is_none(), "eaten food still alive");
-    assert!(w.food.get(far).is_some(), "food out of reach was eaten");
+    assert!(w.state().food.get(food).is_none(), "eaten food still alive");
+    assert!(w.state().food.get(far).is_some(), "food out of reach was eaten");
 }
 
 fn no_penetration_run(mut w: World, fish: FishId, seconds: f64) -> (u64, usize) {
@@ -177,26 +182,28 @@ fn no_penetration_run(mut w: World, fish: FishId, seconds: f64) -> (u64, usize) 
     let n = (seconds / w.dt()) as usize;
     for _ in 0..n {
         w.step();
-        let f = w.get(fish).unwrap();
+        let f = w.fish(fish).unwrap();
         let inside = f
-            .body
+            .body()
             .x
             .iter()
-            .filter(|&&p| !w.tank.contains(p) || w.rocks.iter().any(|r| r.distance(p).0 < 0.0))
+            .filter(|&&p| {
+                !w.model().tank.contains(p) || w.model().rocks.iter().any(|r| r.distance(p).0 < 0.0)
+            })
             .count();
         worst_inside = worst_inside.max(inside);
-        assert!(f.body.x.iter().all(|p| p.is_finite()));
+        assert!(f.body().x.iter().all(|p| p.is_finite()));
     }
-    (w.health.rock_contacts, worst_inside)
+    (w.health().rock_contacts, worst_inside)
 }
 
 #[test]
 fn a_fish_at_top_speed_never_enters_a_rock_or_the_seabed() {
     // Straight at a rock, no avoidance.
     let mut w = tank_world();
-    w.rocks.push(Rock::Sphere { centre: DVec3::new(12.0, 10.0, 5.0), radius: 1.0 });
-    let f = w.add_fish(0, DVec3::new(6.0, 10.0, 5.0), DVec3::X);
-    w.get_mut(f).unwrap().motor.speed = 1.0;
+    w.model_mut().rocks.push(Rock::Sphere { centre: DVec3::new(12.0, 10.0, 5.0), radius: 1.0 });
+    let f = w.add_fish(0, DVec3::new(6.0, 10.0, 5.0), DVec3::X).unwrap();
+    w.command(f, Command::Swim { speed: 1.0 }).unwrap();
     let (contacts, inside) = no_penetration_run(w, f, 60.0);
     assert!(contacts > 0, "the fish never reached the rock");
     assert_eq!(inside, 0, "nodes inside the rock");
@@ -207,94 +214,93 @@ fn a_fish_at_top_speed_never_enters_a_rock_or_the_seabed() {
         Rock::Capsule { a: DVec3::new(12.0, 8.0, 5.0), b: DVec3::new(12.0, 12.0, 5.0), radius: 0.4 },
     ] {
         let mut w = tank_world();
-        w.rocks.push(rock);
-        let f = w.add_fish(0, DVec3::new(9.0, 10.0, 5.0), DVec3::X);
-        w.get_mut(f).unwrap().motor.speed = 1.0;
+        w.model_mut().rocks.push(rock);
+        let f = w.add_fish(0, DVec3::new(9.0, 10.0, 5.0), DVec3::X).unwrap();
+        w.command(f, Command::Swim { speed: 1.0 }).unwrap();
         let (contacts, inside) = no_penetration_run(w, f, 60.0);
         assert!(contacts > 0 && inside == 0, "{rock:?}: contacts {contacts}, inside {inside}");
     }
 
     // Diving into the seabed at full speed.
     let mut w = tank_world();
-    let f = w.add_fish(0, DVec3::new(10.0, 10.0, 1.0), DVec3::X);
+    let f = w.add_fish(0, DVec3::new(10.0, 10.0, 1.0), DVec3::X).unwrap();
     {
-        let m = &mut w.get_mut(f).unwrap().motor;
-        m.speed = 1.0;
-        m.pitch = -1.0;
+        w.command(f, Command::Swim { speed: 1.0 }).unwrap();
+        w.command(f, Command::Pitch { amount: -1.0 }).unwrap();
     }
     let mut lowest = f64::INFINITY;
     for _ in 0..(60.0 / w.dt()) as usize {
         w.step();
-        let f = w.get(f).unwrap();
-        for p in &f.body.x {
+        let f = w.fish(f).unwrap();
+        for p in &f.body().x {
             lowest = lowest.min(p.z);
         }
     }
     assert!(lowest >= 0.0, "a node went {lowest} m below the seabed");
-    let z = BodyFrame::of(&w.species[0].body, &w.get(f).unwrap().body).com.z;
+    let z = BodyFrame::of(&w.species()[0].body, &w.fish(f).unwrap().body()).com.z;
     assert!(z < 0.5, "the fish never reached the seabed (centre at {z:.2} m)");
 }
 
 #[test]
 fn the_hook_drags_a_tied_fish_to_the_surface() {
     let mut w = tank_world();
-    let depth = w.tank.depth();
-    w.set_hook(Hook::new(
-        10.0,
-        10.0,
-        depth,
-        vec![
-            HookAction::Descend { depth: 6.0, speed: 0.5 },
-            HookAction::Wait { seconds: 2.0 },
-            HookAction::Rise { speed: 0.3 },
-        ],
-    ));
+    let depth = w.model().tank.depth();
+    w.set_hook(
+        Hook::new(
+            10.0,
+            10.0,
+            depth,
+            vec![
+                HookAction::Descend { depth: 6.0, speed: 0.5 },
+                HookAction::Wait { seconds: 2.0 },
+                HookAction::Rise { speed: 0.3 },
+            ],
+        ),
+        true,
+    );
     // Let the hook reach its depth, put a fish at the bait and tie it there.
-    while w.hook.as_ref().unwrap().stage == 0 {
+    while w.state().hook.as_ref().unwrap().stage == 0 {
         w.step();
     }
-    let bait = w.hook.as_ref().unwrap().pos;
+    let bait = w.state().hook.as_ref().unwrap().pos;
     // The centre of mass goes behind the bait by the snout's offset, so the mouth is at it.
-    let snout = w.species[0].body.rest[SNOUT];
-    let f = w.add_fish(0, bait - snout, DVec3::X);
-    let fish_mouth = w.get(f).unwrap().body.x[SNOUT];
+    let snout = w.species()[0].body.rest[SNOUT];
+    let f = w.add_fish(0, bait - snout, DVec3::X).unwrap();
+    let fish_mouth = w.fish(f).unwrap().body().x[SNOUT];
     assert!(fish_mouth.distance(bait) < 0.05);
-    w.hook_fish(f);
-    assert!(w.events.contains(&shoal::world::WorldEvent::Hooked { fish: f }));
-    assert!(w.food.particles.iter().all(|p| !(p.bait && p.alive)), "the bait is still there");
+    w.hook_fish(f).unwrap();
+    assert!(w.events().contains(&shoal::world::WorldEvent::Hooked { fish: f }));
+    assert!(w.state().food.particles.iter().all(|p| !(p.bait && p.alive)), "the bait is still there");
     // The fish struggles: full speed and turning.
-    let motor = w.species[0].motor.clone();
     let mut worst_gap: f64 = 0.0;
     for k in 0..(40.0 / w.dt()) as usize {
         {
-            let fish = w.get_mut(f).unwrap();
-            fish.motor.speed = 1.0;
+            w.command(f, Command::Swim { speed: 1.0 }).unwrap();
             if k % 120 == 0 {
-                fish.motor.request_turn(&motor, if k % 240 == 0 { 90.0 } else { -90.0 });
+                w.command(f, Command::Turn { degrees: if k % 240 == 0 { 90.0 } else { -90.0 } }).unwrap();
             }
         }
         w.step();
-        let fish = w.get(f).unwrap();
-        assert!(fish.body.x.iter().all(|p| p.is_finite()), "non-finite fish at step {k}");
-        let hook = w.hook.as_ref().unwrap().pos;
+        let fish = w.fish(f).unwrap();
+        assert!(fish.body().x.iter().all(|p| p.is_finite()), "non-finite fish at step {k}");
+        let hook = w.state().hook.as_ref().unwrap().pos;
         assert!(hook.is_finite());
-        worst_gap = worst_gap.max(fish.body.x[SNOUT].distance(hook));
+        worst_gap = worst_gap.max(fish.body().x[SNOUT].distance(hook));
     }
-    let hook = w.hook.as_ref().unwrap();
+    let hook = w.state().hook.as_ref().unwrap();
     assert!(hook.finished(), "the line has not risen yet");
-    let com = BodyFrame::of(&w.species[0].body, &w.get(f).unwrap().body).com;
+    let com = BodyFrame::of(&w.species()[0].body, &w.fish(f).unwrap().body()).com;
     assert!(
-        w.tank.depth() - com.z < 1.5 * BL,
+        w.model().tank.depth() - com.z < 1.5 * BL,
         "the fish's centre is {:.2} m below the surface",
-        w.tank.depth() - com.z
+        w.model().tank.depth() - com.z
     );
     // Connected: the mouth stayed near the hook throughout.
     assert!(worst_gap < 0.5 * BL, "the mouth strayed {worst_gap:.3} m from the hook");
-    let spring_ok = w.species[0]
-        .body
-        .springs
-        .iter()
-        .all(|s| w.get(f).unwrap().body.x[s.a].distance(w.get(f).unwrap().body.x[s.b]) < 2.0 * s.rest);
+    let spring_ok =
+        w.species()[0].body.springs.iter().all(|s| {
+            w.fish(f).unwrap().body().x[s.a].distance(w.fish(f).unwrap().body().x[s.b]) < 2.0 * s.rest
+        });
     assert!(spring_ok, "the fish's body tore");
     let _ = NODES;
 }
@@ -327,19 +333,19 @@ proptest! {
 fn plants_bend_around_rocks_not_into_them() {
     let mut w = tank_world();
     // A blade just upstream of a rock, in a strong current that would lay it across the rock.
-    w.rocks.push(Rock::Sphere { centre: DVec3::new(10.6, 10.0, 0.5), radius: 0.45 });
+    w.model_mut().rocks.push(Rock::Sphere { centre: DVec3::new(10.6, 10.0, 0.5), radius: 0.45 });
     let first = w.add_plant(PlantConfig {
         anchor: DVec3::new(10.0, 10.0, 0.0),
         height: 1.2,
         ..PlantConfig::default()
     });
-    w.current = CurrentField::uniform(DVec3::new(0.5, 0.0, 0.0));
+    w.model_mut().current = CurrentField::uniform(DVec3::new(0.5, 0.0, 0.0));
     let mut touched = false;
     for _ in 0..1200 {
         w.step();
-        for st in &w.plants[first..] {
+        for st in &w.state().plants[first..] {
             for p in &st.x[1..] {
-                let d = w.rocks[0].distance(*p).0;
+                let d = w.model().rocks[0].distance(*p).0;
                 assert!(d >= 0.0, "a plant node is {:.4} m inside the rock", -d);
                 touched |= d < 0.02;
             }
@@ -360,17 +366,16 @@ fn a_height_field_seabed_holds_fish_above_its_slope() {
     };
     let (z, n) = tank.seabed_at(10.0, 7.0);
     assert!((z - 1.5).abs() < 1e-12 && n.x < 0.0 && (n.length() - 1.0).abs() < 1e-12);
-    let mut w = World::with_tank(vec![species()], tank, 3);
-    let f = w.add_fish(0, DVec3::new(6.0, 10.0, 1.6), DVec3::X);
+    let mut w = World::with_tank(vec![species()], tank, 3).unwrap();
+    let f = w.add_fish(0, DVec3::new(6.0, 10.0, 1.6), DVec3::X).unwrap();
     {
-        let m = &mut w.get_mut(f).unwrap().motor;
-        m.speed = 1.0;
-        m.pitch = -1.0;
+        w.command(f, Command::Swim { speed: 1.0 }).unwrap();
+        w.command(f, Command::Pitch { amount: -1.0 }).unwrap();
     }
     for _ in 0..(30.0 / w.dt()) as usize {
         w.step();
-        for p in &w.get(f).unwrap().body.x {
-            let (floor, _) = w.tank.seabed_at(p.x, p.y);
+        for p in &w.fish(f).unwrap().body().x {
+            let (floor, _) = w.model().tank.seabed_at(p.x, p.y);
             assert!(p.z >= floor - 1e-9, "a node at {p} is under the sloping seabed ({floor:.3} m)");
         }
     }
@@ -380,23 +385,23 @@ fn a_height_field_seabed_holds_fish_above_its_slope() {
 fn fishes_swimming_into_each_other_are_counted_once_as_they_meet() {
     let mut w = tank_world();
     // Two fishes on a collision course, head on, and a third far away.
-    let a = w.add_fish(0, DVec3::new(8.0, 10.0, 5.0), DVec3::X);
-    let b = w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), -DVec3::X);
-    let _c = w.add_fish(0, DVec3::new(3.0, 3.0, 3.0), DVec3::Y);
+    let a = w.add_fish(0, DVec3::new(8.0, 10.0, 5.0), DVec3::X).unwrap();
+    let b = w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), -DVec3::X).unwrap();
+    let _c = w.add_fish(0, DVec3::new(3.0, 3.0, 3.0), DVec3::Y).unwrap();
     for id in [a, b] {
-        w.get_mut(id).unwrap().motor.speed = 1.0;
+        w.command(id, Command::Swim { speed: 1.0 }).unwrap();
     }
     let mut events = 0;
     let mut touching_steps = 0;
     for _ in 0..(20.0 / w.dt()) as usize {
         w.step();
         events += w
-            .events
+            .events()
             .iter()
             .filter(|e| matches!(e, shoal::world::WorldEvent::FishInterpenetration { .. }))
             .count();
-        let (fa, fb) = (w.get(a).unwrap(), w.get(b).unwrap());
-        let close = fa.body.x.iter().any(|p| fb.body.x.iter().any(|q| p.distance(*q) < 0.1 * BL));
+        let (fa, fb) = (w.fish(a).unwrap(), w.fish(b).unwrap());
+        let close = fa.body().x.iter().any(|p| fb.body().x.iter().any(|q| p.distance(*q) < 0.1 * BL));
         touching_steps += usize::from(close);
     }
     assert!(touching_steps > 0, "the fishes never met");
@@ -406,5 +411,5 @@ fn fishes_swimming_into_each_other_are_counted_once_as_they_meet() {
         events >= 1 && 10 * events <= touching_steps,
         "{events} contact events over {touching_steps} steps in contact"
     );
-    assert_eq!(w.health.fish_interpenetrations, events as u64);
+    assert_eq!(w.health().fish_interpenetrations, events as u64);
 }

@@ -53,28 +53,30 @@ fn habits_json(h: &Habits) -> Value {
 
 /// How far and how wide fish `species` of `world` sees.
 fn view_json(world: &World, species: usize) -> Value {
-    let sp = &world.species[species];
+    let sp = &world.species()[species];
     json!({
-        "range": (sp.traits.vision_radius_bl * sp.body.length).min(world.visibility),
+        "range": (sp.traits.vision_radius_bl * sp.body.length).min(world.model().visibility),
         "angle_deg": 2.0 * VIEW_HALF_ANGLE_DEG,
     })
 }
 
 /// The inspect message of fish slot `fish` of a live world, or why there is none.
 pub fn live(world: &World, fish: u32) -> Result<Value, String> {
-    let i = fish as usize;
-    let f =
-        world.fish.get(i).filter(|f| f.alive).ok_or_else(|| format!("fish {fish} is not in the world"))?;
-    let sp = &world.species[f.species];
-    let mind = world.minds.get(i).filter(|_| world.autonomous);
+    let f = world
+        .id(fish as usize)
+        .and_then(|id| world.fish(id))
+        .ok_or_else(|| format!("fish {fish} is not in the world"))?;
+    let sp = f.species();
+    let state = world.state();
+    let mind = Some(f.mind()).filter(|_| world.autonomous());
     let (target, target_kind) = match mind.and_then(|m| m.target) {
-        Some(Target::Food { index, generation }) => match world.food.particles.get(index as usize) {
+        Some(Target::Food { index, generation }) => match state.food.particles.get(index as usize) {
             Some(p) if p.alive && p.generation == generation => {
                 (json!([p.pos.x, p.pos.y, p.pos.z]), json!("food"))
             }
             _ => (Value::Null, Value::Null),
         },
-        Some(Target::Fish { index, generation }) => match world.fish.get(index as usize) {
+        Some(Target::Fish { index, generation }) => match state.fish.get(index as usize) {
             Some(t) if t.alive && t.generation == generation => {
                 (json!([t.last_com.x, t.last_com.y, t.last_com.z]), json!("fish"))
             }
@@ -82,18 +84,18 @@ pub fn live(world: &World, fish: u32) -> Result<Value, String> {
         },
         None => (Value::Null, Value::Null),
     };
-    let motor = match f.motor.active() {
+    let motor = match f.motor().active() {
         ActiveMc::Idle => 0,
         ActiveMc::Swim => 1,
         ActiveMc::TurnLeft => 2,
         ActiveMc::TurnRight => 3,
     };
-    let habits = world.minds.get(i).map_or(Value::Null, |m| habits_json(&m.habits));
+    let habits = habits_json(&f.mind().habits);
     Ok(json!({
         "fish": fish,
-        "generation": f.generation,
+        "generation": f.id().generation,
         "species": sp.name,
-        "male": f.male,
+        "male": f.male(),
         "intention": name(&INTENTION_CODES, mind.map_or(0, |m| m.intention.code() as usize)),
         "behavior": name(&BEHAVIOR_CODES, mind.map_or(0, |m| m.behavior as usize)),
         "motor": name(&MOTOR_CODES, motor),
@@ -103,7 +105,7 @@ pub fn live(world: &World, fish: u32) -> Result<Value, String> {
         "target": target,
         "target_kind": target_kind,
         "habits": habits,
-        "view": view_json(world, f.species),
+        "view": view_json(world, f.species_index()),
         "body_length": sp.body.length,
     }))
 }
@@ -123,7 +125,7 @@ pub fn replay(frame: &Frame, header: &Header, start: Option<&World>, fish: u32) 
         names.get(code as usize).map(|s| Value::from(s.as_str())).unwrap_or_else(|| name(own, code as usize))
     };
     let original = start
-        .and_then(|w| w.fish.get(fish as usize).map(|s| (w, s)))
+        .and_then(|w| w.state().fish.get(fish as usize).map(|s| (w, s)))
         .filter(|(_, s)| s.generation == f.generation && s.species == f.species as usize);
     Ok(json!({
         "fish": fish,
@@ -139,7 +141,7 @@ pub fn replay(frame: &Frame, header: &Header, start: Option<&World>, fish: u32) 
         "target": Value::Null,
         "target_kind": Value::Null,
         "habits": original
-            .and_then(|(w, _)| w.minds.get(fish as usize))
+            .and_then(|(w, _)| w.state().minds.get(fish as usize))
             .map_or(Value::Null, |m| habits_json(&m.habits)),
         "view": original.map_or(Value::Null, |(w, s)| view_json(w, s.species)),
         "body_length": species.map(|s| s.body_length),
@@ -185,11 +187,10 @@ fn half_extents(v: &Value) -> Result<[f64; 3], String> {
 /// Applies each valid entry of `edits` to fish `fish`'s habits; returns what was wrong with
 /// the others (left unapplied), or why none could be applied.
 pub fn edit_habits(world: &mut World, fish: u32, edits: &Map<String, Value>) -> Vec<String> {
-    let i = fish as usize;
-    if !world.fish.get(i).is_some_and(|f| f.alive) {
+    let Some(id) = world.id(fish as usize) else {
         return vec![format!("fish {fish} is not in the world")];
-    }
-    let Some(h) = world.minds.get_mut(i).map(|m| &mut m.habits) else {
+    };
+    let Some(h) = world.mind_mut(id).map(|m| &mut m.habits) else {
         return vec![format!("fish {fish} has no mind")];
     };
     let mut problems = Vec::new();

@@ -149,7 +149,7 @@ fn run(
             let start = scene::parse(&header.scene, "recording header")
                 .ok()
                 .map(|s| Box::new(scene::build_world(&s)))
-                .filter(|w| !header.species.is_empty() && w.species.len() == header.species.len());
+                .filter(|w| !header.species.is_empty() && w.species().len() == header.species.len());
             let pending = frames[0].events.clone();
             (Shown::Replay { frames, header: Box::new(header), cursor: 0, pending, start }, record_dt)
         }
@@ -241,7 +241,7 @@ impl Sim {
         match &mut self.shown {
             Shown::Live { world, pending } => {
                 world.step();
-                pending.extend_from_slice(&world.events);
+                pending.extend_from_slice(world.events());
             }
             Shown::Replay { frames, cursor, pending, .. } => {
                 if *cursor + 1 >= frames.len() {
@@ -288,7 +288,7 @@ impl Sim {
     fn status(&self) -> Vec<u8> {
         let (mode, time, fish, frame, frames) = match &self.shown {
             Shown::Live { world, .. } => {
-                ("live", world.time, world.fish.iter().filter(|f| f.alive).count(), world.steps as usize, 0)
+                ("live", world.time(), world.state().live_count(), world.steps() as usize, 0)
             }
             Shown::Replay { frames, cursor, .. } => {
                 let f = &frames[*cursor];

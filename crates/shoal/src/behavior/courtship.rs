@@ -61,321 +61,11 @@
 
 use std::f64::consts::TAU;
 
-use glam::{DVec2, DVec3};
-use serde::{Deserialize, Serialize};
+use glam::DVec3;
 
 use super::{chasing_target, heading_error_deg, pitch_towards, Actuators, BodyView};
-use crate::mind::{Focus, Intention, MindState, SelfView, Target};
-use crate::senses::{PerceptKind, Senses};
-use crate::world::{Fish, FishId, WorldEvent};
-
-/// Counted loops after which the male turns from looping to circling (§6.3: 6).
-pub const LOOPS_TO_CIRCLE: u32 = 6;
-/// Full turns of the female's heading that end circling (§6.3 gives no number).
-pub const CIRCLING_TURNS: f64 = 1.0;
-/// Touches of the female's abdomen that end nuzzling in mating (§6.3: 3).
-pub const TOUCHES_TO_MATE: u32 = 3;
-/// Radius of the looping circle, the female's body lengths.
-pub const LOOP_RADIUS_BL: f64 = 2.0;
-/// How far ahead of the male's bearing around the female the looping point runs, degrees.
-pub const LOOP_LEAD_DEG: f64 = 90.0;
-/// Swim-MC parameter while looping ("swims vigorously").
-pub const LOOP_SPEED: f64 = 0.9;
-/// Height of the looping point above the female's centre, and its bobbing amplitude, her
-/// body lengths; the bobbing period, seconds.
-pub const LOOP_ABOVE_BL: f64 = 0.1;
-pub const BOB_BL: f64 = 0.2;
-pub const BOB_PERIOD_S: f64 = 4.0;
-/// A loop's winding counts only within this many looping radii of the female.
-pub const LOOP_FAR_RADII: f64 = 2.5;
-/// How long a male displays to a female who chose another (case 2), seconds.
-pub const DISPLAY_S: f64 = 45.0;
-/// How long a fish leaves alone a partner it gave up on, seconds.
-pub const SHUN_S: f64 = 60.0;
-/// How long a courtship survives its partner being lost, seconds.
-pub const ABANDON_S: f64 = 20.0;
-/// How long a courting fish keeps its partner as target while not seeing it (the partner may
-/// be in the blind cone behind), seconds.
-pub const UNSEEN_S: f64 = 6.0;
-/// Swim-MC parameter while circling.
-pub const CIRCLE_SPEED: f64 = 0.6;
-/// The spawning ascent: rise, body lengths, and longest duration, seconds; it also ends
-/// [`ASCENT_HEADROOM_BL`] body lengths below the surface.
-pub const ASCENT_RISE_BL: f64 = 2.0;
-pub const ASCENT_MAX_S: f64 = 8.0;
-pub const ASCENT_HEADROOM_BL: f64 = 1.5;
-/// The abdomen point below the female's centre, her body lengths (her widest ring's half
-/// height is 0.11).
-pub const BELLY_BL: f64 = 0.11;
-/// Nuzzling's approach point below the abdomen, and the horizontal distance within which the
-/// male rises to the abdomen itself, his body lengths.
-pub const BELOW_BL: f64 = 0.3;
-pub const UNDER_BL: f64 = 1.0;
-/// A touch: the male's mouth within this many of his body lengths of her abdomen point.
-pub const TOUCH_BL: f64 = 0.2;
-/// Seconds the male backs off after a touch.
-pub const BACKOFF_S: f64 = 2.0;
-/// Collision sensitivity box half extents towards fishes while nuzzling `[forward,
-/// sideways, vertical]`, body lengths: about the body itself (its widest ring is 0.07 wide
-/// and 0.11 high).
-pub const TIGHT_BOX: [f64; 3] = [0.45, 0.07, 0.07];
-
-/// A courtship stage, with the recording codes of [`crate::record::courtship`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, Serialize, Deserialize)]
-pub enum Stage {
-    #[default]
-    None = 0,
-    Looping = 1,
-    Circling = 2,
-    Ascending = 3,
-    Nuzzling = 4,
-}
-
-impl Stage {
-    /// The recording code.
-    pub fn code(self) -> u8 {
-        self as u8
-    }
-}
-
-/// What a fish hears from its chosen partner this step (§6.3's signal).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub struct Heard {
-    /// The partner intends to mate (or is avoiding something with *mate* in its memory).
-    pub mating: bool,
-    /// ... and its intended partner is this fish.
-    pub to_me: bool,
-    /// The partner's courtship stage.
-    pub stage: Stage,
-}
-
-/// One fish's courtship (§6.3), kept in its [`MindState`].
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Courtship {
-    pub stage: Stage,
-    /// The fish courted.
-    pub partner: Option<Target>,
-    /// This fish's sex (set by [`exchange`]).
-    pub male: bool,
-    /// Loops counted around the female (the male's).
-    pub loops: u32,
-    /// Touches of the female's abdomen (the male's).
-    pub touches: u32,
-    /// The male's bearing around the female wound since the last counted loop, radians, and
-    /// the last bearing seen.
-    pub winding: f64,
-    pub last_bearing: Option<f64>,
-    /// Looping direction: +1 counter-clockwise seen from above, −1 clockwise, 0 not chosen.
-    pub sense: f64,
-    /// The female's heading wound while circling, radians, and the last heading.
-    pub circled: f64,
-    pub last_heading: Option<f64>,
-    /// Seconds in the current stage.
-    pub timer: f64,
-    /// Seconds the partner has been lost (see the module's abandonment).
-    pub lost: f64,
-    /// Seconds of display to a female who chose another (case 2).
-    pub display: f64,
-    /// Seconds left of backing off after a touch.
-    pub backoff: f64,
-    /// Height where the spawning ascent began, metres.
-    pub rise_from: Option<f64>,
-    /// A fish given up on and the seconds it is still shunned.
-    pub shun: Option<(Target, f64)>,
-    /// The partner's signal of this step.
-    pub heard: Option<Heard>,
-    /// The last focus on the partner and the seconds since it was last seen.
-    pub seen: Option<(Target, Focus)>,
-    pub unseen: f64,
-    /// Metres from the centre of mass up to the surface (set by the mind).
-    pub headroom: f64,
-}
-
-impl Courtship {
-    /// Back to stage 0, partner forgotten (the shun and sex are kept).
-    fn reset(&mut self) {
-        *self = Courtship { shun: self.shun, male: self.male, ..Courtship::default() };
-    }
-
-    /// Whether `t` is shunned now.
-    pub fn shuns(&self, t: Target) -> bool {
-        self.shun.is_some_and(|(s, left)| s == t && left > 0.0)
-    }
-
-    /// Whether this fish is committed to its partner: from circling on (§6.3 lets a female
-    /// change partner only during looping), and a male from the moment the female he loops
-    /// for has chosen him (the paper's males choose by proximity; one that left a female who
-    /// answered him for a nearer one would leave every courtship among several females).
-    pub fn committed(&self) -> bool {
-        self.stage >= Stage::Circling
-            || (self.male && self.stage == Stage::Looping && self.heard.is_some_and(|h| h.to_me))
-    }
-
-    /// The mind's count of the ritual's circuits, every step whatever the intention (a loop
-    /// interrupted by avoiding something goes on counting): a looping male's bearing around
-    /// the female he perceives, a circling female's own heading. While she is out of sight
-    /// the last bearing is kept, and the turn made meanwhile is counted on sight again (as
-    /// the smallest angle between the two bearings).
-    pub fn observe(&mut self, me: &SelfView, senses: &Senses) {
-        self.male = me.male;
-        if self.male && self.stage == Stage::Looping {
-            let Some(t) = self.partner else { return };
-            let Some(p) = senses.percepts.iter().find(|p| {
-                p.kind == PerceptKind::Fish && Target::Fish { index: p.index, generation: p.generation } == t
-            }) else {
-                return;
-            };
-            let rel = horizontal(me.frame.com - p.position);
-            if self.sense == 0.0 {
-                self.sense = sense_of(rel, me.velocity, me.frame.forward);
-            }
-            if rel.length() > LOOP_FAR_RADII * LOOP_RADIUS_BL * p.size as f64 {
-                // Too far to be looping around her: the partial circuit does not count.
-                self.winding = 0.0;
-                self.last_bearing = None;
-                return;
-            }
-            let bearing = rel.y.atan2(rel.x);
-            if let Some(last) = self.last_bearing {
-                self.winding += wrap(bearing - last);
-            }
-            self.last_bearing = Some(bearing);
-            if self.winding * self.sense >= TAU {
-                self.loops += 1;
-                self.winding -= self.sense * TAU;
-            }
-        } else {
-            self.last_bearing = None;
-        }
-        if !self.male && self.stage == Stage::Circling {
-            let h = me.frame.forward.y.atan2(me.frame.forward.x);
-            if let Some(last) = self.last_heading {
-                self.circled += wrap(h - last);
-            }
-            self.last_heading = Some(h);
-        } else {
-            self.last_heading = None;
-        }
-    }
-
-    /// While nuzzling, what the collision check is to see: `senses` less the fishes outside
-    /// [`TIGHT_BOX`] (rocks, walls, seabed and surface keep the full box); else none.
-    pub fn tight_senses(&self, me: &SelfView, senses: &Senses) -> Option<Senses> {
-        if self.stage != Stage::Nuzzling {
-            return None;
-        }
-        let f = me.frame;
-        let [bx, by, bz] = TIGHT_BOX.map(|b| b * me.length);
-        let mut s = senses.clone();
-        s.percepts.retain(|p| {
-            if p.kind != PerceptKind::Fish {
-                return true;
-            }
-            let r = p.position - f.com;
-            r.dot(f.forward).abs() <= bx && r.dot(f.left).abs() <= by && r.dot(f.up).abs() <= bz
-        });
-        Some(s)
-    }
-
-    /// The mind's mate focus with memory: the focuser's `chosen`, or, while a courting fish
-    /// does not see its partner, the partner where it was last seen for up to [`UNSEEN_S`].
-    pub fn recall(&mut self, chosen: Option<(Target, Focus)>, dt: f64) -> Option<(Target, Focus)> {
-        match chosen {
-            Some(c) => {
-                self.seen = Some(c);
-                self.unseen = 0.0;
-                Some(c)
-            }
-            None => {
-                self.unseen += dt;
-                match self.seen {
-                    Some((t, f))
-                        if self.stage != Stage::None && self.partner == Some(t) && self.unseen < UNSEEN_S =>
-                    {
-                        Some((t, f))
-                    }
-                    _ => None,
-                }
-            }
-        }
-    }
-}
-
-/// The way a fish at `rel` from the female (horizontal) is going round her: +1
-/// counter-clockwise seen from above, −1 clockwise.
-fn sense_of(rel: DVec2, velocity: DVec3, forward: DVec3) -> f64 {
-    let v = horizontal(velocity);
-    let v = if v.length_squared() > 1e-12 { v } else { horizontal(forward) };
-    if rel.perp_dot(v) >= 0.0 {
-        1.0
-    } else {
-        -1.0
-    }
-}
-
-/// What a fish's mind says to a partner: whether it intends to mate, and with whom.
-fn intent(m: &MindState) -> (bool, Option<Target>) {
-    match m.intention {
-        Intention::Mate => (true, m.target),
-        Intention::Avoid => match m.memory {
-            Some(mem) if mem.intention == Intention::Mate => (true, Some(mem.target)),
-            _ => (false, None),
-        },
-        _ => (false, None),
-    }
-}
-
-/// The signal (§6.3), serially between the mind and behavior stages: each fish intending to
-/// mate hears its chosen partner's intention, intended partner and stage.
-pub fn exchange(minds: &mut [MindState], fish: &[Fish]) {
-    let said: Vec<((bool, Option<Target>), Stage)> =
-        minds.iter().map(|m| (intent(m), m.courtship.stage)).collect();
-    for (i, m) in minds.iter_mut().enumerate() {
-        let f = &fish[i];
-        m.courtship.male = f.male;
-        m.courtship.heard = None;
-        if m.intention != Intention::Mate || !f.alive {
-            continue;
-        }
-        let Some(Target::Fish { index, generation }) = m.target else { continue };
-        let j = index as usize;
-        if fish.get(j).is_none_or(|g| !g.alive || g.generation != generation) {
-            continue;
-        }
-        let me = Target::Fish { index: i as u32, generation: f.generation };
-        let ((mating, partner), stage) = said[j];
-        m.courtship.heard = Some(Heard { mating, to_me: mating && partner == Some(me), stage });
-    }
-}
-
-/// Each step, whatever the intention: the shun runs down, and a courting fish that is not
-/// mating loses its partner by the second (abandoning after [`ABANDON_S`]).
-pub fn tick(st: &mut MindState, dt: f64) {
-    let c = &mut st.courtship;
-    if let Some((t, left)) = c.shun {
-        c.shun = if left > dt { Some((t, left - dt)) } else { None };
-    }
-    if st.intention != Intention::Mate && c.stage != Stage::None {
-        c.lost += dt;
-        if c.lost > ABANDON_S {
-            c.reset();
-        }
-    }
-}
-
-/// The angle `d` wrapped into (−π, π], radians.
-fn wrap(d: f64) -> f64 {
-    let d = (d + std::f64::consts::PI).rem_euclid(TAU) - std::f64::consts::PI;
-    if d <= -std::f64::consts::PI {
-        d + TAU
-    } else {
-        d
-    }
-}
-
-fn horizontal(v: DVec3) -> DVec2 {
-    DVec2::new(v.x, v.y)
-}
+pub use crate::mind::courtship::*;
+use crate::mind::{MindState, Target};
 
 /// The *mating* routine for one step: the focus on the partner (`her` is the partner's
 /// centre, `velocity` and `size` its velocity and body length).
@@ -681,11 +371,10 @@ fn nuzzle(c: &mut Courtship, b: &BodyView, a: &mut Actuators, her: DVec3, size: 
 /// fish whose stage changed (from `before`), then each mating (a male with
 /// [`TOUCHES_TO_MATE`] touches), after which both fishes' Δt_L ← 0 and their courtships end
 /// (stage 0 events).
-pub fn settle(minds: &mut [MindState], before: &[Stage], fish: &[Fish], events: &mut Vec<WorldEvent>) {
-    let id = |i: usize| FishId { index: i as u32, generation: fish[i].generation };
+pub fn settle(minds: &mut [MindState], before: &[Stage], fish: &[Peer], events: &mut Vec<Notice>) {
     for (i, (m, &was)) in minds.iter().zip(before).enumerate() {
         if m.courtship.stage != was && fish[i].alive {
-            events.push(WorldEvent::CourtshipStage { fish: id(i), stage: m.courtship.stage.code() });
+            events.push(Notice::Stage { fish: i, stage: m.courtship.stage });
         }
     }
     for i in 0..minds.len() {
@@ -698,11 +387,20 @@ pub fn settle(minds: &mut [MindState], before: &[Stage], fish: &[Fish], events: 
         if fish.get(j).is_none_or(|g| !g.alive || g.generation != generation) {
             continue;
         }
-        events.push(WorldEvent::Mated { male: id(i), female: id(j) });
+        events.push(Notice::Mated { male: i, female: j });
         for k in [i.min(j), i.max(j)] {
             minds[k].mated();
             minds[k].courtship.reset();
-            events.push(WorldEvent::CourtshipStage { fish: id(k), stage: Stage::None.code() });
+            events.push(Notice::Stage { fish: k, stage: Stage::None });
         }
     }
+}
+
+/// What [`settle`] reports, by fish slot; the world turns these into its events.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Notice {
+    /// The fish in slot `fish` entered `stage`.
+    Stage { fish: usize, stage: Stage },
+    /// The male and the female (slots) mated.
+    Mated { male: usize, female: usize },
 }

@@ -17,34 +17,35 @@ use crate::body::topology::Side;
 use crate::body::BodyFrame;
 use crate::mind::{Constraints, Focus, Intention, MindState};
 use crate::motor::{MotorParams, MotorState};
-use crate::world::SpeciesTraits;
+use crate::species::SpeciesTraits;
+
+crate::code_enum! {
+    /// The routines of §5.1, with their recording codes.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum Behavior {
+        /// No routine (a fish whose mind does not drive it).
+        None = 0 => "none",
+        /// Turning away from a rock, a wall, the seabed or the surface.
+        AvoidingStaticObstacle = 1 => "avoiding-static-obstacle",
+        /// Turning away from a fish.
+        AvoidingFish = 2 => "avoiding-fish",
+        /// Approaching and sucking in food (or prey).
+        EatingFood = 3 => "eating-food",
+        /// The mating routine (§6.3).
+        Mating = 4 => "mating",
+        /// Leaving for better light or temperature.
+        Leaving = 5 => "leaving",
+        /// Wandering.
+        Wandering = 6 => "wandering",
+        /// Escaping a predator (§6.2).
+        Escaping = 7 => "escaping",
+        /// Schooling (§6.2).
+        Schooling = 8 => "schooling",
+    }
+}
 
 /// Behavior routine codes, in code order (for recordings).
-pub const BEHAVIOR_CODES: [&str; 9] = [
-    "none",
-    "avoiding-static-obstacle",
-    "avoiding-fish",
-    "eating-food",
-    "mating",
-    "leaving",
-    "wandering",
-    "escaping",
-    "schooling",
-];
-
-/// The routines of §5.1.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Behavior {
-    None = 0,
-    AvoidingStaticObstacle = 1,
-    AvoidingFish = 2,
-    EatingFood = 3,
-    Mating = 4,
-    Leaving = 5,
-    Wandering = 6,
-    Escaping = 7,
-    Schooling = 8,
-}
+pub const BEHAVIOR_CODES: [&str; 9] = Behavior::NAMES;
 
 /// Heading error above which chasing-target calls a turn-MC, degrees.
 pub const TURN_THRESHOLD_DEG: f64 = 15.0;
@@ -347,4 +348,46 @@ pub fn roaming(st: &mut MindState, a: &mut Actuators, speed: f64, period: f64, m
         a.motor.request_turn(a.params, angle);
         st.wander_timer = period * (1.0 + st.random());
     }
+}
+
+/// The behave stage (§5.1, §6): the courtship signal between partners (§6.3, serially in
+/// slot order), then, in parallel over fishes, each live fish's routine commands its motor
+/// controllers and mouth ([`behave`]), then the courtship notices of the step in slot order
+/// ([`courtship::settle`]). Fishes whose minds do not drive them are left alone.
+#[allow(clippy::too_many_arguments)]
+pub fn behave_stage(
+    minds: &mut [MindState],
+    fish: &mut [crate::fish::Fish],
+    motors: &mut [MotorState],
+    bodies: &[crate::body::BodyState],
+    species: &[crate::species::Species],
+    dt: f64,
+    notices: &mut Vec<courtship::Notice>,
+) {
+    use rayon::prelude::*;
+    let peers: Vec<courtship::Peer> = fish
+        .iter()
+        .map(|f| courtship::Peer { alive: f.alive, generation: f.generation, male: f.male })
+        .collect();
+    courtship::exchange(minds, &peers);
+    let stages: Vec<_> = minds.iter().map(|m| m.courtship.stage).collect();
+    fish.par_iter_mut()
+        .zip(motors.par_iter_mut())
+        .zip(minds.par_iter_mut())
+        .enumerate()
+        .filter(|(_, ((f, _), st))| f.alive && st.enabled && f.control == crate::fish::Control::Controllers)
+        .for_each(|(i, ((f, motor), st))| {
+            let sp = &species[f.species];
+            let body = &bodies[i];
+            let frame = BodyFrame::of(&sp.body, body);
+            let view = BodyView {
+                frame: &frame,
+                snout: body.x[crate::body::topology::SNOUT],
+                velocity: crate::body::frame::com_velocity(&sp.body, body),
+                length: sp.body.length,
+            };
+            let mut act = Actuators { params: &sp.motor, motor, mouth_open: &mut f.mouth_open };
+            behave(st, &view, &sp.traits, &mut act, dt);
+        });
+    courtship::settle(minds, &stages, &peers, notices);
 }

@@ -6,7 +6,7 @@ use glam::DVec3;
 
 use super::{facing, heading_error_deg, pitch_towards, Actuators, BodyView, TURN_THRESHOLD_DEG};
 use crate::body::topology::Side;
-use crate::world::SpeciesTraits;
+use crate::species::SpeciesTraits;
 
 /// Seconds ahead, at most, that a hunting predator leads its prey.
 pub const LEAD_MAX_S: f64 = 2.0;

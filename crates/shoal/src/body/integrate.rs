@@ -309,6 +309,26 @@ fn local_newton(
     }
 }
 
+/// The integrate stage (§2.1): [`step`] of every body whose model `model_of(slot)` gives
+/// (`None`: an empty slot, left alone), under its forces of this step. Parallel over bodies;
+/// each body's step reads only its own state, so the result does not depend on the thread
+/// count.
+pub fn integrate_all<'m>(
+    bodies: &mut [BodyState],
+    forces: &[External],
+    model_of: impl Fn(usize) -> Option<&'m BodyModel> + Sync,
+) {
+    use rayon::prelude::*;
+    bodies.par_iter_mut().zip(forces.par_iter()).enumerate().for_each_init(
+        StepScratch::default,
+        |scratch, (i, (st, ext))| {
+            if let Some(model) = model_of(i) {
+                step(model, st, ext, scratch);
+            }
+        },
+    );
+}
+
 /// The reference integrator: symplectic Euler with `substeps` sub-steps per `dt`, all forces
 /// (springs, damping, and `external(x, v, f)`) re-evaluated at each sub-step. Slow; a test
 /// oracle for [`step`].

@@ -6,10 +6,10 @@
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
+use super::courtship::{Courtship, Stage};
 use super::{Habits, SelfView, Surroundings, Target, BETA1, BETA2};
-use crate::behavior::courtship::{Courtship, Stage};
-use crate::scene::model::Kind;
 use crate::senses::{Percept, PerceptKind, Senses};
+use crate::species::Kind;
 
 /// Seconds of travel at the current speed added in front of the sensitivity box for static
 /// obstacles (rocks, walls, seabed, surface): a 90° turn takes about 4 s, so a box that
@@ -161,7 +161,7 @@ pub fn locate(world: &Surroundings, target: Target, mate: bool) -> Option<Focus>
 pub fn without_prey(senses: &Senses, world: &Surroundings) -> Senses {
     let mut s = senses.clone();
     let predator =
-        |p: &Percept| world.species.get(p.species as usize).is_some_and(|s| s.kind == Kind::Predator);
+        |p: &Percept| world.species.get(p.species as usize).is_some_and(|s| s.mind.kind == Kind::Predator);
     s.percepts.retain(|p| !is_fish(p) || predator(p));
     s
 }
@@ -247,7 +247,7 @@ pub fn food(
     let threshold = h.persistence * me.length;
     let chosen = if kind == Kind::Predator {
         let prey = all.iter().filter(|p| {
-            is_fish(p) && world.species.get(p.species as usize).is_some_and(|s| s.kind != Kind::Predator)
+            is_fish(p) && world.species.get(p.species as usize).is_some_and(|s| s.mind.kind != Kind::Predator)
         });
         choose(prey.map(|p| (p, prey_cost(me, p, all))), current, threshold)
     } else {
@@ -293,7 +293,7 @@ pub fn mate(
     let candidates = all.iter().filter(|p| {
         is_fish(p)
             && males.get(p.index as usize).is_some_and(|&m| m != me.male)
-            && world.species.get(p.species as usize).is_some_and(|s| s.kind != Kind::Predator)
+            && world.species.get(p.species as usize).is_some_and(|s| s.mind.kind != Kind::Predator)
             && !court.shuns(target_of(p))
             && larger_than.is_none_or(|size| p.size as f64 > size || current.is_some_and(|t| matches(p, t)))
     });

@@ -6,7 +6,7 @@
 //!
 //! **Units of the paper's constants.** The paper states its formulas per simulation step and
 //! its distances in unnamed units. Shoal reads them as follows (the constants themselves are
-//! kept exactly as the paper gives them, in [`crate::scene::model::Mind`]):
+//! kept exactly as the paper gives them, in [`crate::species::MindConstants`]):
 //!
 //! - **Time**: Δt_H and Δt_L are counted in *paper steps* of [`PAPER_STEP_S`] = 0.055 s,
 //!   the paper's own time step and the only time scale it states, whatever Shoal's `dt`. So
@@ -28,17 +28,21 @@
 //! nₑ ← nₑ·R(Δt_H) + 1 and Δt_H ← 0, so H = 1 − nₑR(Δt_H)/α with R clamped to [0, 1]. A fish
 //! starts with an empty stomach (nₑ = 0, H = 1), as the paper's nₑ(0) = 0.
 
+pub mod courtship;
 pub mod focus;
+mod stage;
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-use crate::behavior::courtship::Courtship;
 use crate::body::BodyFrame;
-use crate::scene::model::{Kind, LightHabit, Mind as Constants, SpeciesDef, TemperatureHabit};
 use crate::senses::{PerceptKind, Senses};
+pub use crate::species::SpeciesMind;
+use crate::species::{Kind, LightHabit, MindConstants as Constants, Species, TemperatureHabit};
 use crate::world::water::Tank;
+use courtship::Courtship;
 pub use focus::{Constraints, Focus};
+pub use stage::{think_stage, IntentionChange};
 
 /// The paper's time step, seconds: Δt_H and Δt_L are counted in these.
 pub const PAPER_STEP_S: f64 = 0.055;
@@ -67,30 +71,32 @@ pub const AVOID_MEMORY_S: f64 = 1.5;
 /// roams (a choice).
 pub const COMFORT_MEMORY_S: f64 = 20.0;
 
-/// The set of intentions (Fig. 5), with their recording codes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum Intention {
-    #[default]
-    None = 0,
-    Avoid = 1,
-    Escape = 2,
-    School = 3,
-    Eat = 4,
-    Mate = 5,
-    Leave = 6,
-    Wander = 7,
+crate::code_enum! {
+    /// The set of intentions (Fig. 5), with their recording codes.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+    pub enum Intention {
+        /// No intention yet (a mind that has not run).
+        #[default]
+        None = 0 => "none",
+        /// Avoid a rock, wall or fish in the sensitivity box.
+        Avoid = 1 => "avoid",
+        /// Flee a predator.
+        Escape = 2 => "escape",
+        /// School with its own kind.
+        School = 3 => "school",
+        /// Eat food (or, for a predator, prey).
+        Eat = 4 => "eat",
+        /// Court and mate (§6.3).
+        Mate = 5 => "mate",
+        /// Leave for light and temperature to its liking.
+        Leave = 6 => "leave",
+        /// Wander.
+        Wander = 7 => "wander",
+    }
 }
 
 /// Names of the intention codes, in code order (for recordings).
-pub const INTENTION_CODES: [&str; 8] =
-    ["none", "avoid", "escape", "school", "eat", "mate", "leave", "wander"];
-
-impl Intention {
-    /// The recording code.
-    pub fn code(self) -> u8 {
-        self as u8
-    }
-}
+pub const INTENTION_CODES: [&str; 8] = Intention::NAMES;
 
 /// What an intention is aimed at: a food particle (or the bait) or a fish, by handle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -105,48 +111,6 @@ pub enum Target {
 pub struct Memory {
     pub intention: Intention,
     pub target: Target,
-}
-
-/// Species-level mind: kind, habits, constants and the collision sensitivity box.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SpeciesMind {
-    pub kind: Kind,
-    pub likes_light: LightHabit,
-    pub likes_temperature: TemperatureHabit,
-    pub schools: bool,
-    pub constants: Constants,
-    /// Half extents of the collision sensitivity box `[forward, sideways, vertical]`, body
-    /// lengths, about the centre of mass.
-    pub sensitivity_box: [f64; 3],
-    /// Ambient light below which the water counts as dark, in [0, 1].
-    pub dark_below: f64,
-    /// Temperature below which the water counts as cold, °C.
-    pub cold_below: f64,
-}
-
-impl SpeciesMind {
-    /// The mind of a scene species.
-    pub fn from_def(def: &SpeciesDef) -> Self {
-        Self {
-            kind: def.kind,
-            likes_light: def.habits.likes_light,
-            likes_temperature: def.habits.likes_temperature,
-            schools: def.habits.schools,
-            constants: def.mind,
-            sensitivity_box: def.sensitivity_box,
-            dark_below: 0.5,
-            cold_below: 20.0,
-        }
-    }
-
-    /// The mind of the built-in species called `name`, or of the built-in pacifist `default`
-    /// when no built-in has that name.
-    pub fn builtin(name: &str) -> Self {
-        let def = crate::scene::species::builtin(name)
-            .or_else(|| crate::scene::species::builtin("default"))
-            .expect("the default built-in exists");
-        Self::from_def(&def)
-    }
 }
 
 /// Habits of one fish (§4.1), copied from its species when it is added and free to differ
@@ -175,9 +139,9 @@ fn default_p0() -> f64 {
 impl Habits {
     pub fn of(sm: &SpeciesMind) -> Self {
         Self {
-            likes_light: sm.likes_light,
-            likes_temperature: sm.likes_temperature,
-            schools: sm.schools,
+            likes_light: sm.habits.likes_light,
+            likes_temperature: sm.habits.likes_temperature,
+            schools: sm.habits.schools,
             persistence: sm.constants.persistence,
             sensitivity_box: sm.sensitivity_box,
             p0: sm.constants.p0,
@@ -369,7 +333,7 @@ pub struct SelfView<'a> {
 pub struct Surroundings<'a> {
     pub senses: &'a Senses,
     /// Minds of every species of the world, by species index.
-    pub species: &'a [SpeciesMind],
+    pub species: &'a [Species],
     pub tank: &'a Tank,
     /// Sex of every fish slot (true for a male), for mate choice.
     pub males: &'a [bool],
@@ -416,7 +380,7 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
             .enumerate()
             .filter(|(_, p)| {
                 p.kind == PerceptKind::Fish
-                    && world.species.get(p.species as usize).is_some_and(|s| s.kind == Kind::Predator)
+                    && world.species.get(p.species as usize).is_some_and(|s| s.mind.kind == Kind::Predator)
             })
             .map(|(i, _)| i)
             .collect()

@@ -1,14 +1,17 @@
 use glam::{DVec3, Vec3};
 
 use super::*;
+use crate::scene::species::builtin_mind;
 use crate::senses::{ObstaclePercept, Percept, Sensed};
 
 const PREY: usize = 0;
 const PREDATOR: usize = 1;
 const PACIFIST: usize = 2;
 
-fn minds() -> Vec<SpeciesMind> {
-    vec![SpeciesMind::builtin("prey"), SpeciesMind::builtin("predator"), SpeciesMind::builtin("default")]
+fn minds() -> Vec<Species> {
+    ["prey", "predator", "default"]
+        .map(|n| Species { mind: builtin_mind(n), ..Species::default_species() })
+        .into()
 }
 
 fn frame() -> BodyFrame {
@@ -52,20 +55,20 @@ fn food_at(index: u32, at: DVec3, eye: DVec3) -> Percept {
     percept(PerceptKind::Food, index, 0, at, eye, 0.01)
 }
 
-fn run(st: &mut MindState, me: &SelfView, senses: &Senses, sm: &[SpeciesMind]) {
+fn run(st: &mut MindState, me: &SelfView, senses: &Senses, sm: &[Species]) {
     let tank = Tank::default();
     let males = vec![true, false, false, false, false, false, false, false];
     let w = Surroundings { senses, species: sm, tank: &tank, males: &males };
-    think(st, me, &sm[me.species], &w, 1.0 / 60.0);
+    think(st, me, &sm[me.species].mind, &w, 1.0 / 60.0);
 }
 
-fn fresh(sm: &SpeciesMind) -> MindState {
-    MindState::new(Habits::of(sm), 1)
+fn fresh(sm: &Species) -> MindState {
+    MindState::new(Habits::of(&sm.mind), 1)
 }
 
 #[test]
 fn hunger_follows_the_formula_in_paper_steps() {
-    let c = SpeciesMind::builtin("default").constants;
+    let c = builtin_mind("default").constants;
     assert_eq!(c.alpha, 4.0);
     // Satiated (nₑ = α) at the meal: H = p₀Δt with Δt in 0.055 s steps.
     for t in [0.0, 10.0, 40.0, 80.0] {
@@ -76,7 +79,7 @@ fn hunger_follows_the_formula_in_paper_steps() {
     assert_eq!(hunger(&c, 4.0, 100.0), 1.0, "digested after 0.055/p₀ = 82 s");
     assert_eq!(hunger(&c, 0.0, 0.0), 1.0, "an empty stomach");
     // Meals accumulate what is still undigested.
-    let mut st = fresh(&SpeciesMind::builtin("default"));
+    let mut st = MindState::new(Habits::of(&builtin_mind("default")), 1);
     st.eat(&c, 1.0);
     assert!((st.hunger - 0.75).abs() < 1e-12);
     st.since_meal = 20.0;
@@ -88,7 +91,7 @@ fn hunger_follows_the_formula_in_paper_steps() {
 
 #[test]
 fn libido_and_fear_follow_the_formulas() {
-    let c = SpeciesMind::builtin("default").constants;
+    let c = builtin_mind("default").constants;
     let l = libido(&c, 11.0, 0.2);
     assert!((l - 0.0025 * 200.0 * 0.8).abs() < 1e-12, "{l}");
     assert_eq!(libido(&c, 1000.0, 0.0), 1.0);
@@ -164,7 +167,7 @@ fn persistence_decides_when_to_switch_targets() {
     let fr = frame();
     let m = me(&fr, PACIFIST, 0.3);
     // Persistence 1 body length = 0.3 m.
-    assert_eq!(sm[PACIFIST].constants.persistence, 1.0);
+    assert_eq!(sm[PACIFIST].mind.constants.persistence, 1.0);
     let mut st = fresh(&sm[PACIFIST]);
     let mut senses = Senses { light: 0.8, temperature: 20.0, ..Senses::default() };
     senses.percepts.push(food_at(1, m.snout + DVec3::new(2.0, 0.0, 0.0), m.snout));
@@ -188,7 +191,7 @@ fn prey_schools_while_a_predator_is_far_and_escapes_when_it_closes_in() {
     let sm = minds();
     let fr = frame();
     let m = me(&fr, PREY, 0.2);
-    let c = sm[PREY].constants;
+    let c = sm[PREY].mind.constants;
     assert!(c.f0 < c.f1);
     let mut st = fresh(&sm[PREY]);
     st.stomach = 10.0; // sated
@@ -259,7 +262,7 @@ fn pacifists_neither_flee_nor_school_and_predators_neither_fear_nor_mate() {
     let c7 = focus::prey_cost(&m, &senses.percepts[3], &senses.percepts);
     assert!((c5 - 2.0 * 1.5).abs() < 1e-6, "in a school, ahead: {c5}");
     assert!((c7 - 1.8 * 1.2).abs() < 1e-6, "alone, behind: {c7}");
-    think(&mut st, &m, &sm[PREDATOR], &w, 1.0 / 60.0);
+    think(&mut st, &m, &sm[PREDATOR].mind, &w, 1.0 / 60.0);
     assert_eq!((st.fear, st.libido), (0.0, 0.0));
     assert_eq!(st.intention, Intention::Eat);
     assert_eq!(st.target, Some(Target::Fish { index: 7, generation: 0 }));
@@ -268,7 +271,7 @@ fn pacifists_neither_flee_nor_school_and_predators_neither_fear_nor_mate() {
 #[test]
 fn habits_against_the_ambient_light_choose_wander_or_leave() {
     let mut sm = minds();
-    sm[PACIFIST].likes_light = LightHabit::Dark;
+    sm[PACIFIST].mind.habits.likes_light = LightHabit::Dark;
     let fr = frame();
     let m = me(&fr, PACIFIST, 0.3);
     let mut st = fresh(&sm[PACIFIST]);
@@ -281,7 +284,7 @@ fn habits_against_the_ambient_light_choose_wander_or_leave() {
     assert_eq!(st.intention, Intention::Wander);
     // Predators never leave.
     let m = me(&fr, PREDATOR, 0.5);
-    assert_eq!(sm[PREDATOR].likes_light, LightHabit::Dark);
+    assert_eq!(sm[PREDATOR].mind.habits.likes_light, LightHabit::Dark);
     let mut st = fresh(&sm[PREDATOR]);
     st.stomach = 3.0;
     senses.light = 0.9;
@@ -315,7 +318,7 @@ fn a_predator_stops_hunting_when_satiated_and_hunts_again_once_digested() {
     let sm = minds();
     let fr = frame();
     let m = me(&fr, PREDATOR, 0.5);
-    let c = sm[PREDATOR].constants;
+    let c = sm[PREDATOR].mind.constants;
     let mut st = fresh(&sm[PREDATOR]);
     let mut senses = Senses { light: 0.2, temperature: 20.0, ..Senses::default() };
     senses.percepts.push(fish_at(5, PREY, m.snout + DVec3::new(1.0, 0.0, 0.0), m.snout));

@@ -10,47 +10,13 @@ use std::f64::consts::PI;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-use super::{Gait, MotorParams, MotorState, TurnParams, TURN_KEYS_DEG};
+pub use super::motor_params;
+use super::{MotorState, TurnParams, TURN_KEYS_DEG};
 use crate::body::integrate::External;
 use crate::body::topology::{Side, NODES, TAIL_BOTTOM, TAIL_TOP};
 use crate::body::{self, BodyFrame, BodyState, Preset, StepScratch};
-use crate::world::{fish_forces, Species};
-
-/// The calibrated motor parameters of a preset.
-pub fn motor_params(preset: Preset) -> MotorParams {
-    match preset {
-        Preset::Shoal => MotorParams {
-            max_gait: Gait { r1: 0.4, s1: 1.7, r2: 0.4, s2: 1.7 },
-            min_freq_fraction: 0.8,
-            // Tuned by `shoal calibrate --tune`: full bend of the posterior turning segment,
-            // a light one of the anterior, pectoral yaw, and a hold that sets the angle.
-            turns: [
-                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 0.222 },
-                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 0.741 },
-                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 1.328 },
-                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 2.801 },
-            ],
-            release_ratio: 0.3,
-            pitch_angle: 0.5,
-            balance_roll_gain: 6.0,
-            balance_pitch_gain: 1.0,
-        },
-        Preset::Paper => MotorParams {
-            max_gait: Gait { r1: 0.35, s1: 0.15, r2: 0.35, s2: 0.15 },
-            min_freq_fraction: 0.6,
-            turns: [
-                TurnParams { r0: 0.3, s0: 0.3, r1: 0.3, s1: 0.3, fin_yaw: 0.0, hold: 1.0 },
-                TurnParams { r0: 0.35, s0: 0.3, r1: 0.35, s1: 0.3, fin_yaw: 0.0, hold: 1.0 },
-                TurnParams { r0: 0.4, s0: 0.3, r1: 0.4, s1: 0.3, fin_yaw: 0.3, hold: 1.0 },
-                TurnParams { r0: 0.4, s0: 0.3, r1: 0.4, s1: 0.3, fin_yaw: 0.6, hold: 2.0 },
-            ],
-            release_ratio: 0.3,
-            pitch_angle: 0.5,
-            balance_roll_gain: 2.0,
-            balance_pitch_gain: 1.0,
-        },
-    }
-}
+use crate::hydro::fish_forces;
+use crate::species::Species;
 
 /// One fish alone in still water, stepped exactly as the world steps it.
 #[derive(Debug, Clone)]

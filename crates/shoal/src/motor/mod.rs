@@ -18,7 +18,7 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use serde::{Deserialize, Serialize};
 
 use crate::body::topology::{Side, MUSCLES};
-use crate::body::{BodyFrame, BodyModel};
+use crate::body::{BodyFrame, BodyModel, BodyState, Preset};
 use crate::hydro::FinCommand;
 
 /// Swim-MC gait parameters: contraction amplitude (fraction of the muscle's range) and
@@ -120,13 +120,19 @@ pub struct ActiveTurn {
     pub queued: u32,
 }
 
-/// Which motor controller is driving the body, for display and records.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum ActiveMc {
-    Idle,
-    Swim,
-    TurnLeft,
-    TurnRight,
+crate::code_enum! {
+    /// Which motor controller is driving the body, for display and records.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+    pub enum ActiveMc {
+        /// None: the body coasts.
+        Idle = 0 => "idle",
+        /// The swim-MC.
+        Swim = 1 => "swim",
+        /// A turn-MC turning left.
+        TurnLeft = 2 => "turn-left",
+        /// A turn-MC turning right.
+        TurnRight = 3 => "turn-right",
+    }
 }
 
 /// A fish's motor state: the commands the behavior stage last gave and the controllers'
@@ -300,6 +306,79 @@ fn phase_crossed(prev: f64, now: f64, target: f64) -> bool {
     let d_prev = (prev - target).rem_euclid(TAU);
     let d_now = (now - target).rem_euclid(TAU);
     d_now < d_prev
+}
+
+/// What drives one fish slot's muscles in the motor stage.
+#[derive(Debug, Clone, Copy)]
+pub enum Drive<'m> {
+    /// An empty slot: nothing.
+    Off,
+    /// The motor controllers of these parameters on this body model.
+    Controllers(&'m MotorParams, &'m BodyModel),
+    /// Contractions and fins set by the caller.
+    Direct([f64; MUSCLES], FinCommand),
+}
+
+/// The motor stage (§2.3, §2.4): each slot's drive turns its [`MotorState`] commands into
+/// muscle contractions and a fin command ([`motor_step`]), or applies the caller's own.
+/// Parallel over fishes.
+pub fn motor_stage<'m>(
+    bodies: &mut [BodyState],
+    motors: &mut [MotorState],
+    fins: &mut [FinCommand],
+    dt: f64,
+    drive: impl Fn(usize) -> Drive<'m> + Sync,
+) {
+    use rayon::prelude::*;
+    bodies.par_iter_mut().zip(motors.par_iter_mut()).zip(fins.par_iter_mut()).enumerate().for_each(
+        |(i, ((body, ms), fin))| match drive(i) {
+            Drive::Off => {}
+            Drive::Controllers(params, model) => {
+                let frame = BodyFrame::of(model, body);
+                *fin = motor_step(params, model, ms, &frame, dt, &mut body.contraction);
+            }
+            Drive::Direct(muscles, f) => {
+                body.contraction = muscles.map(|c| c.clamp(0.0, 1.0));
+                *fin = f;
+            }
+        },
+    );
+}
+
+/// The calibrated motor parameters of a preset.
+pub fn motor_params(preset: Preset) -> MotorParams {
+    match preset {
+        Preset::Shoal => MotorParams {
+            max_gait: Gait { r1: 0.4, s1: 1.7, r2: 0.4, s2: 1.7 },
+            min_freq_fraction: 0.8,
+            // Tuned by `shoal calibrate --tune`: full bend of the posterior turning segment,
+            // a light one of the anterior, pectoral yaw, and a hold that sets the angle.
+            turns: [
+                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 0.222 },
+                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 0.741 },
+                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 1.328 },
+                TurnParams { r0: 0.3, s0: 4.0, r1: 1.0, s1: 4.0, fin_yaw: 1.0, hold: 2.801 },
+            ],
+            release_ratio: 0.3,
+            pitch_angle: 0.5,
+            balance_roll_gain: 6.0,
+            balance_pitch_gain: 1.0,
+        },
+        Preset::Paper => MotorParams {
+            max_gait: Gait { r1: 0.35, s1: 0.15, r2: 0.35, s2: 0.15 },
+            min_freq_fraction: 0.6,
+            turns: [
+                TurnParams { r0: 0.3, s0: 0.3, r1: 0.3, s1: 0.3, fin_yaw: 0.0, hold: 1.0 },
+                TurnParams { r0: 0.35, s0: 0.3, r1: 0.35, s1: 0.3, fin_yaw: 0.0, hold: 1.0 },
+                TurnParams { r0: 0.4, s0: 0.3, r1: 0.4, s1: 0.3, fin_yaw: 0.3, hold: 1.0 },
+                TurnParams { r0: 0.4, s0: 0.3, r1: 0.4, s1: 0.3, fin_yaw: 0.6, hold: 2.0 },
+            ],
+            release_ratio: 0.3,
+            pitch_angle: 0.5,
+            balance_roll_gain: 2.0,
+            balance_pitch_gain: 1.0,
+        },
+    }
 }
 
 #[cfg(test)]

@@ -9,29 +9,20 @@ use crate::scene::Scene;
 use crate::world::{World, WorldEvent};
 
 /// Names of the motor codes in [`FishFrame::motor`].
-pub const MOTOR_CODES: [&str; 4] = ["idle", "swim", "turn-left", "turn-right"];
+pub const MOTOR_CODES: [&str; 4] = ActiveMc::NAMES;
 
 /// The header of a recording of `world`, built from `scene` (its resolved text is stored).
 pub fn header(scene: &Scene, world: &World) -> Header {
+    let st = world.state();
     let species = world
-        .species
+        .species()
         .iter()
-        .map(|sp| {
-            let def = scene
-                .species
-                .iter()
-                .chain(crate::scene::species::builtin_species().iter())
-                .find(|d| d.name == sp.name)
-                .cloned();
-            let (kind, colors, pattern) = match def {
-                Some(d) => (
-                    format!("{:?}", d.kind).to_lowercase(),
-                    vec![d.colors.body.0, d.colors.belly.0, d.colors.fin.0],
-                    format!("{:?}", d.pattern).to_lowercase(),
-                ),
-                None => ("pacifist".into(), vec![sp.traits.color; 3], "plain".into()),
-            };
-            SpeciesAppearance { name: sp.name.clone(), kind, body_length: sp.body.length, colors, pattern }
+        .map(|sp| SpeciesAppearance {
+            name: sp.name.clone(),
+            kind: format!("{:?}", sp.mind.kind).to_lowercase(),
+            body_length: sp.body.length,
+            colors: vec![sp.traits.color, sp.traits.belly_color, sp.traits.fin_color],
+            pattern: sp.traits.pattern.clone(),
         })
         .collect();
     Header {
@@ -40,10 +31,10 @@ pub fn header(scene: &Scene, world: &World) -> Header {
         species,
         dt: world.dt(),
         seed: scene.seed,
-        fish_count: world.fish.len() as u32,
-        has_plants: !world.plants.is_empty(),
-        has_food: world.food.config.count > 0,
-        has_hook: world.hook.is_some(),
+        fish_count: st.fish.len() as u32,
+        has_plants: !st.plants.is_empty(),
+        has_food: st.food.config.count > 0,
+        has_hook: st.hook.is_some(),
         codes: CodeNames {
             intentions: crate::mind::INTENTION_CODES.iter().map(|s| s.to_string()).collect(),
             behaviors: crate::behavior::BEHAVIOR_CODES.iter().map(|s| s.to_string()).collect(),
@@ -60,17 +51,18 @@ fn f32x3(p: glam::DVec3) -> [f32; 3] {
 /// The frame of `world` after its last step, with `events` (everything since the previous
 /// recorded frame).
 pub fn frame(world: &World, events: &[WorldEvent]) -> Frame {
-    let fishes = world
+    let st = world.state();
+    let fishes = st
         .fish
         .iter()
         .enumerate()
         .filter(|(_, f)| f.alive)
         .map(|(i, f)| {
             let mut nodes = [[0.0f32; 3]; NODES];
-            for (n, p) in nodes.iter_mut().zip(&f.body.x) {
+            for (n, p) in nodes.iter_mut().zip(&st.bodies[i].x) {
                 *n = f32x3(*p);
             }
-            let mind = world.minds.get(i).filter(|_| world.autonomous);
+            let mind = st.minds.get(i).filter(|_| world.autonomous());
             FishFrame {
                 id: i as u32,
                 generation: f.generation,
@@ -78,25 +70,20 @@ pub fn frame(world: &World, events: &[WorldEvent]) -> Frame {
                 nodes,
                 intention: mind.map_or(0, |m| m.intention.code()),
                 behavior: mind.map_or(0, |m| m.behavior),
-                motor: match f.motor.active() {
-                    ActiveMc::Idle => 0,
-                    ActiveMc::Swim => 1,
-                    ActiveMc::TurnLeft => 2,
-                    ActiveMc::TurnRight => 3,
-                },
+                motor: st.motors[i].active().code(),
                 hunger: mind.map_or(0.0, |m| m.hunger as f32),
                 libido: mind.map_or(0.0, |m| m.libido as f32),
                 fear: mind.map_or(0.0, |m| m.fear as f32),
             }
         })
         .collect();
-    let plants = world
+    let plants = st
         .plants
         .iter()
         .enumerate()
         .map(|(i, p)| PlantFrame { id: i as u32, nodes: p.x.iter().map(|x| f32x3(*x)).collect() })
         .collect();
-    let food = world
+    let food = st
         .food
         .particles
         .iter()
@@ -104,8 +91,8 @@ pub fn frame(world: &World, events: &[WorldEvent]) -> Frame {
         .filter(|(_, p)| p.alive && !p.bait)
         .map(|(i, p)| FoodFrame { id: i as u32, pos: f32x3(p.pos) })
         .collect();
-    let hook = world.hook.as_ref().map(|h| HookFrame {
-        line_top: f32x3(h.line_top(world.tank.depth())),
+    let hook = st.hook.as_ref().map(|h| HookFrame {
+        line_top: f32x3(h.line_top(world.model().tank.depth())),
         hook: f32x3(h.pos),
         hooked_fish: h.hooked.map(|f| f.index),
     });
@@ -129,5 +116,5 @@ pub fn frame(world: &World, events: &[WorldEvent]) -> Frame {
             }
         })
         .collect();
-    Frame { step: world.steps, time: world.time, fishes, plants, food, hook, events }
+    Frame { step: world.steps(), time: world.time(), fishes, plants, food, hook, events }
 }

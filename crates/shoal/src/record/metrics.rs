@@ -59,13 +59,7 @@ pub struct SchoolStats {
     pub fish_mean: f64,
 }
 
-/// Health counters: things the world corrected or detected.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Health {
-    pub nonfinite_resets: u64,
-    pub obstacle_penetrations: u64,
-    pub fish_interpenetrations: u64,
-}
+pub use crate::world::Health;
 
 /// The `events`, `school` and `health` parts of the run summary (issue 5, item 9).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -75,12 +69,104 @@ pub struct Summary {
     pub health: Health,
 }
 
-/// School figures of one frame.
-#[derive(Debug, Clone, Copy)]
-struct SchoolSample {
-    polarization: f64,
-    nn_bl: f64,
-    fish: usize,
+/// School figures of one moment (see the module docs for their definitions): the one
+/// definition the recorder's summaries, the tests and the examples share.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SchoolSample {
+    /// Length of the mean unit heading, in [0, 1] (1: all fishes parallel).
+    pub polarization: f64,
+    /// Mean distance from each fish's centre to its nearest neighbour's, in the fish's own
+    /// body lengths.
+    pub nn_bl: f64,
+    /// Fishes measured.
+    pub fish: usize,
+}
+
+/// A point in metres, as a frame (`f32`) or the world (`f64`) holds it.
+pub trait Point: Copy {
+    /// The coordinates, metres.
+    fn xyz(self) -> [f64; 3];
+}
+
+impl Point for [f32; 3] {
+    fn xyz(self) -> [f64; 3] {
+        self.map(f64::from)
+    }
+}
+
+impl Point for [f64; 3] {
+    fn xyz(self) -> [f64; 3] {
+        self
+    }
+}
+
+impl Point for glam::DVec3 {
+    fn xyz(self) -> [f64; 3] {
+        self.to_array()
+    }
+}
+
+/// The school figures of `fishes`, each its 23 nodes and its body length (metres): `None`
+/// for fewer than two fishes. Heading is the snout (node 0) minus the mean of nodes 5–8 (the
+/// second ring); the centre is the unweighted mean of the nodes.
+pub fn school_sample<'a, P: Point + 'a>(
+    fishes: impl IntoIterator<Item = (&'a [P], f64)>,
+) -> Option<SchoolSample> {
+    let mut centres = Vec::new();
+    let mut order = Vec::new();
+    school_sample_into(fishes, &mut centres, &mut order)
+}
+
+/// [`school_sample`] with the caller's scratch vectors.
+fn school_sample_into<'a, P: Point + 'a>(
+    fishes: impl IntoIterator<Item = (&'a [P], f64)>,
+    centres: &mut Vec<([f64; 3], f64)>,
+    order: &mut Vec<usize>,
+) -> Option<SchoolSample> {
+    centres.clear();
+    let mut heading_sum = [0.0f64; 3];
+    let mut headings = 0usize;
+    for (nodes, bl) in fishes {
+        let mean = |nodes: &[P]| {
+            let mut m = [0.0f64; 3];
+            for p in nodes {
+                let p = p.xyz();
+                for c in 0..3 {
+                    m[c] += p[c];
+                }
+            }
+            m.map(|v| v / nodes.len() as f64)
+        };
+        let centre = mean(&nodes[..FISH_NODES]);
+        let ring2 = mean(&nodes[5..=8]);
+        let snout = nodes[0].xyz();
+        let h = [0, 1, 2].map(|c| snout[c] - ring2[c]);
+        let len = norm(h);
+        if len > 0.0 {
+            for c in 0..3 {
+                heading_sum[c] += h[c] / len;
+            }
+            headings += 1;
+        }
+        centres.push((centre, bl));
+    }
+    if centres.len() < 2 {
+        return None;
+    }
+    let polarization = if headings > 0 { norm(heading_sum) / headings as f64 } else { 0.0 };
+    let nn_sum: f64 =
+        nearest_distances(centres, order).iter().zip(centres.iter()).map(|(d, (_, bl))| d / bl).sum();
+    Some(SchoolSample { polarization, nn_bl: nn_sum / centres.len() as f64, fish: centres.len() })
+}
+
+/// The school figures of the live fishes of `species` in `world` (all species when `None`).
+pub fn world_school(world: &crate::world::World, species: Option<usize>) -> Option<SchoolSample> {
+    school_sample(
+        world
+            .fishes()
+            .filter(|f| species.is_none_or(|s| f.species_index() == s))
+            .map(|f| (&f.nodes()[..], f.length())),
+    )
 }
 
 /// Accumulates a [`Summary`] frame by frame, keeping only three numbers per frame.
@@ -142,49 +228,12 @@ impl SummaryBuilder {
     }
 
     fn school_sample(&mut self, frame: &Frame) -> Option<SchoolSample> {
-        self.centres.clear();
-        let mut heading_sum = [0.0f64; 3];
-        let mut headings = 0usize;
-        for f in &frame.fishes {
-            let Some(&Some(bl)) = self.body_length.get(f.species as usize) else { continue };
-            if !f.nodes.iter().flatten().all(|c| c.is_finite()) {
-                continue;
-            }
-            let mean = |nodes: &[[f32; 3]]| {
-                let mut m = [0.0f64; 3];
-                for p in nodes {
-                    for c in 0..3 {
-                        m[c] += p[c] as f64;
-                    }
-                }
-                m.map(|v| v / nodes.len() as f64)
-            };
-            let centre = mean(&f.nodes[..FISH_NODES]);
-            let ring2 = mean(&f.nodes[5..=8]);
-            let h = [0, 1, 2].map(|c| f.nodes[0][c] as f64 - ring2[c]);
-            let len = norm(h);
-            if len > 0.0 {
-                for c in 0..3 {
-                    heading_sum[c] += h[c] / len;
-                }
-                headings += 1;
-            }
-            self.centres.push((centre, bl));
-        }
-        if self.centres.len() < 2 {
-            return None;
-        }
-        let polarization = if headings > 0 { norm(heading_sum) / headings as f64 } else { 0.0 };
-        let nn_sum: f64 = nearest_distances(&self.centres, &mut self.order)
-            .iter()
-            .zip(&self.centres)
-            .map(|(d, (_, bl))| d / bl)
-            .sum();
-        Some(SchoolSample {
-            polarization,
-            nn_bl: nn_sum / self.centres.len() as f64,
-            fish: self.centres.len(),
-        })
+        let body_length = &self.body_length;
+        let fishes = frame.fishes.iter().filter_map(|f| {
+            let Some(&Some(bl)) = body_length.get(f.species as usize) else { return None };
+            f.nodes.iter().flatten().all(|c| c.is_finite()).then_some((&f.nodes[..], bl))
+        });
+        school_sample_into(fishes, &mut self.centres, &mut self.order)
     }
 
     /// The summary of the frames added.

@@ -29,7 +29,8 @@ pub use error::RecordError;
 pub use hash::{trajectory_hash, TrajectoryHasher};
 pub use info::{Info, SpeciesCount};
 pub use metrics::{
-    summary, CourtshipCounts, EventCounts, Health, SchoolStats, SchoolingSpecies, Summary, SummaryBuilder,
+    school_sample, summary, world_school, CourtshipCounts, EventCounts, Health, Point, SchoolSample,
+    SchoolStats, SchoolingSpecies, Summary, SummaryBuilder,
 };
 pub use reader::{read_all, FrameEntry, FrameIndex, Frames, ReadSummary, Recording, RecordingReader};
 pub use writer::RecordingWriter;
@@ -49,16 +50,17 @@ pub const FISH_NODES: usize = 23;
 /// (§6.3), in order. Fixed by the format so that [`summary`] can count them; any other code
 /// (such as [`courtship::NONE`] when a courtship is abandoned) is recorded but not counted.
 pub mod courtship {
+    use crate::mind::courtship::Stage;
     /// Courtship ended or abandoned.
-    pub const NONE: u8 = 0;
+    pub const NONE: u8 = Stage::None as u8;
     /// The male loops around the female.
-    pub const LOOPING: u8 = 1;
+    pub const LOOPING: u8 = Stage::Looping as u8;
     /// The pair circle each other.
-    pub const CIRCLING: u8 = 2;
+    pub const CIRCLING: u8 = Stage::Circling as u8;
     /// The spawning ascent.
-    pub const ASCENDING: u8 = 3;
+    pub const ASCENDING: u8 = Stage::Ascending as u8;
     /// Nuzzling until the touches are made.
-    pub const NUZZLING: u8 = 4;
+    pub const NUZZLING: u8 = Stage::Nuzzling as u8;
 }
 
 /// What never changes during a run: written once at the start of the file.

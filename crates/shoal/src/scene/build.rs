@@ -13,13 +13,16 @@ use rand_chacha::ChaCha8Rng;
 
 use super::model::{HookMove, RockGeometry, Scene};
 use crate::body::{IntegratorConfig, Preset};
+use crate::species::{Species, SpeciesMind};
 use crate::world::fields::{CurrentField, LightField, TemperatureField, Vent, Vortex};
 use crate::world::food::FoodConfig;
 use crate::world::hook::{Hook, HookAction};
 use crate::world::obstacles::Rock;
 use crate::world::plants::PlantConfig;
 use crate::world::water::{Seabed, Tank};
-use crate::world::{Species, World};
+use crate::world::{World, WorldModel};
+
+use super::model::SpeciesDef;
 
 /// Distinguishes the placement generator's stream from the world's.
 const PLACEMENT_STREAM: u64 = 0x5041_4345_4d45_4e54;
@@ -41,7 +44,6 @@ pub fn build_world(scene: &Scene) -> World {
     // One world species per (scene species, size) pair met in the populations, in order.
     let mut keys: Vec<(String, u64)> = Vec::new();
     let mut species = Vec::new();
-    let mut minds = Vec::new();
     let mut fish_species = Vec::new();
     for p in &scene.population {
         let def = scene.population_species(p).expect("validated: the species exists");
@@ -49,13 +51,9 @@ pub fn build_world(scene: &Scene) -> World {
         let index = match keys.iter().position(|k| *k == key) {
             Some(i) => i,
             None => {
-                let preset: Preset = def.preset.into();
-                let integrator = IntegratorConfig { dt: scene.dt, ..IntegratorConfig::for_preset(preset) };
-                let mut sp = Species::from_preset(&def.name, preset, def.body_length * p.size, integrator);
-                sp.traits.color = def.colors.body.0;
+                let sp = species_of(&def, def.body_length * p.size, scene.dt);
                 keys.push(key);
                 species.push(sp);
-                minds.push(def.clone());
                 species.len() - 1
             }
         };
@@ -67,12 +65,9 @@ pub fn build_world(scene: &Scene) -> World {
         species.push(Species::from_preset("default", Preset::Shoal, 1.0, integrator));
     }
 
-    let mut world = World::with_tank(species, tank, scene.seed);
-    for (i, def) in minds.iter().enumerate() {
-        world.set_species_mind(i, crate::mind::SpeciesMind::from_def(def));
-    }
-    world.visibility = w.visibility;
-    world.current = CurrentField {
+    let mut model = WorldModel::new(species, tank);
+    model.visibility = w.visibility;
+    model.current = CurrentField {
         uniform: DVec3::from_array(w.current.uniform),
         vortices: w
             .current
@@ -87,7 +82,7 @@ pub fn build_world(scene: &Scene) -> World {
             })
             .collect(),
     };
-    world.temperature = TemperatureField {
+    model.temperature = TemperatureField {
         surface: w.temperature.surface,
         bottom: w.temperature.bottom,
         vents: w
@@ -97,12 +92,12 @@ pub fn build_world(scene: &Scene) -> World {
             .map(|v| Vent { position: DVec3::from_array(v.position), radius: v.radius, extra: v.extra })
             .collect(),
     };
-    world.light =
+    model.light =
         LightField { surface: w.light.surface, attenuation: w.light.attenuation, shade: w.light.shade };
 
     for r in &scene.rock {
         if let Some(g) = r.geometry() {
-            world.rocks.push(match g {
+            model.rocks.push(match g {
                 RockGeometry::Sphere { center, radius } => Rock::Sphere { centre: center, radius },
                 RockGeometry::Capsule { a, b, radius } => Rock::Capsule { a, b, radius },
                 RockGeometry::Box { center, half_extents, yaw } => {
@@ -111,9 +106,10 @@ pub fn build_world(scene: &Scene) -> World {
             });
         }
     }
+    let mut world = World::new(model, scene.seed).expect("a scene's species share its time step");
     for p in &scene.plant {
         let (x, y) = (p.position[0], p.position[1]);
-        let (floor, _) = world.tank.seabed_at(x, y);
+        let (floor, _) = world.model().tank.seabed_at(x, y);
         world.add_plant(PlantConfig {
             anchor: DVec3::new(x, y, floor),
             height: p.height,
@@ -127,13 +123,13 @@ pub fn build_world(scene: &Scene) -> World {
     for (p, &si) in scene.population.iter().zip(&fish_species) {
         let region = p.region_in(w);
         let (lo, hi) = (DVec3::from_array(region.min), DVec3::from_array(region.max));
-        let bl = world.species[si].body.length;
+        let bl = world.species()[si].body.length;
         let males = p.males();
         for k in 0..p.count {
             let pos = place(&world, lo, hi, bl, &mut rng);
             let a = rng.random_range(0.0..std::f64::consts::TAU);
-            let id = world.add_fish(si, pos, DVec3::new(a.cos(), a.sin(), 0.0));
-            world.fish[id.index as usize].male = k < males;
+            let id = world.add_fish(si, pos, DVec3::new(a.cos(), a.sin(), 0.0)).expect("the species exists");
+            world.set_male(id, k < males).expect("the fish was just added");
         }
     }
 
@@ -149,11 +145,7 @@ pub fn build_world(scene: &Scene) -> World {
             })
             .collect();
         let hook = Hook::new(h.x, h.y, size.z, script);
-        if h.bait {
-            world.set_hook(hook);
-        } else {
-            world.hook = Some(hook);
-        }
+        world.set_hook(hook, h.bait);
     }
     // Scene worlds are autonomous: every fish has a mind (paper §4–§6).
     world.enable_minds();
@@ -171,18 +163,44 @@ pub fn build_world(scene: &Scene) -> World {
 /// A random place in the box from `lo` to `hi`, a body length inside the water and clear of
 /// every rock by a body length (up to 64 tries; the last try is used if none is clear).
 fn place(world: &World, lo: DVec3, hi: DVec3, bl: f64, rng: &mut ChaCha8Rng) -> DVec3 {
-    let size = world.tank.size;
+    let size = world.model().tank.size;
     let lo = lo.max(DVec3::splat(bl * 0.7));
     let hi = hi.min(size - DVec3::splat(bl * 0.7)).max(lo);
     let mut p = (lo + hi) * 0.5;
     for _ in 0..64 {
         let u = DVec3::new(rng.random::<f64>(), rng.random::<f64>(), rng.random::<f64>());
         p = lo + (hi - lo) * u;
-        let (floor, _) = world.tank.seabed_at(p.x, p.y);
-        let clear = p.z > floor + 0.7 * bl && world.rocks.iter().all(|r| r.distance(p).0 > bl);
+        let (floor, _) = world.model().tank.seabed_at(p.x, p.y);
+        let clear = p.z > floor + 0.7 * bl && world.model().rocks.iter().all(|r| r.distance(p).0 > bl);
         if clear {
             break;
         }
     }
     p
+}
+
+/// The mind of a scene species: its kind, habits, constants and sensitivity box, with the
+/// light and temperature thresholds of [`SpeciesMind::default`].
+pub fn species_mind(def: &SpeciesDef) -> SpeciesMind {
+    SpeciesMind {
+        kind: def.kind,
+        habits: def.habits,
+        constants: def.mind,
+        sensitivity_box: def.sensitivity_box,
+        ..SpeciesMind::default()
+    }
+}
+
+/// The world species of a scene species at body length `length` metres and time step `dt`
+/// seconds: its preset's body and calibrated controllers, its colours, pattern and mind.
+pub fn species_of(def: &SpeciesDef, length: f64, dt: f64) -> Species {
+    let preset: Preset = def.preset.into();
+    let integrator = IntegratorConfig { dt, ..IntegratorConfig::for_preset(preset) };
+    let mut sp = Species::from_preset(&def.name, preset, length, integrator);
+    sp.traits.color = def.colors.body.0;
+    sp.traits.belly_color = def.colors.belly.0;
+    sp.traits.fin_color = def.colors.fin.0;
+    sp.traits.pattern = format!("{:?}", def.pattern).to_lowercase();
+    sp.mind = species_mind(def);
+    sp
 }

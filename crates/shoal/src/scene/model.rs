@@ -9,6 +9,8 @@
 use glam::DVec3;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+pub use crate::species::{Habits, Kind, LightHabit, MindConstants as Mind, TemperatureHabit};
+
 /// A whole scene: the world, who lives in it, and how the run is stepped.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -230,15 +232,6 @@ impl Default for Light {
     }
 }
 
-/// Predators hunt, prey school and flee, pacifists court (§6).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Kind {
-    Predator,
-    Prey,
-    Pacifist,
-}
-
 /// Which constants the body and motor controllers start from (`docs/physics.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -266,26 +259,6 @@ pub enum Pattern {
     Stripes,
     Spots,
     Bars,
-}
-
-/// A light preference habit (§4.1).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LightHabit {
-    Bright,
-    Dark,
-    #[serde(rename = "none")]
-    Indifferent,
-}
-
-/// A temperature preference habit (§4.1).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TemperatureHabit {
-    Warm,
-    Cold,
-    #[serde(rename = "none")]
-    Indifferent,
 }
 
 /// An sRGB color, written `"#rrggbb"` (or `"#rgb"`).
@@ -344,39 +317,6 @@ pub struct Colors {
     pub body: Color,
     pub belly: Color,
     pub fin: Color,
-}
-
-/// Habits (§4.1): the innate character the intention generator reads.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Habits {
-    pub likes_light: LightHabit,
-    pub likes_temperature: TemperatureHabit,
-    /// Whether the fish schools (prey only, §6).
-    pub schools: bool,
-}
-
-/// Mental-state constants and intention thresholds (§4.2, §5).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Mind {
-    /// Digestion rate p₀ of R(x) = 1 − p₀x, per step (paper: 0.00067).
-    pub p0: f64,
-    /// Libido rate p₁ of s(x) = p₁x, per step (paper: 0.0025).
-    pub p1: f64,
-    /// Fear distance constant D₀ of Fⁱ = min(D₀/dⁱ, 1), paper units (paper: 100).
-    pub d0: f64,
-    /// Appetite α: bigger fishes have a bigger one.
-    pub alpha: f64,
-    /// Fear threshold f₀ for evasive action, 0.1 ≤ f₀ ≤ 0.5.
-    pub f0: f64,
-    /// Fear threshold f₁ > f₀ above which a schooling fish escapes instead of schooling.
-    pub f1: f64,
-    /// Hunger/libido threshold r for eat or mate, 0 < r < 0.5.
-    pub r: f64,
-    /// Persistence: switch to a new target only if it is this much closer, body lengths
-    /// (near 0 = fickle, large = devoted).
-    pub persistence: f64,
 }
 
 /// A species as resolved: a built-in species with the scene's overrides applied.

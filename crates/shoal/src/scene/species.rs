@@ -98,3 +98,18 @@ pub fn builtin_for_kind(kind: &str) -> &'static str {
         _ => "default",
     }
 }
+
+/// The mind of the built-in species called `name`, or of the built-in pacifist `default` when
+/// no built-in has that name.
+pub fn builtin_mind(name: &str) -> crate::species::SpeciesMind {
+    let def = builtin(name).or_else(|| builtin("default")).expect("the default built-in exists");
+    super::build::species_mind(&def)
+}
+
+/// The built-in species called `name` as a world [`crate::species::Species`]: its preset's
+/// body at its body length, calibrated controllers, colours and mind, at the default time
+/// step. `None` if no built-in has that name.
+pub fn builtin_species_named(name: &str) -> Option<crate::species::Species> {
+    let def = builtin(name)?;
+    Some(super::build::species_of(&def, def.body_length, crate::body::IntegratorConfig::default().dt))
+}

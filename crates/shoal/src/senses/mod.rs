@@ -14,6 +14,7 @@
 //!   depth, reduced to the shade fraction when a rock stands between the eye and the surface.
 
 pub mod grid;
+pub mod perceive;
 
 use glam::{DVec3, Vec3};
 use serde::{Deserialize, Serialize};

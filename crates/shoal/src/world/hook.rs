@@ -34,7 +34,7 @@ pub struct Hook {
     /// The bait, a food particle (handle index), while not yet taken.
     pub bait: Option<super::food::FoodId>,
     /// The hooked fish, if any.
-    pub hooked: Option<super::FishId>,
+    pub hooked: Option<crate::fish::FishId>,
     /// Stiffness of the tie to a hooked fish's mouth per unit body mass, 1/s².
     pub tie_stiffness: f64,
     /// Damping of the tie per unit body mass, 1/s.

@@ -7,12 +7,17 @@ use std::path::Path;
 use glam::DVec3;
 use shoal::body::BodyFrame;
 use shoal::scene;
-use shoal::world::{Species, World};
+use shoal::world::food::FoodId;
+use shoal::world::{FishId, Species, World, WorldState};
 
 /// The built-in species called `name` (its mind; the body of the default species) at
 /// `length` metres.
 pub fn named(name: &str, length: f64) -> Species {
-    Species { name: name.into(), ..Species::default_species().with_length(length) }
+    Species {
+        name: name.into(),
+        mind: scene::species::builtin_mind(name),
+        ..Species::default_species().with_length(length)
+    }
 }
 
 /// The world of the shipped scene `scenes/NAME` with another seed.
@@ -23,23 +28,47 @@ pub fn scene_world(name: &str, seed: u64) -> World {
     scene::build_world(&s)
 }
 
+/// The handle of the live fish in slot `i`.
+pub fn id(w: &World, i: usize) -> FishId {
+    w.id(i).unwrap_or_else(|| panic!("no live fish in slot {i}"))
+}
+
 pub fn com(w: &World, i: usize) -> DVec3 {
-    BodyFrame::of(&w.species[w.fish[i].species].body, &w.fish[i].body).com
+    let st = w.state();
+    BodyFrame::of(&w.species()[st.fish[i].species].body, &st.bodies[i]).com
 }
 
 pub fn heading_of(w: &World, i: usize) -> DVec3 {
-    BodyFrame::of(&w.species[w.fish[i].species].body, &w.fish[i].body).forward
+    let st = w.state();
+    BodyFrame::of(&w.species()[st.fish[i].species].body, &st.bodies[i]).forward
+}
+
+/// Changes the world's state between steps by `edit`, through a snapshot (the world has no
+/// setter for what the tests change by hand: a fish's body, its mouth, a food particle).
+pub fn edit_state<R>(w: &mut World, edit: impl FnOnce(&World, &mut WorldState) -> R) -> R {
+    let mut s = w.snapshot();
+    let r = edit(w, &mut s);
+    w.restore(s).unwrap();
+    r
 }
 
 /// Moves fish `i` rigidly so that its centre of mass is at `to`, heading along `heading`.
 pub fn place(w: &mut World, i: usize, to: DVec3, heading: DVec3) {
-    let sp = w.fish[i].species;
-    w.fish[i].body = w.species[sp].body.spawn(to, heading);
-    let c = com(w, i);
-    for x in w.fish[i].body.x.iter_mut() {
-        *x += to - c;
-    }
-    w.fish[i].last_com = to;
+    edit_state(w, |w, s| {
+        let model = &w.species()[s.fish[i].species].body;
+        let mut body = model.spawn(to, heading);
+        let c = BodyFrame::of(model, &body).com;
+        for x in body.x.iter_mut() {
+            *x += to - c;
+        }
+        s.bodies[i] = body;
+        s.fish[i].last_com = to;
+    });
+}
+
+/// Drops a food particle (not bait) at `pos`.
+pub fn spawn_food(w: &mut World, pos: DVec3) -> FoodId {
+    edit_state(w, |_, s| s.food.spawn(pos, false))
 }
 
 /// Adds twelve sated fishes of species 0 on a 4 × 3 grid 0.6 m apart from `corner` (at
@@ -48,7 +77,7 @@ pub fn add_twelve(w: &mut World, corner: DVec3, seed: u64) {
     for i in 0..12u64 {
         let a = (i * 5 + seed) as f64 * 0.37;
         let p = corner + DVec3::new((i % 4) as f64 * 0.6, (i / 4) as f64 * 0.6, 0.05 * (i % 3) as f64);
-        let f = w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0));
-        w.minds[f.index as usize].stomach = 10.0;
+        let f = w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0)).unwrap();
+        w.mind_mut(f).unwrap().stomach = 10.0;
     }
 }

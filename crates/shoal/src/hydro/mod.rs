@@ -9,10 +9,13 @@
 //! midsection nodes (1–12) on its side where the fin sits (its lift on ring R1, its braking
 //! drag on all six), so that the fins pitch the fish and unequal angles roll it.
 
+pub mod suction;
+
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::body::integrate::External;
-use crate::body::topology::{midsection, Side, NODES};
+use crate::body::topology::{midsection, Side, NODES, SNOUT};
 use crate::body::{BodyFrame, BodyModel, BodyState};
 
 /// Adds the face forces of the body moving through water whose velocity at a point is
@@ -130,4 +133,81 @@ pub fn add_fin_forces(
             f[n] += lift / 4.0;
         }
     }
+}
+
+/// External forces on one body: water face forces and pectoral fins, in a uniform current.
+///
+/// `step`: the time step the forces will be held over (see [`add_face_forces`]), or
+/// `None` for the plain law.
+pub fn fish_forces(
+    model: &BodyModel,
+    st: &BodyState,
+    fins: &FinCommand,
+    current: DVec3,
+    step: Option<f64>,
+    out: &mut External,
+) {
+    *out = External::default();
+    add_face_forces(model, st, |_| current, step, out);
+    let frame = BodyFrame::of(model, st);
+    let vrel = crate::body::frame::com_velocity(model, st) - current;
+    add_fin_forces(model, &frame, vrel, fins, &mut out.fins);
+}
+
+/// A fish's mouth tied to a moving anchor (the hook's line, §1 of DESIGN): a spring and
+/// damper, per kilogram of the fish, from the snout to the anchor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tie {
+    /// The tied fish's slot.
+    pub slot: usize,
+    /// The anchor's position, metres, and velocity, metres per second.
+    pub pos: DVec3,
+    pub vel: DVec3,
+    /// Stiffness, per second squared, and damping, per second (both per unit of the fish's
+    /// mass).
+    pub stiffness: f64,
+    pub damping: f64,
+}
+
+/// Adds a tie's pull to `out`: it holds the mouth, and is shared by the head (the snout and
+/// ring R1, in proportion to their masses), whose inertia keeps the tie stable with forces
+/// held over the step.
+pub fn add_tie_force(model: &BodyModel, st: &BodyState, tie: &Tie, out: &mut External) {
+    let m = model.total_mass;
+    let d = tie.pos - st.x[SNOUT];
+    let dv = tie.vel - st.v[SNOUT];
+    let pull = (d * tie.stiffness + dv * tie.damping) * m;
+    let head = SNOUT..crate::body::topology::ring(1);
+    let head_mass: f64 = head.clone().map(|n| model.mass[n]).sum();
+    for n in head {
+        out.force[n] += pull * (model.mass[n] / head_mass);
+    }
+}
+
+/// The forces stage (§2.2, §2.4, §6.1): for each body that `model_of(slot)` gives, its
+/// water face forces in the current (sampled at the centre of mass: the current varies over
+/// metres, a body is a fraction of one), its fins, the suction `pulls` on it (sorted by
+/// prey slot) and the `tie`, into its [`External`] for this step. Parallel over bodies.
+pub fn forces_stage<'m>(
+    forces: &mut [External],
+    bodies: &[BodyState],
+    fins: &[FinCommand],
+    current: impl Fn(DVec3) -> DVec3 + Sync,
+    pulls: &[suction::Pull],
+    tie: Option<&Tie>,
+    model_of: impl Fn(usize) -> Option<&'m BodyModel> + Sync,
+) {
+    forces.par_iter_mut().enumerate().for_each(|(i, out)| {
+        let Some(model) = model_of(i) else { return };
+        let st = &bodies[i];
+        let com = BodyFrame::of(model, st).com;
+        fish_forces(model, st, &fins[i], current(com), Some(model.integrator.dt), out);
+        let from = pulls.partition_point(|p| (p.prey as usize) < i);
+        for p in pulls[from..].iter().take_while(|p| p.prey as usize == i) {
+            suction::apply(p, model, st, out);
+        }
+        if let Some(t) = tie.filter(|t| t.slot == i) {
+            add_tie_force(model, st, t, out);
+        }
+    });
 }

@@ -1,0 +1,65 @@
+//! The mind stage (§4, §5): each fish's mental state, intention and focus from its senses of
+//! this step ([`super::think`]). Parallel over fishes; each reads only its own state and
+//! senses, so the result does not depend on the thread count.
+
+use rayon::prelude::*;
+
+use super::{think, Intention, MindState, SelfView, Surroundings};
+use crate::body::topology::SNOUT;
+use crate::body::{frame::com_velocity, BodyFrame, BodyState};
+use crate::fish::{Control, Fish};
+use crate::senses::Senses;
+use crate::species::Species;
+use crate::world::water::Tank;
+
+/// A fish whose intention changed this step: its slot, the intention before and after.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct IntentionChange {
+    /// The fish's slot.
+    pub slot: usize,
+    /// The intention before the step, and after.
+    pub from: Intention,
+    pub to: Intention,
+}
+
+/// Runs the mind of every live fish whose mind drives it (enabled, and not under the
+/// caller's direct control); returns the intention changes in slot order.
+pub fn think_stage(
+    minds: &mut [MindState],
+    fish: &[Fish],
+    bodies: &[BodyState],
+    senses: &[Senses],
+    species: &[Species],
+    tank: &Tank,
+    dt: f64,
+) -> Vec<IntentionChange> {
+    let males: Vec<bool> = fish.iter().map(|f| f.male).collect();
+    let before: Vec<Intention> = minds.iter().map(|m| m.intention).collect();
+    minds.par_iter_mut().enumerate().for_each(|(i, st)| {
+        let f = &fish[i];
+        if !f.alive || !st.enabled || f.control != Control::Controllers {
+            return;
+        }
+        let sp = &species[f.species];
+        let body = &bodies[i];
+        let frame = BodyFrame::of(&sp.body, body);
+        let me = SelfView {
+            index: i as u32,
+            frame: &frame,
+            snout: body.x[SNOUT],
+            velocity: com_velocity(&sp.body, body),
+            length: sp.body.length,
+            male: f.male,
+            species: f.species,
+        };
+        let around = Surroundings { senses: &senses[i], species, tank, males: &males };
+        think(st, &me, &sp.mind, &around, dt);
+    });
+    minds
+        .iter()
+        .zip(before)
+        .enumerate()
+        .filter(|(i, (st, was))| st.intention != *was && fish[*i].alive)
+        .map(|(slot, (st, from))| IntentionChange { slot, from, to: st.intention })
+        .collect()
+}

@@ -1,0 +1,235 @@
+//! The perceive stage (§3): the spatial indexes of fishes, food and rocks are rebuilt, then
+//! each fish's eye sees the fishes, food and rocks around it (rocks occluding), smells food,
+//! and reads the temperature and the ambient light.
+//!
+//! Eyes are visited in the fish grid's cell order, and the fishes they look at are read from
+//! a copy of their [`Look`]s in the same order: consecutive eyes look at the same neighbours
+//! while those are in cache.
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::{light_at, Eye, ObstaclePercept, Percept, PerceptKind, Sensed, Senses, SpatialGrid};
+use crate::body::topology::{ring, SNOUT, TAIL_BOTTOM, TAIL_TOP};
+use crate::body::{frame::com_velocity, BodyFrame, BodyState};
+use crate::fish::Fish;
+use crate::species::Species;
+use crate::world::fields::{LightField, TemperatureField};
+use crate::world::food::Food;
+use crate::world::obstacles::{Rock, RockIndex};
+
+/// What others can see of a fish: its sample points and identity.
+#[derive(Debug, Clone)]
+pub struct Look {
+    /// Whether the slot holds a live fish.
+    pub alive: bool,
+    /// Its handle's generation.
+    pub generation: u32,
+    /// Its species' index.
+    pub species: usize,
+    /// Vision samples: the snout, the centres of rings R2 and R4, the tail tip.
+    pub samples: [DVec3; 4],
+    /// Centre of mass, metres.
+    pub com: DVec3,
+    /// Forward axis of its body frame.
+    pub forward: DVec3,
+    /// Velocity of its centre of mass, metres per second.
+    pub velocity: DVec3,
+    /// Body length, metres.
+    pub length: f64,
+    /// Body colour, sRGB.
+    pub color: [u8; 3],
+}
+
+impl Look {
+    /// The look of `fish` with `body`, of species `sp`.
+    pub fn of(sp: &Species, fish: &Fish, body: &BodyState) -> Self {
+        let x = &body.x;
+        let centre = |r: usize| {
+            let o = ring(r);
+            (x[o] + x[o + 1] + x[o + 2] + x[o + 3]) * 0.25
+        };
+        let frame = BodyFrame::of(&sp.body, body);
+        Self {
+            alive: fish.alive,
+            generation: fish.generation,
+            species: fish.species,
+            samples: [x[SNOUT], centre(1), centre(3), (x[TAIL_TOP] + x[TAIL_BOTTOM]) * 0.5],
+            com: frame.com,
+            forward: frame.forward,
+            velocity: com_velocity(&sp.body, body),
+            length: sp.body.length,
+            color: sp.traits.color,
+        }
+    }
+}
+
+/// The indexes the senses (and the contact stage) query, rebuilt every step from the state:
+/// a cache, not state.
+#[derive(Debug, Clone, Default)]
+pub struct Index {
+    /// Fish centres of mass at the end of the last step, by slot.
+    pub fish: SpatialGrid,
+    /// Food particles, by particle slot.
+    pub food: SpatialGrid,
+    /// Rocks by seabed column.
+    pub rocks: RockIndex,
+    /// What each fish slot shows the others, from the end of the last step.
+    pub looks: Vec<Look>,
+}
+
+/// What the eyes look at.
+#[derive(Debug, Clone, Copy)]
+pub struct Surroundings<'a> {
+    /// The species, by index.
+    pub species: &'a [Species],
+    /// The fish slots.
+    pub fish: &'a [Fish],
+    /// The bodies, by slot.
+    pub bodies: &'a [BodyState],
+    /// The food particles.
+    pub food: &'a Food,
+    /// The rocks.
+    pub rocks: &'a [Rock],
+    /// The tank's extent, metres.
+    pub size: DVec3,
+    /// The water's visibility, metres.
+    pub visibility: f64,
+    /// The temperature and light fields.
+    pub temperature: &'a TemperatureField,
+    pub light: &'a LightField,
+}
+
+impl Surroundings<'_> {
+    fn max_body_length(&self) -> f64 {
+        self.species.iter().map(|s| s.body.length).fold(0.0, f64::max)
+    }
+}
+
+/// The perceive stage: rebuilds `index` and fills each live fish's `senses` (by slot).
+pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut [Senses]) {
+    let coms: Vec<DVec3> = w.fish.iter().map(|f| f.last_com).collect();
+    let max_r = w
+        .species
+        .iter()
+        .map(|s| (s.traits.vision_radius_bl * s.body.length).min(w.visibility))
+        .fold(0.5, f64::max);
+    index.fish = SpatialGrid::build(&coms, DVec3::ZERO, w.size, max_r);
+    let food_pts: Vec<DVec3> = w.food.particles.iter().map(|p| p.pos).collect();
+    index.food = SpatialGrid::build(&food_pts, DVec3::ZERO, w.size, max_r);
+    index.rocks = RockIndex::build(w.rocks, w.size.x, w.size.y, 0.5 * max_r);
+
+    if index.looks.len() != w.fish.len() {
+        // Fishes added since the last resolve stage (or the first step).
+        index.looks =
+            w.fish.iter().zip(w.bodies).map(|(f, b)| Look::of(&w.species[f.species], f, b)).collect();
+    }
+    let looks = &index.looks;
+    let grid = &index.fish;
+    let sorted: Vec<Look> = grid.slot_order().iter().map(|&i| looks[i as usize].clone()).collect();
+    let sorted = &sorted;
+    let (food_grid, rock_index) = (&index.food, &index.rocks);
+    let depth = w.size.z;
+    let max_bl = w.max_body_length();
+    let scratch = || (Vec::new(), Vec::new(), Vec::new());
+    // Each fish's senses are taken out, filled and put back, keeping their allocations.
+    let order: Vec<usize> = grid.slot_order().iter().map(|&i| i as usize).collect();
+    let mut taken: Vec<(usize, Senses)> =
+        order.iter().map(|&i| (i, std::mem::take(&mut senses[i]))).collect();
+    taken.par_iter_mut().enumerate().filter(|(slot, _)| sorted[*slot].alive).for_each_init(
+        scratch,
+        |(near, rock_ids, rocks), (my_slot, (i, senses))| {
+            let i = *i;
+            let me = &sorted[my_slot];
+            let sp = &w.species[me.species];
+            let bl = sp.body.length;
+            let eye = Eye {
+                pos: me.samples[0],
+                forward: me.forward,
+                radius: (sp.traits.vision_radius_bl * bl).min(w.visibility),
+            };
+            // Only the rocks whose footprint reaches within sight can hide, shade or be seen.
+            rock_ids.clear();
+            rock_index.near(eye.pos.x, eye.pos.y, eye.radius, rock_ids);
+            rock_ids.retain(|&r| {
+                let (c, rad) = w.rocks[r as usize].bounding_sphere();
+                c.distance(eye.pos) - rad <= eye.radius
+            });
+            rocks.clear();
+            rocks.extend(rock_ids.iter().map(|&r| w.rocks[r as usize]));
+            let rocks: &[Rock] = rocks;
+            senses.percepts.clear();
+            senses.obstacles.clear();
+            near.clear();
+            // Fish centres within the radius plus a body length, so a fish whose centre is
+            // just out of range but whose snout is in range is still considered.
+            grid.query_slots(eye.pos, eye.radius + max_bl, near);
+            for &slot in near.iter() {
+                let j = grid.item(slot);
+                let o = &sorted[slot as usize];
+                if j == i || !o.alive {
+                    continue;
+                }
+                if let Some(d) = eye.sees(&o.samples, rocks) {
+                    senses.percepts.push(Percept {
+                        kind: PerceptKind::Fish,
+                        sensed: Sensed::Sight,
+                        index: j as u32,
+                        generation: o.generation,
+                        species: o.species as u16,
+                        distance: d as f32,
+                        direction: (o.com - eye.pos).normalize_or_zero().as_vec3(),
+                        position: o.com,
+                        size: o.length as f32,
+                        color: o.color,
+                        velocity: o.velocity.as_vec3(),
+                    });
+                }
+            }
+            near.clear();
+            let smell = sp.traits.smell_radius_bl * bl;
+            food_grid.query(eye.pos, smell.max(eye.radius), near);
+            for &k in near.iter() {
+                let p = &w.food.particles[k as usize];
+                if !p.alive {
+                    continue;
+                }
+                let seen = eye.sees(&[p.pos], rocks);
+                let d = p.pos.distance(eye.pos);
+                let sensed = match seen {
+                    Some(_) => Sensed::Sight,
+                    None if d <= smell => Sensed::Smell,
+                    None => continue,
+                };
+                senses.percepts.push(Percept {
+                    kind: if p.bait { PerceptKind::Bait } else { PerceptKind::Food },
+                    sensed,
+                    index: k,
+                    generation: p.generation,
+                    species: 0,
+                    distance: d as f32,
+                    direction: (p.pos - eye.pos).normalize_or_zero().as_vec3(),
+                    position: p.pos,
+                    size: 0.01,
+                    color: [120, 200, 90],
+                    velocity: p.vel.as_vec3(),
+                });
+            }
+            for (&ri, r) in rock_ids.iter().zip(rocks) {
+                let (d, n) = r.distance(eye.pos);
+                if d <= eye.radius {
+                    senses.obstacles.push(ObstaclePercept { rock: ri, distance: d, direction: -n });
+                }
+            }
+            senses.temperature = w.temperature.at(me.com, depth);
+            // Shade: the rocks over the eye's column (any height), from the same index.
+            rock_ids.clear();
+            rock_index.near(eye.pos.x, eye.pos.y, 0.0, rock_ids);
+            let above: Vec<Rock> = rock_ids.iter().map(|&r| w.rocks[r as usize]).collect();
+            senses.light = light_at(w.light, &above, eye.pos, depth);
+        },
+    );
+    for (i, s) in taken {
+        senses[i] = s;
+    }
+}

@@ -1,0 +1,242 @@
+//! The resolve stage: contacts of every body with the seabed, the surface, the walls and the
+//! rocks; bodies gone non-finite reset at their last good position; fishes overlapping
+//! counted; food and bait at open mouths eaten or hooked; prey at open predator mouths
+//! swallowed (§6.1). Also where the suction's pulls are found ([`suction_pulls`]), which the
+//! forces stage applies ([`crate::hydro::suction`]).
+//!
+//! Who may swallow whom: a fish of a predator species, a fish of any other species shorter
+//! than [`MAX_PREY_LENGTH_RATIO`] of its own length.
+
+use std::collections::BTreeSet;
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::model::WorldModel;
+use super::obstacles::{Rock, RockIndex};
+use super::state::{WorldEvent, WorldState};
+use super::water;
+use crate::body::topology::{NODES, SNOUT};
+use crate::body::BodyFrame;
+use crate::hydro::suction::{self, Pull};
+use crate::senses::perceive::{Index, Look};
+use crate::species::Kind;
+
+/// Distance kept between a node and any surface, as a fraction of the body length.
+pub const CONTACT_MARGIN_BL: f64 = 0.01;
+/// A predator swallows only fishes shorter than this fraction of its own body length.
+pub const MAX_PREY_LENGTH_RATIO: f64 = 0.6;
+
+/// Whether a fish of kind `kind_a` and length `len_a` may swallow one of `kind_b`, `len_b`.
+pub fn can_swallow(kind_a: Kind, len_a: f64, kind_b: Kind, len_b: f64) -> bool {
+    kind_a == Kind::Predator && kind_b != Kind::Predator && len_b < MAX_PREY_LENGTH_RATIO * len_a
+}
+
+/// Every pull of this step, by open predator mouths on the prey near them (from the spatial
+/// index of fish centres), ordered by prey, then predator.
+pub fn suction_pulls(m: &WorldModel, s: &WorldState, index: &Index) -> Vec<Pull> {
+    let mut out = Vec::new();
+    let mut near = Vec::new();
+    let max_bl = m.max_body_length();
+    for (i, f) in s.fish.iter().enumerate().filter(|(_, f)| f.alive && f.mouth_open) {
+        let sp = &m.species[f.species];
+        if sp.mind.kind != Kind::Predator {
+            continue;
+        }
+        let body = &s.bodies[i];
+        let bl = sp.body.length;
+        let mouth = body.x[SNOUT];
+        let radius = sp.traits.prey_suction_radius_bl * bl;
+        let forward = BodyFrame::of(&sp.body, body).forward;
+        near.clear();
+        index.fish.query(mouth, radius + max_bl, &mut near);
+        near.sort_unstable();
+        for &j in &near {
+            let g = &s.fish[j as usize];
+            let gs = &m.species[g.species];
+            if !g.alive || !can_swallow(Kind::Predator, bl, gs.mind.kind, gs.body.length) {
+                continue;
+            }
+            out.push(Pull {
+                predator: i as u32,
+                prey: j,
+                mouth,
+                forward,
+                radius,
+                speed: sp.traits.suction_speed_bl * bl,
+            });
+        }
+    }
+    out.sort_by_key(|p| (p.prey, p.predator));
+    out
+}
+
+/// The resolve stage (see the module doc), in this order: contacts and resets (parallel over
+/// fishes), fish overlaps, eating and hooking in slot order, swallowing in prey order.
+pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index) {
+    let species = &m.species;
+    let (tank, rocks) = (&m.tank, &m.rocks);
+    let max_bl = m.max_body_length();
+    index.rocks = RockIndex::build(rocks, tank.size.x, tank.size.y, 2.0 * max_bl.max(0.1));
+    let rock_index = &index.rocks;
+    let counts: Vec<(u64, u64, bool, Look)> = s
+        .fish
+        .par_iter_mut()
+        .zip(s.bodies.par_iter_mut())
+        .map(|(f, body)| {
+            let sp = &species[f.species];
+            if !f.alive {
+                return (0, 0, false, Look::of(sp, f, body));
+            }
+            let finite = body.x.iter().chain(body.v.iter()).all(|p| p.is_finite());
+            if !finite {
+                let contraction = body.contraction;
+                *body = sp.body.spawn(f.last_com, DVec3::X);
+                body.contraction = contraction;
+                return (0, 0, true, Look::of(sp, f, body));
+            }
+            let bl = sp.body.length;
+            let margin = CONTACT_MARGIN_BL * bl;
+            let com = BodyFrame::of(&sp.body, body).com;
+            let mut ids = Vec::new();
+            rock_index.near(com.x, com.y, 1.2 * bl, &mut ids);
+            let near: Vec<Rock> = ids
+                .iter()
+                .map(|&r| rocks[r as usize])
+                .filter(|r| {
+                    let (c, rad) = r.bounding_sphere();
+                    c.distance(com) < rad + 1.2 * bl
+                })
+                .collect();
+            let mut contacts = 0;
+            for k in 0..NODES {
+                let (_, rock) = water::resolve_point(tank, &near, margin, &mut body.x[k], &mut body.v[k]);
+                contacts += u64::from(rock);
+            }
+            let inside = (0..NODES).filter(|&k| near.iter().any(|r| r.distance(body.x[k]).0 < 0.0)).count();
+            f.last_com = BodyFrame::of(&sp.body, body).com;
+            // What others will see of this fish next step, while its nodes are in cache.
+            (contacts, inside as u64, false, Look::of(sp, f, body))
+        })
+        .collect();
+    index.looks.clear();
+    for (i, (contacts, inside, reset, look)) in counts.into_iter().enumerate() {
+        index.looks.push(look);
+        s.health.rock_contacts += contacts;
+        s.health.obstacle_penetrations += u64::from(inside > 0);
+        let id = s.fish[i].id(i);
+        if inside > 0 {
+            s.events.push(WorldEvent::ObstaclePenetration { fish: id });
+        }
+        if reset {
+            s.health.nonfinite_resets += 1;
+            s.events.push(WorldEvent::NonFiniteReset { fish: id });
+        }
+    }
+    fish_contacts(m, s, index);
+    eat(m, s, index);
+    swallow_prey(m, s, index);
+}
+
+/// Food and bait at open mouths, in slot order: food is eaten (`FoodEaten`), the bait hooks
+/// the fish (`Hooked`).
+fn eat(m: &WorldModel, s: &mut WorldState, index: &Index) {
+    let mut near = Vec::new();
+    for i in 0..s.fish.len() {
+        let f = &s.fish[i];
+        if !f.alive || !f.mouth_open {
+            continue;
+        }
+        let sp = &m.species[f.species];
+        let mouth = s.bodies[i].x[SNOUT];
+        let r = sp.traits.eat_radius_bl * sp.body.length;
+        near.clear();
+        index.food.query(mouth, r + 0.5, &mut near);
+        let fid = f.id(i);
+        for &k in &near {
+            let k = k as usize;
+            let p = &s.food.particles[k];
+            if !p.alive || p.pos.distance(mouth) > r {
+                continue;
+            }
+            if p.bait {
+                hook_fish(s, fid);
+            } else {
+                let food = s.food.id(k);
+                s.food.remove(food);
+                s.events.push(WorldEvent::FoodEaten { fish: fid, food });
+            }
+        }
+    }
+}
+
+/// Ties a fish to the hook by its mouth (what sucking in the bait does), if the hook holds no
+/// fish yet; the bait is used up.
+pub fn hook_fish(s: &mut WorldState, id: crate::fish::FishId) {
+    if let Some(h) = s.hook.as_mut() {
+        if h.hooked.is_none() {
+            h.hooked = Some(id);
+            if let Some(b) = h.bait.take() {
+                s.food.remove(b);
+            }
+            s.events.push(WorldEvent::Hooked { fish: id });
+        }
+    }
+}
+
+/// Prey at an open predator mouth are swallowed, in prey order and, for a prey at two mouths,
+/// by the first predator: each is removed (its slot freed) and `PreyEaten` emitted.
+fn swallow_prey(m: &WorldModel, s: &mut WorldState, index: &mut Index) {
+    for p in suction_pulls(m, s, index) {
+        let (i, j) = (p.predator as usize, p.prey as usize);
+        let sp = &m.species[s.fish[i].species];
+        if !s.fish[j].alive
+            || !suction::at_mouth(sp.traits.eat_radius_bl * sp.body.length, p.mouth, &s.bodies[j])
+        {
+            continue;
+        }
+        let (predator, prey) = (s.fish[i].id(i), s.fish[j].id(j));
+        super::remove_slot(s, j);
+        if let Some(look) = index.looks.get_mut(j) {
+            look.alive = false;
+        }
+        s.events.push(WorldEvent::PreyEaten { predator, prey });
+    }
+}
+
+/// Counts fishes whose bodies overlap: two fishes are in contact when any of their sample
+/// points (snout, centres of R2 and R4, tail tip) come within a tenth of their mean body
+/// length. An event is recorded as a pair comes into contact. Pairs come from the spatial
+/// index, never from all pairs.
+fn fish_contacts(m: &WorldModel, s: &mut WorldState, index: &Index) {
+    let max_bl = m.max_body_length();
+    let looks = &index.looks;
+    let mut now = BTreeSet::new();
+    let mut near = Vec::new();
+    for i in 0..looks.len().min(s.fish.len()) {
+        let a = &looks[i];
+        if !a.alive {
+            continue;
+        }
+        near.clear();
+        // The index holds last step's centres; fishes moved far less than a body length.
+        index.fish.query(a.com, 1.5 * max_bl, &mut near);
+        for &j in &near {
+            let j = j as usize;
+            if j <= i || j >= looks.len() || !looks[j].alive {
+                continue;
+            }
+            let b = &looks[j];
+            let r = 0.05 * (a.length + b.length);
+            if a.samples.iter().any(|p| b.samples.iter().any(|q| p.distance_squared(*q) < r * r)) {
+                now.insert((i as u32, j as u32));
+            }
+        }
+    }
+    for &(i, j) in now.difference(&s.fish_touching) {
+        let (a, b) = (s.fish[i as usize].id(i as usize), s.fish[j as usize].id(j as usize));
+        s.health.fish_interpenetrations += 1;
+        s.events.push(WorldEvent::FishInterpenetration { a, b });
+    }
+    s.fish_touching = now;
+}

@@ -1,0 +1,68 @@
+//! The world's model (MuJoCo's `mjModel`): everything that stays the same while a world
+//! runs — species, the tank, rocks, plant blades' models, the fields, the water's
+//! visibility and the time step. Stages read it; none writes it.
+
+use super::fields::{CurrentField, LightField, TemperatureField};
+use super::obstacles::Rock;
+use super::plants::PlantModel;
+use super::water::Tank;
+use crate::body::IntegratorConfig;
+use crate::species::Species;
+
+/// What does not change while the world runs. Build one in code (then
+/// [`crate::world::World::new`]) or from a scene ([`crate::scene::build_world`]).
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub struct WorldModel {
+    /// The species, indexed by [`crate::fish::Fish::species`].
+    pub species: Vec<Species>,
+    /// The water volume and its seabed.
+    pub tank: Tank,
+    /// Static obstacles.
+    pub rocks: Vec<Rock>,
+    /// Each plant blade's chain model, by blade (added with
+    /// [`crate::world::World::add_plant`]).
+    pub plant_models: Vec<PlantModel>,
+    /// The water's velocity field.
+    pub current: CurrentField,
+    /// The temperature field.
+    pub temperature: TemperatureField,
+    /// Light from the surface.
+    pub light: LightField,
+    /// How far one can see in this water, metres.
+    pub visibility: f64,
+    /// The time step, seconds, shared by every species' integrator.
+    pub dt: f64,
+}
+
+impl WorldModel {
+    /// A model of the given species in `tank`, with no rocks or plants, still water, the
+    /// default fields, 30 m visibility and the first species' time step (1/60 s when there is
+    /// none).
+    pub fn new(species: Vec<Species>, tank: Tank) -> Self {
+        let dt = species.first().map_or(IntegratorConfig::default().dt, |s| s.body.integrator.dt);
+        WorldModel {
+            species,
+            tank,
+            rocks: Vec::new(),
+            plant_models: Vec::new(),
+            current: CurrentField::default(),
+            temperature: TemperatureField::default(),
+            light: LightField::default(),
+            visibility: 30.0,
+            dt,
+        }
+    }
+
+    /// The longest body length of any species, metres.
+    pub fn max_body_length(&self) -> f64 {
+        self.species.iter().map(|s| s.body.length).fold(0.0, f64::max)
+    }
+
+    /// Each species' sight radius, metres: its vision radius in body lengths capped by the
+    /// water's visibility.
+    pub fn sight(&self, species: usize) -> f64 {
+        let s = &self.species[species];
+        (s.traits.vision_radius_bl * s.body.length).min(self.visibility)
+    }
+}

@@ -1,0 +1,35 @@
+//! Determinism pinned (as Box2D's `test_determinism.c` pins it): a short scene's trajectory
+//! hash ([`shoal::record::trajectory_hash`]) on one thread and on two equals a constant. The
+//! constant changes only in a commit that says why (a change of the physics, the minds or
+//! the scene format's defaults).
+
+use shoal::record::TrajectoryHasher;
+use shoal::scene;
+
+/// The hash of `scenes/predator.toml` (a predator hunting six prey among rocks: senses,
+/// minds, suction, swallowing and contacts all take part) over its first 600 steps.
+const PREDATOR_600_STEPS: &str = "49eb1aa4e9368540";
+
+fn hash_on(threads: usize) -> String {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/predator.toml");
+    let scene = scene::load(path).expect("the shipped scene is valid");
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let mut world = scene::build_world(&scene);
+    let mut h = TrajectoryHasher::new();
+    for step in 0..600 {
+        pool.install(|| world.step());
+        h.begin_step(step);
+        for f in world.fishes() {
+            h.add_fish(&f.nodes().map(|p| p.to_array()));
+        }
+    }
+    h.hex()
+}
+
+#[test]
+fn the_predator_scene_hashes_to_its_pinned_constant_on_one_and_two_threads() {
+    let one = hash_on(1);
+    let two = hash_on(2);
+    assert_eq!(one, two, "the trajectory depends on the thread count");
+    assert_eq!(one, PREDATOR_600_STEPS, "the trajectory changed: pin the new hash only with a reason");
+}
