@@ -372,14 +372,14 @@ async fn inspect_streams_a_fish_mind_habits_and_view_until_stopped() {
     assert!((v["view"]["range"].as_f64().unwrap() - range).abs() < 1e-12, "{v}");
     assert_eq!(v["view"]["angle_deg"].as_f64().unwrap(), 300.0);
     let h = &f.mind().habits;
-    assert_eq!(v["habits"]["schools"], h.schools);
+    assert_eq!(v["habits"]["schools"], h.innate.schools);
     assert_eq!(v["habits"]["persistence"].as_f64().unwrap(), h.persistence);
     assert_eq!(v["habits"]["p0"].as_f64().unwrap(), h.p0);
     let sb: Vec<f64> =
         v["habits"]["sensitivity_box"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
     assert_eq!(sb, h.sensitivity_box);
-    assert_eq!(v["habits"]["likes_light"], serde_json::to_value(h.likes_light).unwrap());
-    assert_eq!(v["habits"]["likes_temperature"], serde_json::to_value(h.likes_temperature).unwrap());
+    assert_eq!(v["habits"]["likes_light"], serde_json::to_value(h.innate.likes_light).unwrap());
+    assert_eq!(v["habits"]["likes_temperature"], serde_json::to_value(h.innate.likes_temperature).unwrap());
     assert!(shoal::mind::INTENTION_CODES.contains(&v["intention"].as_str().unwrap()), "{v}");
     assert!(shoal::behavior::BEHAVIOR_CODES.contains(&v["behavior"].as_str().unwrap()), "{v}");
     assert!(shoal::record::capture::MOTOR_CODES.contains(&v["motor"].as_str().unwrap()), "{v}");

@@ -403,14 +403,14 @@ fn the_signal_tells_the_three_cases_and_mating_ends_the_courtship() {
 
 #[test]
 fn mate_choice_by_species_proximity_and_for_females_size() {
-    use shoal::mind::{focus, Habits, SelfView, Surroundings};
+    use shoal::mind::{focus, FishHabits, SelfView, Surroundings};
     use shoal::senses::{Percept, PerceptKind, Sensed, Senses};
     use shoal::world::water::Tank;
     use shoal::world::Species;
 
     let pacifist = || Species { mind: scene::species::builtin_mind("default"), ..Species::default_species() };
     let species = [pacifist(), pacifist()];
-    let habits = Habits::of(&species[0].mind);
+    let habits = FishHabits::of(&species[0].mind);
     let frame = BodyFrame { com: DVec3::new(3.0, 2.5, 2.0), forward: DVec3::X, left: DVec3::Y, up: DVec3::Z };
     let me = |male: bool| SelfView {
         index: 0,

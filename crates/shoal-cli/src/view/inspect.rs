@@ -3,7 +3,7 @@
 
 use serde_json::{json, Map, Value};
 use shoal::behavior::BEHAVIOR_CODES;
-use shoal::mind::{Habits, Target, INTENTION_CODES};
+use shoal::mind::{FishHabits, Target, INTENTION_CODES};
 use shoal::motor::ActiveMc;
 use shoal::record::capture::MOTOR_CODES;
 use shoal::record::{Frame, Header};
@@ -40,11 +40,11 @@ fn temperature_name(h: TemperatureHabit) -> &'static str {
     }
 }
 
-fn habits_json(h: &Habits) -> Value {
+fn habits_json(h: &FishHabits) -> Value {
     json!({
-        "likes_light": light_name(h.likes_light),
-        "likes_temperature": temperature_name(h.likes_temperature),
-        "schools": h.schools,
+        "likes_light": light_name(h.innate.likes_light),
+        "likes_temperature": temperature_name(h.innate.likes_temperature),
+        "schools": h.innate.schools,
         "persistence": h.persistence,
         "p0": h.p0,
         "sensitivity_box": h.sensitivity_box,
@@ -196,10 +196,10 @@ pub fn edit_habits(world: &mut World, fish: u32, edits: &Map<String, Value>) -> 
     let mut problems = Vec::new();
     for (key, v) in edits {
         let r: Result<(), String> = match key.as_str() {
-            "likes_light" => light(v).map(|x| h.likes_light = x),
-            "likes_temperature" => temperature(v).map(|x| h.likes_temperature = x),
+            "likes_light" => light(v).map(|x| h.innate.likes_light = x),
+            "likes_temperature" => temperature(v).map(|x| h.innate.likes_temperature = x),
             "schools" => {
-                v.as_bool().ok_or_else(|| format!("{v} is not true or false")).map(|b| h.schools = b)
+                v.as_bool().ok_or_else(|| format!("{v} is not true or false")).map(|b| h.innate.schools = b)
             }
             "persistence" => number(v, 0.0, MAX_PERSISTENCE_BL).map(|x| h.persistence = x),
             "p0" => number(v, 0.0, MAX_P0).map(|x| h.p0 = x),

@@ -7,7 +7,7 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use super::courtship::{Courtship, Stage};
-use super::{Habits, SelfView, Surroundings, Target, BETA1, BETA2};
+use super::{FishHabits, SelfView, Surroundings, Target, BETA1, BETA2};
 use crate::senses::{Percept, PerceptKind, Senses};
 use crate::species::Kind;
 
@@ -64,7 +64,7 @@ pub const FORMATION_BOX_SCALE: f64 = 0.8;
 /// thing, and constraints from all of them (one off to the left forbids a left turn, below
 /// forbids diving, and so on). `in_formation`: the fish is schooling, and its box towards
 /// fishes shrinks by [`FORMATION_BOX_SCALE`].
-pub fn collision(me: &SelfView, h: &Habits, world: &Surroundings, in_formation: bool) -> Option<Focus> {
+pub fn collision(me: &SelfView, h: &FishHabits, world: &Surroundings, in_formation: bool) -> Option<Focus> {
     let bl = me.length;
     let [bx, by, bz] = h.sensitivity_box.map(|b| b * bl);
     let fish_scale = if in_formation { FORMATION_BOX_SCALE } else { 1.0 };
@@ -238,7 +238,7 @@ pub fn prey_cost(me: &SelfView, p: &Percept, all: &[Percept]) -> f64 {
 /// particle or bait, by mouth distance. Persistence applies (`current`).
 pub fn food(
     me: &SelfView,
-    h: &Habits,
+    h: &FishHabits,
     kind: Kind,
     world: &Surroundings,
     current: Option<Target>,
@@ -267,7 +267,7 @@ fn mate_focus(p: &Percept) -> Focus {
 /// shunned, and one committed to its partner (circling or later) chooses no other.
 pub fn mate(
     me: &SelfView,
-    h: &Habits,
+    h: &FishHabits,
     world: &Surroundings,
     males: &[bool],
     current: Option<Target>,

@@ -38,7 +38,7 @@ use serde::{Deserialize, Serialize};
 use crate::body::BodyFrame;
 use crate::senses::{PerceptKind, Senses};
 pub use crate::species::SpeciesMind;
-use crate::species::{Kind, LightHabit, MindConstants as Constants, Species, TemperatureHabit};
+use crate::species::{Habits, Kind, LightHabit, MindConstants as Constants, Species, TemperatureHabit};
 use crate::world::water::Tank;
 use courtship::Courtship;
 pub use focus::{Constraints, Focus};
@@ -113,13 +113,14 @@ pub struct Memory {
     pub target: Target,
 }
 
-/// Habits of one fish (§4.1), copied from its species when it is added and free to differ
-/// per fish. (Sex is `Fish::male` and size the species' body length.)
+/// One fish's habits (§4.1) and its own tunings of the mind, copied from its species when it
+/// is added and free to differ per fish (live edits in the viewer). (Sex is `Fish::male` and
+/// size the species' body length.) Serialized flat: the [`Habits`] fields beside the rest.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Habits {
-    pub likes_light: LightHabit,
-    pub likes_temperature: TemperatureHabit,
-    pub schools: bool,
+pub struct FishHabits {
+    /// Light and temperature preferences, schooling: the species' [`Habits`] at first.
+    #[serde(flatten)]
+    pub innate: Habits,
     /// Switch to a new target only if it is this much closer, body lengths (§5: near 0 =
     /// fickle, large = devoted).
     pub persistence: f64,
@@ -136,12 +137,11 @@ fn default_p0() -> f64 {
     0.00067
 }
 
-impl Habits {
+impl FishHabits {
+    /// The habits a fish of a species with mind `sm` starts with.
     pub fn of(sm: &SpeciesMind) -> Self {
         Self {
-            likes_light: sm.habits.likes_light,
-            likes_temperature: sm.habits.likes_temperature,
-            schools: sm.habits.schools,
+            innate: sm.habits,
             persistence: sm.constants.persistence,
             sensitivity_box: sm.sensitivity_box,
             p0: sm.constants.p0,
@@ -157,7 +157,7 @@ pub struct MindState {
     /// behavior stages leave the fish to whoever sets its motor commands.
     #[serde(default = "yes")]
     pub enabled: bool,
-    pub habits: Habits,
+    pub habits: FishHabits,
     /// nₑ: food in the stomach at the last meal, particles (or prey).
     pub stomach: f64,
     /// Δt_H: seconds since the last meal.
@@ -202,7 +202,7 @@ pub struct MindState {
 
 impl MindState {
     /// A fresh mind: an empty stomach (H = 1), no intention, a random stream from `seed`.
-    pub fn new(habits: Habits, seed: u64) -> Self {
+    pub fn new(habits: FishHabits, seed: u64) -> Self {
         Self {
             enabled: true,
             habits,
@@ -298,13 +298,13 @@ pub fn fear(c: &Constants, distances: impl IntoIterator<Item = f64>) -> (f64, Op
 
 /// Whether the ambient light and temperature suit the habits (§5: wander if content,
 /// otherwise leave).
-pub fn content(h: &Habits, sm: &SpeciesMind, light: f64, temperature: f64) -> bool {
-    let light_ok = match h.likes_light {
+pub fn content(h: &FishHabits, sm: &SpeciesMind, light: f64, temperature: f64) -> bool {
+    let light_ok = match h.innate.likes_light {
         LightHabit::Bright => light >= sm.dark_below,
         LightHabit::Dark => light < sm.dark_below,
         LightHabit::Indifferent => true,
     };
-    let temp_ok = match h.likes_temperature {
+    let temp_ok = match h.innate.likes_temperature {
         TemperatureHabit::Warm => temperature >= sm.cold_below,
         TemperatureHabit::Cold => temperature < sm.cold_below,
         TemperatureHabit::Indifferent => true,
@@ -446,7 +446,7 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
                 st.memory = Some(Memory { intention: previous, target: t });
             }
         }
-        if fm < c.f1 && st.habits.schools {
+        if fm < c.f1 && st.habits.innate.schools {
             if let Some(school) = focus::school(me, world) {
                 st.intention = Intention::School;
                 st.focus = school;
@@ -504,7 +504,7 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
     st.target = None;
 
     // 4. School with schoolmates in sight.
-    if allows(kind, Intention::School) && st.habits.schools {
+    if allows(kind, Intention::School) && st.habits.innate.schools {
         if let Some(school) = focus::school(me, world) {
             st.intention = Intention::School;
             st.focus = school;

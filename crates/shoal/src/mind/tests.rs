@@ -63,7 +63,7 @@ fn run(st: &mut MindState, me: &SelfView, senses: &Senses, sm: &[Species]) {
 }
 
 fn fresh(sm: &Species) -> MindState {
-    MindState::new(Habits::of(&sm.mind), 1)
+    MindState::new(FishHabits::of(&sm.mind), 1)
 }
 
 #[test]
@@ -79,7 +79,7 @@ fn hunger_follows_the_formula_in_paper_steps() {
     assert_eq!(hunger(&c, 4.0, 100.0), 1.0, "digested after 0.055/p₀ = 82 s");
     assert_eq!(hunger(&c, 0.0, 0.0), 1.0, "an empty stomach");
     // Meals accumulate what is still undigested.
-    let mut st = MindState::new(Habits::of(&builtin_mind("default")), 1);
+    let mut st = MindState::new(FishHabits::of(&builtin_mind("default")), 1);
     st.eat(&c, 1.0);
     assert!((st.hunger - 0.75).abs() < 1e-12);
     st.since_meal = 20.0;
@@ -217,7 +217,7 @@ fn prey_schools_while_a_predator_is_far_and_escapes_when_it_closes_in() {
         f => panic!("{f:?}"),
     }
     // A non-schooling prey escapes even from the far predator.
-    st.habits.schools = false;
+    st.habits.innate.schools = false;
     senses.percepts[1] = fish_at(2, PREDATOR, m.snout + DVec3::new(-2.3, 0.0, 0.0), m.snout);
     run(&mut st, &m, &senses, &sm);
     assert_eq!(st.intention, Intention::Escape);
@@ -339,4 +339,14 @@ fn a_predator_stops_hunting_when_satiated_and_hunts_again_once_digested() {
     st.since_meal = t + 0.1;
     run(&mut st, &m, &senses, &sm);
     assert_eq!(st.intention, Intention::Eat, "H {}", st.hunger);
+}
+
+#[test]
+fn a_fishs_habits_serialize_flat_and_back() {
+    let h = FishHabits::of(&builtin_mind("prey"));
+    let v = serde_json::to_value(h).unwrap();
+    assert_eq!(v["schools"], true, "the innate habits sit beside the tunings: {v}");
+    assert_eq!(v["persistence"], 0.5);
+    let back: FishHabits = serde_json::from_value(v).unwrap();
+    assert_eq!(back, h);
 }

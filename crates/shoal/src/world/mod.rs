@@ -35,7 +35,7 @@ use crate::behavior::{self, courtship::Notice};
 use crate::body::integrate::{integrate_all, External};
 use crate::body::BodyFrame;
 use crate::hydro::{self, FinCommand, Tie};
-use crate::mind::{self, Habits, MindState};
+use crate::mind::{self, FishHabits, MindState};
 use crate::motor::{self, Drive, MotorState};
 use crate::senses::perceive::{self, Index};
 use crate::senses::{self, Senses};
@@ -282,7 +282,7 @@ impl World {
             last_com: BodyFrame::of(&sp.body, &body).com,
             control: Control::Controllers,
         };
-        let mind = MindState::new(Habits::of(&sp.mind), seed);
+        let mind = MindState::new(FishHabits::of(&sp.mind), seed);
         let s = &mut self.state;
         if slot == s.fish.len() {
             s.fish.push(fish);
@@ -329,7 +329,7 @@ impl World {
         let sp = self.model.species.get_mut(i).ok_or(WorldError::NoSuchSpecies { index: i, count })?;
         for (f, st) in self.state.fish.iter().zip(self.state.minds.iter_mut()) {
             if f.species == i {
-                st.habits = Habits::of(&m);
+                st.habits = FishHabits::of(&m);
             }
         }
         sp.mind = m;
