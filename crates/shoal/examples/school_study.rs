@@ -10,25 +10,10 @@ use shoal::scene::species::builtin_mind;
 use shoal::world::water::Tank;
 use shoal::world::{Species, World};
 
-fn metrics(w: &World, bl: f64) -> (f64, f64) {
-    let st = w.state();
-    let idx: Vec<usize> = st.live().collect();
-    let frames: Vec<BodyFrame> =
-        idx.iter().map(|&i| BodyFrame::of(&w.species()[st.fish[i].species].body, &st.bodies[i])).collect();
-    let h: DVec3 = frames.iter().map(|f| f.forward).sum();
-    let nn: f64 = frames
-        .iter()
-        .enumerate()
-        .map(|(i, a)| {
-            frames
-                .iter()
-                .enumerate()
-                .filter(|&(j, _)| j != i)
-                .map(|(_, b)| b.com.distance(a.com))
-                .fold(f64::MAX, f64::min)
-        })
-        .sum();
-    (h.length() / frames.len() as f64, nn / frames.len() as f64 / bl)
+/// Polarization and nearest-neighbour distance (body lengths): the recorder's definition.
+fn metrics(w: &World) -> (f64, f64) {
+    let s = shoal::record::world_school(w, None).expect("at least two fishes");
+    (s.polarization, s.nn_bl)
 }
 
 fn main() {
@@ -70,7 +55,7 @@ fn main() {
                 counts[m.intention as usize] += 1;
             }
             if k % 600 == 599 {
-                let (p, d) = metrics(&w, 0.2);
+                let (p, d) = metrics(&w);
                 let st = w.state();
                 let c: DVec3 = (0..st.fish.len())
                     .map(|i| BodyFrame::of(&w.species()[0].body, &st.bodies[i]).com)
@@ -80,7 +65,7 @@ fn main() {
                 line += &format!(" {p:.2}/{d:.1}/w{wall:.1}");
             }
             if k >= steps / 2 && k % 30 == 0 {
-                let (p, d) = metrics(&w, 0.2);
+                let (p, d) = metrics(&w);
                 pol += p;
                 nn += d;
                 k2 += 1;

@@ -178,16 +178,11 @@ fn a_hand_built_world_is_not_autonomous() {
     assert_eq!(w.state().minds[0].intention, Intention::None);
 }
 
-/// Polarization (length of the mean unit heading) and mean nearest-neighbour distance in body
-/// lengths of the live fishes of `w`.
-fn school_metrics(w: &World, bl: f64) -> (f64, f64) {
-    let n = w.state().fish.len();
-    let coms: Vec<DVec3> = (0..n).map(|i| com(w, i)).collect();
-    let h: DVec3 = (0..n).map(|i| heading_of(w, i)).sum();
-    let nn: f64 = (0..n)
-        .map(|i| (0..n).filter(|&j| j != i).map(|j| coms[j].distance(coms[i])).fold(f64::MAX, f64::min))
-        .sum();
-    (h.length() / n as f64, nn / n as f64 / bl)
+/// Polarization and mean nearest-neighbour distance in body lengths of the live fishes of
+/// `w`: the recorder's own definition ([`shoal::record::school_sample`]).
+fn school_metrics(w: &World) -> (f64, f64) {
+    let s = shoal::record::world_school(w, None).expect("at least two fishes");
+    (s.polarization, s.nn_bl)
 }
 
 /// Twelve schooling prey started 3 body lengths apart with scattered headings, over 60 s.
@@ -203,12 +198,12 @@ fn school_of_twelve(seed: u64) -> World {
 fn schooling_prey_align_and_keep_about_a_body_length_apart() {
     for seed in 0..3u64 {
         let mut w = school_of_twelve(seed);
-        let (p0, _) = school_metrics(&w, 0.2);
+        let (p0, _) = school_metrics(&w);
         let (mut pol, mut nn, mut samples, mut schooling) = (0.0, 0.0, 0, 0usize);
         for k in 0..60 * 60 {
             w.step();
             if k >= 30 * 60 && k % 30 == 0 {
-                let (p, d) = school_metrics(&w, 0.2);
+                let (p, d) = school_metrics(&w);
                 pol += p;
                 nn += d;
                 samples += 1;

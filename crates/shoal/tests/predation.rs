@@ -222,12 +222,10 @@ fn prey_that_sees_a_predator_at_any_bearing_gains_distance_from_it_in_5_s() {
     assert!(rate >= 0.8, "{rate:.2}");
 }
 
-/// Polarization (length of the mean unit heading) of the live fishes of species 0.
+/// Polarization of the live fishes of species 0: the recorder's own definition
+/// ([`shoal::record::school_sample`]).
 fn polarization(w: &World) -> f64 {
-    let st = w.state();
-    let live: Vec<usize> = st.live().filter(|&i| st.fish[i].species == 0).collect();
-    let h: DVec3 = live.iter().map(|&i| heading_of(w, i)).sum();
-    h.length() / live.len() as f64
+    shoal::record::world_school(w, Some(0)).map_or(0.0, |s| s.polarization)
 }
 
 /// Centre of the live fishes of species 0.
