@@ -10,7 +10,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 VIEWER_SRC := $(shell find viewer/src viewer/index.html viewer/vite.config.ts viewer/tsconfig.json viewer/package.json -type f 2>/dev/null)
 
-.PHONY: run test build page lint unit viewer-test e2e system-deps soak bench calibrate clean
+.PHONY: run test build page lint doc unit viewer-test e2e system-deps soak bench calibrate clean
 
 ## Build the page and the binary, then serve the built-in scene to a browser (the URL is
 ## printed; PORT=0 picks a free port).
@@ -34,8 +34,9 @@ viewer/dist/index.html: viewer/node_modules/.package-lock.json $(VIEWER_SRC)
 page: viewer/dist/index.html
 
 ## Everything CI runs: the system packages the browser test needs, the page and its unit
-## tests, formatting, lints, all Rust tests (optimized; see [profile.test]), the browser test.
-test: system-deps page viewer-test lint unit e2e
+## tests, formatting, lints, the API docs (no broken links), all Rust tests (optimized; see
+## [profile.test]; they include the layer check and the doc examples), the browser test.
+test: system-deps page viewer-test lint doc unit e2e
 
 ## Chromium and ffmpeg from the distribution, when missing (apt's lists are refreshed only
 ## if the install fails without).
@@ -51,6 +52,10 @@ system-deps:
 lint:
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
+
+## The library's API documentation, with every warning (a broken link, a missing doc) an error.
+doc:
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps -p shoal
 
 unit:
 	$(CARGO) test --workspace

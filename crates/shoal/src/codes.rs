@@ -1,6 +1,6 @@
 //! Code tables: the enums that recordings, summaries and the viewer protocol store as one byte
 //! (intentions, behavior routines, motor controllers, courtship stages) are declared once with
-//! [`code_enum!`], which gives each its codes, names and conversions from one list.
+//! [`code_enum!`](crate::code_enum), which gives each its codes, names and conversions from one list.
 
 /// Declares a `#[repr(u8)]` enum whose variants carry explicit codes (0, 1, 2, … in order)
 /// and names, with `NAMES` (by code), `code()`, `name()` and `from_code()`.

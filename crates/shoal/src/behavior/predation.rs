@@ -24,7 +24,7 @@ pub const TURN_STEP_DEG: f64 = 45.0;
 /// there, at most [`LEAD_MAX_S`]; the prey itself once within [`LEAD_NEAR_BL`]), in turns of at
 /// most [`TURN_STEP_DEG`]; then suck-in: the mouth opens once the prey's centre is within twice
 /// the reach of the suction on prey (the prey's body reaches nearer), and the world's suction
-/// draws the prey in and swallows it ([`crate::world::suction`]).
+/// draws the prey in and swallows it ([`crate::hydro::suction`], [`crate::world::contacts`]).
 pub fn hunting(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, prey: DVec3, velocity: DVec3) {
     let reach = traits.prey_suction_radius_bl * b.length;
     let d = prey.distance(b.snout);

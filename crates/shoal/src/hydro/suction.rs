@@ -10,7 +10,7 @@
 //! muscles. A prey with a node within [`crate::species::SpeciesTraits::eat_radius_bl`] of the open mouth is
 //! swallowed whole: it is removed from the world and [`crate::world::WorldEvent::PreyEaten`] is
 //! emitted. Who may swallow whom: a fish of a predator species, a fish of any other species
-//! shorter than [`MAX_PREY_LENGTH_RATIO`] of its own length.
+//! shorter than [`crate::world::contacts::MAX_PREY_LENGTH_RATIO`] of its own length.
 
 use glam::DVec3;
 

@@ -4,7 +4,7 @@
 //! Units: metres, seconds, degrees Celsius, metres per second. Positions are world
 //! coordinates `[x, y, z]` with the seabed at z = 0 and the surface at z = `world.size[2]`.
 //! Every field's default and range is listed in `docs/scenes.md`; the ranges are enforced by
-//! [`super::validate`].
+//! `scene::validate`.
 
 use glam::DVec3;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
