@@ -11,6 +11,7 @@ use crate::motor::{self, MotorParams};
 /// Predators hunt, prey school and flee, pacifists court (§6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Kind {
     Predator,
     Prey,
@@ -20,6 +21,7 @@ pub enum Kind {
 /// A light preference habit (§4.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum LightHabit {
     Bright,
     Dark,
@@ -30,6 +32,7 @@ pub enum LightHabit {
 /// A temperature preference habit (§4.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum TemperatureHabit {
     Warm,
     Cold,

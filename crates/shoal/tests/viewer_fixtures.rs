@@ -132,6 +132,7 @@ fn event_json(e: &Event) -> Value {
         Event::FishInterpenetration { a, b } => {
             json!({"tag": 9, "type": "FishInterpenetration", "a": a, "b": b})
         }
+        ref other => panic!("the fixtures do not cover {other:?}: add it here and to the page's decoder"),
     }
 }
 

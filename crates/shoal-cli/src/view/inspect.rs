@@ -4,7 +4,6 @@
 use serde_json::{json, Map, Value};
 use shoal::behavior::BEHAVIOR_CODES;
 use shoal::mind::{FishHabits, Target, INTENTION_CODES};
-use shoal::motor::ActiveMc;
 use shoal::record::capture::MOTOR_CODES;
 use shoal::record::{Frame, Header};
 use shoal::scene::{LightHabit, TemperatureHabit};
@@ -24,31 +23,10 @@ fn name(codes: &[&str], code: usize) -> Value {
     codes.get(code).map_or(Value::Null, |s| Value::from(*s))
 }
 
-fn light_name(h: LightHabit) -> &'static str {
-    match h {
-        LightHabit::Bright => "bright",
-        LightHabit::Dark => "dark",
-        LightHabit::Indifferent => "none",
-    }
-}
-
-fn temperature_name(h: TemperatureHabit) -> &'static str {
-    match h {
-        TemperatureHabit::Warm => "warm",
-        TemperatureHabit::Cold => "cold",
-        TemperatureHabit::Indifferent => "none",
-    }
-}
-
+/// A fish's habits as the page shows them: the serde form of [`FishHabits`], the same names as
+/// the scene file's.
 fn habits_json(h: &FishHabits) -> Value {
-    json!({
-        "likes_light": light_name(h.innate.likes_light),
-        "likes_temperature": temperature_name(h.innate.likes_temperature),
-        "schools": h.innate.schools,
-        "persistence": h.persistence,
-        "p0": h.p0,
-        "sensitivity_box": h.sensitivity_box,
-    })
+    serde_json::to_value(h).unwrap_or(Value::Null)
 }
 
 /// How far and how wide fish `species` of `world` sees.
@@ -82,14 +60,9 @@ pub fn live(world: &World, fish: u32) -> Result<Value, String> {
             }
             _ => (Value::Null, Value::Null),
         },
-        None => (Value::Null, Value::Null),
+        _ => (Value::Null, Value::Null),
     };
-    let motor = match f.motor().active() {
-        ActiveMc::Idle => 0,
-        ActiveMc::Swim => 1,
-        ActiveMc::TurnLeft => 2,
-        ActiveMc::TurnRight => 3,
-    };
+    let motor = f.motor().active().name();
     let habits = habits_json(&f.mind().habits);
     Ok(json!({
         "fish": fish,
@@ -98,7 +71,7 @@ pub fn live(world: &World, fish: u32) -> Result<Value, String> {
         "male": f.male(),
         "intention": name(&INTENTION_CODES, mind.map_or(0, |m| m.intention.code() as usize)),
         "behavior": name(&BEHAVIOR_CODES, mind.map_or(0, |m| m.behavior as usize)),
-        "motor": name(&MOTOR_CODES, motor),
+        "motor": motor,
         "hunger": mind.map_or(0.0, |m| m.hunger),
         "libido": mind.map_or(0.0, |m| m.libido),
         "fear": mind.map_or(0.0, |m| m.fear),

@@ -22,6 +22,7 @@ use crate::species::SpeciesTraits;
 crate::code_enum! {
     /// The routines of §5.1, with their recording codes.
     #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    #[non_exhaustive]
     pub enum Behavior {
         /// No routine (a fish whose mind does not drive it).
         None = 0 => "none",

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 /// Which constants to build a body from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
+#[non_exhaustive]
 pub enum Preset {
     /// Shoal's calibrated body (the default).
     #[default]

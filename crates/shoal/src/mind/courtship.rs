@@ -78,6 +78,7 @@ pub const TIGHT_BOX: [f64; 3] = [0.45, 0.07, 0.07];
 crate::code_enum! {
     /// A courtship stage, with the recording codes of [`crate::record::courtship`].
     #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, Serialize, Deserialize)]
+    #[non_exhaustive]
     pub enum Stage {
         /// Not courting (or the courtship was abandoned).
         #[default]

@@ -27,6 +27,7 @@ pub struct Constraints {
 
 /// What the focuser passes to the behavior routines.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub enum Focus {
     #[default]
     None,

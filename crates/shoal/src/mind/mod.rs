@@ -74,6 +74,7 @@ pub const COMFORT_MEMORY_S: f64 = 20.0;
 crate::code_enum! {
     /// The set of intentions (Fig. 5), with their recording codes.
     #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+    #[non_exhaustive]
     pub enum Intention {
         /// No intention yet (a mind that has not run).
         #[default]
@@ -100,6 +101,7 @@ pub const INTENTION_CODES: [&str; 8] = Intention::NAMES;
 
 /// What an intention is aimed at: a food particle (or the bait) or a fish, by handle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub enum Target {
     Food { index: u32, generation: u32 },
     Fish { index: u32, generation: u32 },

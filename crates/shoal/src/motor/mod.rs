@@ -123,6 +123,7 @@ pub struct ActiveTurn {
 crate::code_enum! {
     /// Which motor controller is driving the body, for display and records.
     #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+    #[non_exhaustive]
     pub enum ActiveMc {
         /// None: the body coasts.
         Idle = 0 => "idle",

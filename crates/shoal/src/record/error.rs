@@ -5,6 +5,7 @@ use std::io;
 
 /// Why a recording could not be written or read.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RecordError {
     #[error("i/o error: {0}")]
     Io(#[from] io::Error),

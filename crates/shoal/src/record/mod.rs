@@ -217,6 +217,7 @@ pub struct HookFrame {
 /// Something that happened during a step. Fishes and food are named by id; intentions and
 /// courtship stages by their `u8` codes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub enum Event {
     FoodEaten {
         fish: u32,

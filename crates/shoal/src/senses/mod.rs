@@ -28,6 +28,7 @@ pub const VIEW_HALF_ANGLE_DEG: f64 = 150.0;
 
 /// What kind of thing a percept is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub enum PerceptKind {
     Fish,
     Food,
@@ -36,6 +37,7 @@ pub enum PerceptKind {
 
 /// How a percept was sensed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub enum Sensed {
     Sight,
     /// Smelled only (food out of sight).
