@@ -211,7 +211,7 @@ fn reef_world(n: usize, minds: bool) -> World {
         uniform: DVec3::new(0.02, 0.01, 0.0),
         vortices: (0..4)
             .map(|k| Vortex {
-                centre: DVec3::new(frac(k, 0.414_213) * side, frac(k, 0.732_050) * side, 0.0),
+                center: DVec3::new(frac(k, 0.414_213) * side, frac(k, 0.732_050) * side, 0.0),
                 axis: DVec3::Z,
                 strength: 0.05,
                 core_radius: 3.0,

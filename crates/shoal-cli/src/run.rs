@@ -115,6 +115,17 @@ struct Snapshot {
 
 const SNAPSHOT_FORMAT: &str = "shoal-snapshot";
 
+/// The snapshot format's version. 2: vortices are stored as scene files write them (`center`),
+/// where version 1 had `centre`.
+const SNAPSHOT_VERSION: u32 = 2;
+
+/// Just enough of a snapshot to say which format and version it claims to be.
+#[derive(Deserialize)]
+struct SnapshotVersion {
+    format: String,
+    version: u32,
+}
+
 fn load_scene(path: Option<&Path>) -> anyhow::Result<Scene> {
     match path {
         None => Ok(scene::default_scene()),
@@ -258,7 +269,7 @@ impl Loop<'_> {
 fn write_snapshot(path: &Path, scene: &str, world: &World, hash_state: u64) -> anyhow::Result<()> {
     let snap = Snapshot {
         format: SNAPSHOT_FORMAT.into(),
-        version: 1,
+        version: SNAPSHOT_VERSION,
         scene: scene.to_string(),
         seed: world.seed,
         hash_state,
@@ -330,9 +341,17 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
 pub fn resume(a: ResumeArgs) -> anyhow::Result<()> {
     let text =
         std::fs::read_to_string(&a.snapshot).with_context(|| format!("reading {}", a.snapshot.display()))?;
-    let snap: Snapshot = serde_json::from_str(&text)
-        .map_err(|e| Invalid(format!("{}: not a Shoal snapshot: {e}", a.snapshot.display())))?;
-    if snap.format != SNAPSHOT_FORMAT || snap.version != 1 {
+    let snap: Snapshot = serde_json::from_str(&text).map_err(|e| {
+        // A snapshot of another version fails to read for that reason: say so.
+        let hint = match serde_json::from_str::<SnapshotVersion>(&text) {
+            Ok(v) if v.format == SNAPSHOT_FORMAT && v.version != SNAPSHOT_VERSION => {
+                format!(" (it is a v{} snapshot; this Shoal reads v{SNAPSHOT_VERSION})", v.version)
+            }
+            _ => String::new(),
+        };
+        Invalid(format!("{}: not a Shoal snapshot: {e}{hint}", a.snapshot.display()))
+    })?;
+    if snap.format != SNAPSHOT_FORMAT || snap.version != SNAPSHOT_VERSION {
         return Err(Invalid(format!(
             "{}: unsupported snapshot {} v{}",
             a.snapshot.display(),

@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::model::{HookMove, RockGeometry, Scene};
 use crate::body::{IntegratorConfig, Preset};
-use crate::world::fields::{CurrentField, LightField, TemperatureField, Vent, Vortex};
+use crate::world::fields::{CurrentField, LightField, TemperatureField};
 use crate::world::food::FoodConfig;
 use crate::world::hook::{Hook, HookAction};
 use crate::world::obstacles::Rock;
@@ -72,30 +72,12 @@ pub fn build_world(scene: &Scene) -> World {
         world.set_species_mind(i, crate::mind::SpeciesMind::from_def(def));
     }
     world.visibility = w.visibility;
-    world.current = CurrentField {
-        uniform: DVec3::from_array(w.current.uniform),
-        vortices: w
-            .current
-            .vortex
-            .iter()
-            .map(|v| Vortex {
-                centre: DVec3::from_array(v.center),
-                axis: DVec3::from_array(v.axis),
-                strength: v.strength,
-                core_radius: v.core_radius,
-                period: v.period,
-            })
-            .collect(),
-    };
+    world.current =
+        CurrentField { uniform: DVec3::from_array(w.current.uniform), vortices: w.current.vortex.clone() };
     world.temperature = TemperatureField {
         surface: w.temperature.surface,
         bottom: w.temperature.bottom,
-        vents: w
-            .temperature
-            .vent
-            .iter()
-            .map(|v| Vent { position: DVec3::from_array(v.position), radius: v.radius, extra: v.extra })
-            .collect(),
+        vents: w.temperature.vent.clone(),
     };
     world.light =
         LightField { surface: w.light.surface, attenuation: w.light.attenuation, shade: w.light.shade };

@@ -9,6 +9,8 @@
 use glam::DVec3;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+pub use crate::world::fields::{Vent, Vortex};
+
 /// A whole scene: the world, who lives in it, and how the run is stepped.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -147,36 +149,6 @@ pub struct Current {
     pub vortex: Vec<Vortex>,
 }
 
-/// A vortex: flow circling `axis` through `center`, strongest at `core_radius`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Vortex {
-    /// A point on the vortex axis, metres; inside the world. Required.
-    pub center: [f64; 3],
-    /// Direction of the axis (any length but zero); the flow turns counter-clockwise about
-    /// it. Default `[0, 0, 1]`.
-    #[serde(default = "up")]
-    pub axis: [f64; 3],
-    /// Tangential speed at the core radius, m/s; negative turns the other way. Default 0.1.
-    #[serde(default = "default_vortex_strength")]
-    pub strength: f64,
-    /// Radius of the vortex core, metres. Default 1.
-    #[serde(default = "one")]
-    pub core_radius: f64,
-    /// Period of the slow variation of the strength, seconds: the strength swings between
-    /// 0.5 and 1.5 times its value, as 1 + 0.5·sin(2πt/period); 0 = steady. Default 0.
-    #[serde(default)]
-    pub period: f64,
-}
-
-fn up() -> [f64; 3] {
-    [0.0, 0.0, 1.0]
-}
-
-fn default_vortex_strength() -> f64 {
-    0.1
-}
-
 /// The temperature field: linear from the bottom to the surface, plus warm vents.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -185,6 +157,7 @@ pub struct Temperature {
     pub surface: f64,
     /// At z = 0, °C. Default 16.
     pub bottom: f64,
+    /// Warm (or cold) vents, `[[world.temperature.vent]]` tables.
     pub vent: Vec<Vent>,
 }
 
@@ -192,24 +165,6 @@ impl Default for Temperature {
     fn default() -> Self {
         Temperature { surface: 24.0, bottom: 16.0, vent: Vec::new() }
     }
-}
-
-/// A warm (or cold) vent: `extra` degrees at its centre, fading as exp(−r²/radius²).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Vent {
-    /// Centre, metres; inside the world. Required.
-    pub position: [f64; 3],
-    /// Radius of the plume (Gaussian e-folding distance), metres. Default 1.
-    #[serde(default = "one")]
-    pub radius: f64,
-    /// Degrees added at the centre, °C; negative for a cold seep. Default 5.
-    #[serde(default = "default_vent_extra")]
-    pub extra: f64,
-}
-
-fn default_vent_extra() -> f64 {
-    5.0
 }
 
 /// The light field: `surface · exp(−attenuation · depth)`, with shade cast by rocks.

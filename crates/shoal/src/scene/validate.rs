@@ -307,10 +307,10 @@ impl Checker {
         for (k, v) in c.vortex.iter().enumerate() {
             let f = format!("world.current.vortex[{k}]");
             if size_ok {
-                self.inside(&format!("{f}.center"), v.center, w);
+                self.inside(&format!("{f}.center"), v.center.to_array(), w);
             }
-            if self.vec3(&format!("{f}.axis"), v.axis, B::In(-1e6), B::In(1e6))
-                && glam::DVec3::from_array(v.axis).length() < 1e-9
+            if self.vec3(&format!("{f}.axis"), v.axis.to_array(), B::In(-1e6), B::In(1e6))
+                && v.axis.length() < 1e-9
             {
                 self.push(
                     Problem::new(ErrorKind::InvalidValue, format!("{f}.axis"), "a nonzero direction")
@@ -327,7 +327,7 @@ impl Checker {
         for (k, v) in t.vent.iter().enumerate() {
             let f = format!("world.temperature.vent[{k}]");
             if size_ok {
-                self.inside(&format!("{f}.position"), v.position, w);
+                self.inside(&format!("{f}.position"), v.position.to_array(), w);
             }
             self.range(format!("{f}.radius"), v.radius, B::Ex(0.0), B::In(10_000.0));
             self.range(format!("{f}.extra"), v.extra, B::In(-50.0), B::In(100.0));

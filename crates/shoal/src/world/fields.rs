@@ -9,19 +9,59 @@
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-/// One vortex of the current.
+/// One vortex of the current: flow circling `axis` through `center`, strongest near
+/// `core_radius`. In a scene file, a `[[world.current.vortex]]` table.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Vortex {
-    /// A point on the axis, metres.
-    pub centre: DVec3,
-    /// Axis direction (normalized on use); the flow turns counter-clockwise about it.
+    /// A point on the axis, metres (`[x, y, z]` in a file; required).
+    #[serde(with = "vec3")]
+    pub center: DVec3,
+    /// Axis direction, any length but zero (normalized on use); the flow turns
+    /// counter-clockwise about it. Default `[0, 0, 1]`.
+    #[serde(with = "vec3", default = "up")]
     pub axis: DVec3,
-    /// Peak azimuthal speed, metres per second (reached near the core radius).
+    /// Peak azimuthal speed, metres per second (reached near the core radius); negative turns
+    /// the other way. Default 0.1.
+    #[serde(default = "default_vortex_strength")]
     pub strength: f64,
-    /// Core radius, metres.
+    /// Core radius, metres. Default 1.
+    #[serde(default = "one")]
     pub core_radius: f64,
-    /// Period of the slow variation of the strength, seconds (0: steady).
+    /// Period of the slow variation of the strength, seconds: the strength swings between 0.5
+    /// and 1.5 times its value, as 1 + 0.5·sin(2πt/period); 0 (the default) = steady.
+    #[serde(default)]
     pub period: f64,
+}
+
+fn up() -> DVec3 {
+    DVec3::Z
+}
+
+fn default_vortex_strength() -> f64 {
+    0.1
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn default_vent_extra() -> f64 {
+    5.0
+}
+
+/// A vector written as an `[x, y, z]` array of numbers, as scene files and snapshots do.
+mod vec3 {
+    use glam::DVec3;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &DVec3, s: S) -> Result<S::Ok, S::Error> {
+        v.to_array().serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<DVec3, D::Error> {
+        <[f64; 3]>::deserialize(d).map(DVec3::from_array)
+    }
 }
 
 /// The water current.
@@ -43,7 +83,7 @@ impl CurrentField {
         let mut v = self.uniform;
         for vx in &self.vortices {
             let a = vx.axis.try_normalize().unwrap_or(DVec3::Z);
-            let d = p - vx.centre;
+            let d = p - vx.center;
             let radial = d - a * d.dot(a);
             let rho2 = radial.length_squared();
             if rho2 < 1e-18 || vx.core_radius <= 0.0 {
@@ -62,13 +102,19 @@ impl CurrentField {
     }
 }
 
-/// A warm vent in the temperature field.
+/// A warm (or cold) vent in the temperature field: `extra` degrees at its centre, fading as
+/// exp(−r²/radius²). In a scene file, a `[[world.temperature.vent]]` table.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Vent {
+    /// Centre, metres (`[x, y, z]` in a file; required).
+    #[serde(with = "vec3")]
     pub position: DVec3,
-    /// Radius of the warm plume, metres (Gaussian e-folding).
+    /// Radius of the plume (Gaussian e-folding distance), metres. Default 1.
+    #[serde(default = "one")]
     pub radius: f64,
-    /// Extra degrees at the vent.
+    /// Degrees added at the centre, °C; negative for a cold seep. Default 5.
+    #[serde(default = "default_vent_extra")]
     pub extra: f64,
 }
 
@@ -131,7 +177,7 @@ mod tests {
         let f = CurrentField {
             uniform: DVec3::new(0.1, 0.0, 0.0),
             vortices: vec![Vortex {
-                centre: DVec3::new(5.0, 5.0, 0.0),
+                center: DVec3::new(5.0, 5.0, 0.0),
                 axis: DVec3::Z,
                 strength: 0.3,
                 core_radius: 1.5,
