@@ -352,12 +352,8 @@ fn plants_bend_around_rocks_not_into_them() {
 fn a_height_field_seabed_holds_fish_above_its_slope() {
     use shoal::world::water::Seabed;
     // A floor rising from 0 m at x = 0 to 3 m at x = 20.
-    let heights: Vec<f64> = (0..3).flat_map(|_| [0.0, 1.5, 3.0]).collect();
-    let tank = Tank {
-        size: DVec3::new(20.0, 20.0, 10.0),
-        seabed: Seabed::Heights { nx: 3, ny: 3, heights },
-        ..Tank::default()
-    };
+    let heights: Vec<Vec<f64>> = (0..3).map(|_| vec![0.0, 1.5, 3.0]).collect();
+    let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), seabed: Seabed { heights }, ..Tank::default() };
     let (z, n) = tank.seabed_at(10.0, 7.0);
     assert!((z - 1.5).abs() < 1e-12 && n.x < 0.0 && (n.length() - 1.0).abs() < 1e-12);
     let mut w = World::with_tank(vec![species()], tank, 3);

@@ -18,7 +18,7 @@ use crate::world::food::FoodConfig;
 use crate::world::hook::{Hook, HookAction};
 use crate::world::obstacles::Rock;
 use crate::world::plants::PlantConfig;
-use crate::world::water::{Seabed, Tank};
+use crate::world::water::Tank;
 use crate::world::{Species, World};
 
 /// Distinguishes the placement generator's stream from the world's.
@@ -29,14 +29,7 @@ const PLACEMENT_STREAM: u64 = 0x5041_4345_4d45_4e54;
 pub fn build_world(scene: &Scene) -> World {
     let w = &scene.world;
     let size = DVec3::from_array(w.size);
-    let seabed = if w.seabed.heights.len() >= 2 {
-        let ny = w.seabed.heights.len();
-        let nx = w.seabed.heights[0].len();
-        Seabed::Heights { nx, ny, heights: w.seabed.heights.iter().flatten().copied().collect() }
-    } else {
-        Seabed::Flat { z: 0.0 }
-    };
-    let tank = Tank { size, seabed, ..Tank::default() };
+    let tank = Tank { size, seabed: w.seabed.clone(), ..Tank::default() };
 
     // One world species per (scene species, size) pair met in the populations, in order.
     let mut keys: Vec<(String, u64)> = Vec::new();

@@ -10,6 +10,7 @@ use glam::DVec3;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 pub use crate::world::fields::{Vent, Vortex};
+pub use crate::world::water::{Region, Seabed};
 
 /// A whole scene: the world, who lives in it, and how the run is stepped.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -62,6 +63,7 @@ pub struct WorldDef {
     /// Extent `[x, y, z]`, metres: the water fills `[0, x] × [0, y] × [0, z]` above the
     /// seabed. Default `[10, 10, 6]`.
     pub size: [f64; 3],
+    /// The `[world.seabed]` table; absent means flat at z = 0.
     pub seabed: Seabed,
     /// Water visibility, metres: no fish sees farther than this, whatever its size (§3).
     /// Default 8.
@@ -97,45 +99,6 @@ impl WorldDef {
     /// Whether `p` lies in the closed box `[0, size]`.
     pub fn contains(&self, p: [f64; 3]) -> bool {
         (0..3).all(|i| p[i] >= 0.0 && p[i] <= self.size[i])
-    }
-}
-
-/// The seabed: flat at z = 0, or a height field.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Seabed {
-    /// Heights above z = 0, metres, as rows: row j lies at y = j·size.y/(rows − 1), column i
-    /// at x = i·size.x/(columns − 1); bilinear in between. Empty (default) = flat.
-    pub heights: Vec<Vec<f64>>,
-}
-
-impl Seabed {
-    /// The seabed height at (x, y), metres, for a world of the given size; 0 when flat. Points
-    /// outside the grid take the nearest edge's height.
-    pub fn height_at(&self, size: [f64; 3], x: f64, y: f64) -> f64 {
-        let rows = self.heights.len();
-        let cols = self.heights.first().map_or(0, Vec::len);
-        if rows < 2 || cols < 2 || self.heights.iter().any(|r| r.len() != cols) {
-            return 0.0;
-        }
-        let u = (x / size[0]).clamp(0.0, 1.0) * (cols - 1) as f64;
-        let v = (y / size[1]).clamp(0.0, 1.0) * (rows - 1) as f64;
-        let (i, j) = ((u.floor() as usize).min(cols - 2), (v.floor() as usize).min(rows - 2));
-        let (fu, fv) = (u - i as f64, v - j as f64);
-        let h = |j: usize, i: usize| self.heights[j][i];
-        let bottom = h(j, i) * (1.0 - fu) + h(j, i + 1) * fu;
-        let top = h(j + 1, i) * (1.0 - fu) + h(j + 1, i + 1) * fu;
-        bottom * (1.0 - fv) + top * fv
-    }
-
-    /// The lowest point of the seabed, metres.
-    pub fn min_height(&self) -> f64 {
-        self.heights
-            .iter()
-            .flatten()
-            .copied()
-            .fold(None, |m: Option<f64>, h| Some(m.map_or(h, |m| m.min(h))))
-            .unwrap_or(0.0)
     }
 }
 
@@ -355,23 +318,12 @@ pub struct SpeciesDef {
     pub sensitivity_box: [f64; 3],
 }
 
-/// An axis-aligned box, metres.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Region {
-    pub min: [f64; 3],
-    pub max: [f64; 3],
-}
-
+// `Region` is the world's ([`crate::world::water::Region`]); the whole-world box is reckoned
+// here, beside the scene's `WorldDef`.
 impl Region {
     /// The whole water volume of `world`.
     pub fn whole(world: &WorldDef) -> Region {
         Region { min: [0.0; 3], max: world.size }
-    }
-
-    /// Volume, m³.
-    pub fn volume(&self) -> f64 {
-        (0..3).map(|i| (self.max[i] - self.min[i]).max(0.0)).product()
     }
 }
 

@@ -6,20 +6,80 @@ use serde::{Deserialize, Serialize};
 
 use super::obstacles::Rock;
 
-/// The seabed: flat, or a height field over the box's floor.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase")]
-pub enum Seabed {
-    /// Flat at height `z`, metres.
-    Flat { z: f64 },
-    /// Heights (metres) on an `nx` × `ny` grid spanning the box's floor, row-major in x,
-    /// bilinearly interpolated.
-    Heights { nx: usize, ny: usize, heights: Vec<f64> },
+/// The seabed: flat at z = 0, or a height field over the box's floor. In a scene file this is
+/// the `[world.seabed]` table.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Seabed {
+    /// Heights above z = 0, metres, as rows: row j lies at y = j·size.y/(rows − 1), column i
+    /// at x = i·size.x/(columns − 1); bilinear in between. Fewer than 2 × 2 heights (empty,
+    /// the default) = flat at z = 0. Every row has as many heights as row 0 (a scene's
+    /// validation sees to it; where two rows of a grid built in code differ, the seabed there
+    /// reads as flat).
+    pub heights: Vec<Vec<f64>>,
 }
 
-impl Default for Seabed {
-    fn default() -> Self {
-        Seabed::Flat { z: 0.0 }
+impl Seabed {
+    /// Columns (along x) and rows (along y) of the grid, when it is a height field of at
+    /// least 2 × 2; `None` when flat.
+    pub fn grid(&self) -> Option<(usize, usize)> {
+        let ny = self.heights.len();
+        let nx = self.heights.first().map_or(0, Vec::len);
+        (nx >= 2 && ny >= 2).then_some((nx, ny))
+    }
+
+    /// The seabed height at (x, y), metres, for a world of the given size (metres); 0 when
+    /// flat or when the grid's rows differ in length. Points outside the grid take the nearest
+    /// edge's height. This is the scene validator's reckoning (plant and hook depths); the
+    /// simulation reads [`Tank::seabed_at`], the same bilinear surface evaluated in another
+    /// order, which can differ from this in the last bit.
+    pub fn height_at(&self, size: [f64; 3], x: f64, y: f64) -> f64 {
+        let rows = self.heights.len();
+        let cols = self.heights.first().map_or(0, Vec::len);
+        if rows < 2 || cols < 2 || self.heights.iter().any(|r| r.len() != cols) {
+            return 0.0;
+        }
+        let u = (x / size[0]).clamp(0.0, 1.0) * (cols - 1) as f64;
+        let v = (y / size[1]).clamp(0.0, 1.0) * (rows - 1) as f64;
+        let (i, j) = ((u.floor() as usize).min(cols - 2), (v.floor() as usize).min(rows - 2));
+        let (fu, fv) = (u - i as f64, v - j as f64);
+        let h = |j: usize, i: usize| self.heights[j][i];
+        let bottom = h(j, i) * (1.0 - fu) + h(j, i + 1) * fu;
+        let top = h(j + 1, i) * (1.0 - fu) + h(j + 1, i + 1) * fu;
+        bottom * (1.0 - fv) + top * fv
+    }
+
+    /// The lowest point of the seabed, metres (0 when flat).
+    pub fn min_height(&self) -> f64 {
+        self.heights
+            .iter()
+            .flatten()
+            .copied()
+            .fold(None, |m: Option<f64>, h| Some(m.map_or(h, |m| m.min(h))))
+            .unwrap_or(0.0)
+    }
+}
+
+/// An axis-aligned box of the water, metres: where fishes of a population start, or where
+/// food appears. In a scene file, `{ min = [x, y, z], max = [x, y, z] }`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Region {
+    /// The corner of least x, y and z, metres.
+    pub min: [f64; 3],
+    /// The corner of greatest x, y and z, metres.
+    pub max: [f64; 3],
+}
+
+impl Region {
+    /// Volume, m³ (0 for an empty or inverted box).
+    pub fn volume(&self) -> f64 {
+        (0..3).map(|i| (self.max[i] - self.min[i]).max(0.0)).product()
+    }
+
+    /// The corners as vectors, metres: (min, max).
+    pub fn corners(&self) -> (DVec3, DVec3) {
+        (DVec3::from_array(self.min), DVec3::from_array(self.max))
     }
 }
 
@@ -41,32 +101,26 @@ impl Default for Tank {
 }
 
 impl Tank {
-    /// Height of the seabed under (x, y) and its upward normal.
+    /// Height of the seabed under (x, y), metres, and its upward normal.
     pub fn seabed_at(&self, x: f64, y: f64) -> (f64, DVec3) {
-        match &self.seabed {
-            Seabed::Flat { z } => (*z, DVec3::Z),
-            Seabed::Heights { nx, ny, heights } => {
-                let (nx, ny) = (*nx, *ny);
-                if nx < 2 || ny < 2 || heights.len() != nx * ny {
-                    return (0.0, DVec3::Z);
-                }
-                let gx = (x / self.size.x).clamp(0.0, 1.0) * (nx - 1) as f64;
-                let gy = (y / self.size.y).clamp(0.0, 1.0) * (ny - 1) as f64;
-                let (i, j) = ((gx as usize).min(nx - 2), (gy as usize).min(ny - 2));
-                let (fx, fy) = (gx - i as f64, gy - j as f64);
-                let h = |a: usize, b: usize| heights[b * nx + a];
-                let (h00, h10, h01, h11) = (h(i, j), h(i + 1, j), h(i, j + 1), h(i + 1, j + 1));
-                let z = h00 * (1.0 - fx) * (1.0 - fy)
-                    + h10 * fx * (1.0 - fy)
-                    + h01 * (1.0 - fx) * fy
-                    + h11 * fx * fy;
-                let cx = self.size.x / (nx - 1) as f64;
-                let cy = self.size.y / (ny - 1) as f64;
-                let dzdx = ((h10 - h00) * (1.0 - fy) + (h11 - h01) * fy) / cx;
-                let dzdy = ((h01 - h00) * (1.0 - fx) + (h11 - h10) * fx) / cy;
-                (z, DVec3::new(-dzdx, -dzdy, 1.0).normalize())
-            }
+        let Some((nx, ny)) = self.seabed.grid() else { return (0.0, DVec3::Z) };
+        let heights = &self.seabed.heights;
+        let gx = (x / self.size.x).clamp(0.0, 1.0) * (nx - 1) as f64;
+        let gy = (y / self.size.y).clamp(0.0, 1.0) * (ny - 1) as f64;
+        let (i, j) = ((gx as usize).min(nx - 2), (gy as usize).min(ny - 2));
+        // The two rows read here must be whole (a validated scene's always are).
+        if heights[j].len() != nx || heights[j + 1].len() != nx {
+            return (0.0, DVec3::Z);
         }
+        let (fx, fy) = (gx - i as f64, gy - j as f64);
+        let h = |a: usize, b: usize| heights[b][a];
+        let (h00, h10, h01, h11) = (h(i, j), h(i + 1, j), h(i, j + 1), h(i + 1, j + 1));
+        let z = h00 * (1.0 - fx) * (1.0 - fy) + h10 * fx * (1.0 - fy) + h01 * (1.0 - fx) * fy + h11 * fx * fy;
+        let cx = self.size.x / (nx - 1) as f64;
+        let cy = self.size.y / (ny - 1) as f64;
+        let dzdx = ((h10 - h00) * (1.0 - fy) + (h11 - h01) * fy) / cx;
+        let dzdy = ((h01 - h00) * (1.0 - fx) + (h11 - h10) * fx) / cy;
+        (z, DVec3::new(-dzdx, -dzdy, 1.0).normalize())
     }
 
     /// Depth of the water column (surface height), metres.
