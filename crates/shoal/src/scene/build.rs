@@ -14,7 +14,6 @@ use rand_chacha::ChaCha8Rng;
 use super::model::{HookMove, RockGeometry, Scene};
 use crate::body::{IntegratorConfig, Preset};
 use crate::world::fields::{CurrentField, LightField, TemperatureField};
-use crate::world::food::FoodConfig;
 use crate::world::hook::{Hook, HookAction};
 use crate::world::obstacles::Rock;
 use crate::world::plants::PlantConfig;
@@ -132,14 +131,7 @@ pub fn build_world(scene: &Scene) -> World {
     }
     // Scene worlds are autonomous: every fish has a mind (paper §4–§6).
     world.enable_minds();
-    let f = &scene.food;
-    world.set_food(FoodConfig {
-        count: f.count as usize,
-        respawn_per_minute: f.respawn_per_minute,
-        sink_speed: f.sink_speed,
-        region: f.region.map(|r| (DVec3::from_array(r.min), DVec3::from_array(r.max))),
-        ..FoodConfig::default()
-    });
+    world.set_food(scene.food);
     world
 }
 

@@ -423,7 +423,7 @@ impl Scene {
             species: names.len(),
             rocks: self.rock.len(),
             plants: self.plant.len(),
-            food: self.food.count,
+            food: self.food.count as u64,
             hook: self.hook.is_some(),
         }
     }

@@ -10,6 +10,7 @@ use glam::DVec3;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 pub use crate::world::fields::{Vent, Vortex};
+pub use crate::world::food::FoodConfig;
 pub use crate::world::water::{Region, Seabed};
 
 /// A whole scene: the world, who lives in it, and how the run is stepped.
@@ -30,7 +31,8 @@ pub struct Scene {
     pub population: Vec<Population>,
     pub rock: Vec<Rock>,
     pub plant: Vec<Plant>,
-    pub food: Food,
+    /// The `[food]` table; absent means no food ([`FoodConfig::none`]).
+    pub food: FoodConfig,
     /// The fishing hook of Plate 1; absent means no hook.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hook: Option<Hook>,
@@ -49,7 +51,7 @@ impl Default for Scene {
             population: Vec::new(),
             rock: Vec::new(),
             plant: Vec::new(),
-            food: Food::default(),
+            food: FoodConfig::none(),
             hook: None,
             camera: Camera::default(),
         }
@@ -473,28 +475,6 @@ fn default_segments() -> u32 {
 
 fn default_fronds() -> u32 {
     3
-}
-
-/// Floating plankton.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Food {
-    /// Particles at the start; eaten ones are replaced up to this many. Default 0.
-    pub count: u64,
-    /// Particles respawned per simulated minute while fewer than `count` are alive.
-    /// Default 0.
-    pub respawn_per_minute: f64,
-    /// Sinking speed in still water, m/s; negative floats up. Default 0.01.
-    pub sink_speed: f64,
-    /// Where particles start and respawn; absent = the whole water volume.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub region: Option<Region>,
-}
-
-impl Default for Food {
-    fn default() -> Self {
-        Food { count: 0, respawn_per_minute: 0.0, sink_speed: 0.01, region: None }
-    }
 }
 
 /// The fishing hook and line (Plate 1), hanging from the surface at (x, y).

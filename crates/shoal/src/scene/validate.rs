@@ -230,7 +230,7 @@ impl Checker {
                 break;
             }
         }
-        self.limit("food.count", s.food.count, MAX_FOOD, "food particles");
+        self.limit("food.count", s.food.count as u64, MAX_FOOD, "food particles");
         self.limit("world.current.vortex", s.world.current.vortex.len() as u64, MAX_VORTICES, "vortices");
         self.limit("world.temperature.vent", s.world.temperature.vent.len() as u64, MAX_VENTS, "vents");
         if let Some(h) = &s.hook {

@@ -6,6 +6,8 @@ use glam::DVec3;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use super::water::Region;
+
 /// A handle to a food particle: its slot and the slot's generation, so that an eaten
 /// particle's handle never resolves to the particle that later takes its slot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -25,40 +27,102 @@ pub struct Particle {
     pub bait: bool,
 }
 
-/// Food settings.
+/// Food settings: how many plankton particles there are, how they come back, and how they
+/// move. In a scene file, the `[food]` table (`count`, `respawn_per_minute`, `sink_speed`,
+/// `region`); a scene without one has no food ([`FoodConfig::none`]). The particles' response
+/// time and spawn layer are not in the file.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default = "FoodConfig::none", deny_unknown_fields)]
 pub struct FoodConfig {
-    /// Particles at the start.
+    /// Particles at the start; eaten ones are replaced up to this many.
     pub count: usize,
-    /// New particles per minute (until `count` are alive again).
+    /// New particles per simulated minute (until `count` are alive again).
     pub respawn_per_minute: f64,
     /// Settling speed relative to the water, metres per second (negative floats up).
     pub sink_speed: f64,
     /// Time for a particle's velocity to follow the water, seconds.
+    #[serde(skip, default = "default_response_time")]
     pub response_time: f64,
     /// Particles spawn in the top `spawn_layer` fraction of the water column...
+    #[serde(skip, default = "default_spawn_layer")]
     pub spawn_layer: f64,
-    /// ...or, when set, anywhere in this box (min and max corners, metres).
-    #[serde(default)]
-    pub region: Option<(DVec3, DVec3)>,
+    /// ...or, when set, anywhere in this box (metres).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub region: Option<Region>,
+}
+
+fn default_response_time() -> f64 {
+    0.25
+}
+
+fn default_spawn_layer() -> f64 {
+    0.5
 }
 
 impl Default for FoodConfig {
+    /// 15 particles, 6 respawned a minute, sinking at 1 cm/s (a hand-built world's food).
     fn default() -> Self {
         Self {
             count: 15,
             respawn_per_minute: 6.0,
             sink_speed: 0.01,
-            response_time: 0.25,
-            spawn_layer: 0.5,
+            response_time: default_response_time(),
+            spawn_layer: default_spawn_layer(),
             region: None,
         }
+    }
+}
+
+impl FoodConfig {
+    /// No food and no respawning, particles sinking at 1 cm/s: what a scene without a
+    /// `[food]` table has, and the default of each key a `[food]` table leaves out.
+    pub fn none() -> Self {
+        Self { count: 0, respawn_per_minute: 0.0, ..Self::default() }
+    }
+}
+
+/// Food settings as a snapshot stores them (`#[serde(with = "snapshot")]` on
+/// [`Food::config`]): every field, the response time and spawn layer included, where the
+/// config's own serde form is the scene file's, which leaves them out.
+mod snapshot {
+    use glam::DVec3;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use super::FoodConfig;
+    use crate::world::water::Region;
+
+    /// Every field of a [`FoodConfig`], the region as its (min, max) corners, metres.
+    #[derive(Serialize, Deserialize)]
+    struct Full {
+        count: usize,
+        respawn_per_minute: f64,
+        sink_speed: f64,
+        response_time: f64,
+        spawn_layer: f64,
+        #[serde(default)]
+        region: Option<(DVec3, DVec3)>,
+    }
+
+    pub fn serialize<S: Serializer>(c: &FoodConfig, s: S) -> Result<S::Ok, S::Error> {
+        // Destructured without `..`, so that a new field cannot be forgotten here.
+        let FoodConfig { count, respawn_per_minute, sink_speed, response_time, spawn_layer, region } = *c;
+        let region = region.map(|r| r.corners());
+        Full { count, respawn_per_minute, sink_speed, response_time, spawn_layer, region }.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<FoodConfig, D::Error> {
+        let Full { count, respawn_per_minute, sink_speed, response_time, spawn_layer, region } =
+            Full::deserialize(d)?;
+        let region = region.map(|(min, max)| Region { min: min.to_array(), max: max.to_array() });
+        Ok(FoodConfig { count, respawn_per_minute, sink_speed, response_time, spawn_layer, region })
     }
 }
 
 /// All food particles (the bait among them).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Food {
+    /// The settings; a snapshot stores them in full (with the private `snapshot` form).
+    #[serde(with = "snapshot")]
     pub config: FoodConfig,
     pub particles: Vec<Particle>,
     /// Fractional particles owed by the respawn rate.
@@ -172,7 +236,7 @@ impl Food {
     /// One particle at a random place in the spawn region (or the spawn layer of a tank of
     /// `size`).
     fn spawn_at_random(&mut self, size: DVec3, rng: &mut impl Rng) {
-        let (lo, hi) = self.config.region.unwrap_or_else(|| {
+        let (lo, hi) = self.config.region.map(|r| r.corners()).unwrap_or_else(|| {
             let z0 = size.z * (1.0 - self.config.spawn_layer.clamp(0.0, 1.0));
             (
                 DVec3::new(0.05 * size.x, 0.05 * size.y, z0),
@@ -181,5 +245,35 @@ impl Food {
         });
         let u = DVec3::new(rng.random::<f64>(), rng.random::<f64>(), rng.random::<f64>());
         self.spawn(lo + (hi - lo) * u, false);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_food_table_reads_into_the_config_and_a_snapshot_keeps_all_of_it() {
+        let c: FoodConfig =
+            toml::from_str("count = 30\nregion = { min = [1, 1, 1], max = [2, 2, 2] }\n").unwrap();
+        assert_eq!(
+            c,
+            FoodConfig {
+                count: 30,
+                region: Some(Region { min: [1.0; 3], max: [2.0; 3] }),
+                ..FoodConfig::none()
+            }
+        );
+        assert_eq!(
+            (c.respawn_per_minute, c.sink_speed, c.response_time, c.spawn_layer),
+            (0.0, 0.01, 0.25, 0.5)
+        );
+        let file = toml::to_string(&c).unwrap();
+        assert!(!file.contains("response_time") && !file.contains("spawn_layer"), "{file}");
+        assert!(toml::from_str::<FoodConfig>("response_time = 1.0\n").is_err());
+        let mut food = Food::new(FoodConfig { response_time: 0.7, spawn_layer: 0.2, ..c });
+        food.spawn(DVec3::ONE, false);
+        let back: Food = serde_json::from_str(&serde_json::to_string(&food).unwrap()).unwrap();
+        assert_eq!(back, food);
     }
 }
