@@ -198,8 +198,12 @@ fn reef_world(n: usize, minds: bool) -> World {
     for k in 0..(area / 160.0).ceil() as usize {
         let c = DVec3::new(frac(k, 0.618_034) * side, frac(k, 0.754_878) * side, 0.0);
         world.rocks.push(match k % 3 {
-            0 => Rock::Sphere { centre: c + DVec3::Z * 0.6, radius: 1.2 },
-            1 => Rock::Box { centre: c + DVec3::Z * 0.8, half: DVec3::new(1.5, 0.8, 0.8), yaw: k as f64 },
+            0 => Rock::Sphere { center: c + DVec3::Z * 0.6, radius: 1.2 },
+            1 => Rock::Box {
+                center: c + DVec3::Z * 0.8,
+                half_extents: DVec3::new(1.5, 0.8, 0.8),
+                yaw_deg: (k as f64).to_degrees(),
+            },
             _ => Rock::Capsule { a: c + DVec3::Z * 0.5, b: c + DVec3::new(2.0, 0.5, 0.5), radius: 0.5 },
         });
     }

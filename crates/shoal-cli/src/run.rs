@@ -115,8 +115,9 @@ struct Snapshot {
 
 const SNAPSHOT_FORMAT: &str = "shoal-snapshot";
 
-/// The snapshot format's version. 2: vortices are stored as scene files write them (`center`),
-/// where version 1 had `centre`.
+/// The snapshot format's version. 2: rocks and vortices are stored as scene files write them
+/// (`center`, `half_extents`, `yaw_deg` in degrees), where version 1 had `centre`, `half` and
+/// `yaw` in radians.
 const SNAPSHOT_VERSION: u32 = 2;
 
 /// Just enough of a snapshot to say which format and version it claims to be.

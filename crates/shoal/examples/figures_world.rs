@@ -63,9 +63,9 @@ fn main() {
     // Light.
     let mut w = tank();
     w.rocks.push(Rock::Box {
-        centre: DVec3::new(15.0, 15.0, 4.0),
-        half: DVec3::new(1.5, 1.5, 0.3),
-        yaw: 0.0,
+        center: DVec3::new(15.0, 15.0, 4.0),
+        half_extents: DVec3::new(1.5, 1.5, 0.3),
+        yaw_deg: 0.0,
     });
     let (o, s) = (w.light_at(DVec3::new(8.0, 15.0, 2.0)), w.light_at(DVec3::new(15.0, 15.0, 2.0)));
     println!("light at 8 m depth: open {o:.3}, under the rock {s:.3}");

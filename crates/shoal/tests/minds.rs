@@ -67,7 +67,7 @@ fn a_hungry_fish_finds_and_eats_food_and_hunger_follows_the_formula() {
 fn rock_between(seed: u64) -> (World, DVec3) {
     let mut w = world(seed);
     let centre = DVec3::new(10.0, 10.0 + 0.15 * seed as f64 - 0.2, 5.0);
-    w.rocks.push(Rock::Sphere { centre, radius: 1.0 });
+    w.rocks.push(Rock::Sphere { center: centre, radius: 1.0 });
     w.add_fish(0, DVec3::new(7.0, 10.0, 5.0), DVec3::X);
     w.food.spawn(DVec3::new(13.0, 10.0, 5.0), false);
     (w, centre)
@@ -132,7 +132,7 @@ fn an_eat_intention_interrupted_by_avoid_resumes_the_same_target() {
 fn autonomous_fishes_step_identically_on_any_thread_count() {
     let build = || {
         let mut w = world(11);
-        w.rocks.push(Rock::Sphere { centre: DVec3::new(10.0, 10.0, 5.0), radius: 1.0 });
+        w.rocks.push(Rock::Sphere { center: DVec3::new(10.0, 10.0, 5.0), radius: 1.0 });
         w.set_food(FoodConfig { count: 10, ..FoodConfig::default() });
         for i in 0..12 {
             let a = i as f64 * 0.5;
@@ -235,7 +235,7 @@ fn touching(w: &World, i: usize, j: usize) -> bool {
 fn thirty_fishes_among_five_rocks_stay_out_of_them_and_rarely_touch_each_other() {
     let mut w = world(5);
     for (k, c) in [(6.0, 6.0), (14.0, 6.0), (10.0, 10.0), (6.0, 14.0), (14.0, 14.0)].iter().enumerate() {
-        w.rocks.push(Rock::Sphere { centre: DVec3::new(c.0, c.1, 3.0 + k as f64), radius: 1.2 });
+        w.rocks.push(Rock::Sphere { center: DVec3::new(c.0, c.1, 3.0 + k as f64), radius: 1.2 });
     }
     // Plankton that floats (no settling), so that no meal lies on a rock or the seabed.
     w.set_food(FoodConfig { count: 20, sink_speed: 0.0, ..FoodConfig::default() });
@@ -309,9 +309,9 @@ fn a_fish_that_likes_darkness_spends_more_than_the_chance_share_of_time_in_shade
         // A flat 4 × 4 m rock near the surface: the only dark water (light 0.3 × open water;
         // the open water is brighter than 0.73 everywhere in a 4 m tank).
         w.rocks.push(Rock::Box {
-            centre: DVec3::new(5.0, 5.0, 3.4),
-            half: DVec3::new(2.0, 2.0, 0.25),
-            yaw: 0.0,
+            center: DVec3::new(5.0, 5.0, 3.4),
+            half_extents: DVec3::new(2.0, 2.0, 0.25),
+            yaw_deg: 0.0,
         });
         w.enable_minds();
         let mut m = w.species_minds[0].clone();

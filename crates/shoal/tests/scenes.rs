@@ -106,9 +106,9 @@ fn shipped_scenes_hold_what_their_names_promise() {
 
     let go = load("go-fish.toml");
     let hook = go.hook.as_ref().expect("go-fish has a hook");
-    let moves: Vec<_> = hook.script.iter().map(|s| s.to_move().unwrap()).collect();
-    assert!(matches!(moves[0], scene::HookMove::Descend { .. }));
-    assert!(matches!(moves.last(), Some(scene::HookMove::Rise { .. })));
+    let moves = &hook.script;
+    assert!(matches!(moves[0], scene::HookAction::Descend { .. }));
+    assert!(matches!(moves.last(), Some(scene::HookAction::Rise { .. })));
 
     let reef = load("reef.toml");
     assert!(reef.fish_count() >= 1000);
@@ -314,6 +314,28 @@ fn several_problems_are_reported_together_in_file_order() {
 }
 
 #[test]
+fn a_rock_or_hook_step_with_the_wrong_keys_is_reported_with_the_other_problems() {
+    // Which keys a rock or a hook step has depends on its shape or action; those problems are
+    // found before the scene is read, yet come out among the range problems, in file order.
+    let text = "dt = 5.0\n[[rock]]\nshape = \"sphere\"\ncenter = [1.0, 1.0, 1.0]\nyaw_deg = 3.0\n\
+                [[rock]]\nshape = \"box\"\ncenter = [1.0, 1.0, 1.0]\nhalf_extents = [-1.0, 1.0, 1.0]\n\
+                [hook]\nx = 1.0\ny = 1.0\nscript = [{ action = \"wait\" }, { action = \"rise\", speed = 9.0 }]\n";
+    let d = diagnostics(scene::parse(text, "t.toml"));
+    let got: Vec<(usize, ErrorKind, &str)> = d.iter().map(|d| (d.line, d.kind, d.field.as_str())).collect();
+    assert_eq!(
+        got,
+        [
+            (1, ErrorKind::OutOfRange, "dt"),
+            (2, ErrorKind::MissingKey, "rock[0].radius"),
+            (5, ErrorKind::Inconsistent, "rock[0].yaw_deg"),
+            (9, ErrorKind::OutOfRange, "rock[1].half_extents[0]"),
+            (13, ErrorKind::MissingKey, "hook.script[0].seconds"),
+            (13, ErrorKind::OutOfRange, "hook.script[1].speed"),
+        ]
+    );
+}
+
+#[test]
 fn a_missing_file_is_an_io_error_naming_the_path() {
     let e = scene::load("no/such/scene.toml").unwrap_err();
     assert!(matches!(e, SceneError::Io { .. }));
@@ -326,12 +348,13 @@ fn all_keys() -> BTreeSet<String> {
     s.hook = load("go-fish.toml").hook;
     s.food.region = Some(scene::Region { min: [1.0; 3], max: [2.0; 3] });
     for (shape, i) in [("box", 0), ("capsule", 1)] {
-        let r = s.rock.iter().find(|r| format!("{:?}", r.shape).eq_ignore_ascii_case(shape)).unwrap().clone();
+        let r = *s.rock.iter().find(|r| r.shape_name() == shape).unwrap();
         s.rock[i] = r;
     }
-    let mut steps = s.hook.as_ref().unwrap().script.clone();
-    steps.iter_mut().for_each(|st| st.seconds = Some(1.0));
-    s.hook.as_mut().unwrap().script = steps;
+    // A step of each action, each with every key it may have (a speed other than the default).
+    use scene::HookAction::{Descend, Rise, Wait};
+    s.hook.as_mut().unwrap().script =
+        vec![Descend { depth: 1.0, speed: 0.3 }, Wait { seconds: 1.0 }, Rise { speed: 0.4 }];
     let v: toml::Value = toml::from_str(&s.to_toml().unwrap()).unwrap();
     let mut keys = BTreeSet::new();
     fn walk(prefix: &str, v: &toml::Value, out: &mut BTreeSet<String>) {

@@ -65,11 +65,11 @@ fn vision_covers_300_degrees_within_its_radius() {
 #[test]
 fn a_fish_wholly_behind_a_rock_is_not_seen_and_a_partly_hidden_one_is() {
     // The other fish 2 m ahead, crossing the line of sight; a rock between.
-    let big = Rock::Sphere { centre: DVec3::new(11.2, 10.0, 5.0), radius: 0.5 };
+    let big = Rock::Sphere { center: DVec3::new(11.2, 10.0, 5.0), radius: 0.5 };
     assert!(seen_at(0.0, 2.0, vec![]), "not seen in the open");
     assert!(!seen_at(0.0, 2.0, vec![big]), "seen through a rock");
     // A small rock covers the centre of the body but not its snout or tail.
-    let small = Rock::Sphere { centre: DVec3::new(11.2, 10.0, 5.0), radius: 0.06 };
+    let small = Rock::Sphere { center: DVec3::new(11.2, 10.0, 5.0), radius: 0.06 };
     assert!(seen_at(0.0, 2.0, vec![small]), "a fish showing its head and tail was not seen");
 }
 
@@ -79,9 +79,9 @@ fn temperature_is_read_at_the_body_centre_and_light_is_lower_in_shade() {
     w.temperature.vents.push(Vent { position: DVec3::new(4.0, 4.0, 1.0), radius: 1.5, extra: 6.0 });
     // A rock roof over (15, 15).
     w.rocks.push(Rock::Box {
-        centre: DVec3::new(15.0, 15.0, 4.0),
-        half: DVec3::new(1.5, 1.5, 0.3),
-        yaw: 0.0,
+        center: DVec3::new(15.0, 15.0, 4.0),
+        half_extents: DVec3::new(1.5, 1.5, 0.3),
+        yaw_deg: 0.0,
     });
     let warm = w.add_fish(0, DVec3::new(4.0, 4.0, 1.2), DVec3::X);
     let open = w.add_fish(0, DVec3::new(8.0, 15.0, 2.0), DVec3::X);
@@ -194,7 +194,7 @@ fn no_penetration_run(mut w: World, fish: FishId, seconds: f64) -> (u64, usize) 
 fn a_fish_at_top_speed_never_enters_a_rock_or_the_seabed() {
     // Straight at a rock, no avoidance.
     let mut w = tank_world();
-    w.rocks.push(Rock::Sphere { centre: DVec3::new(12.0, 10.0, 5.0), radius: 1.0 });
+    w.rocks.push(Rock::Sphere { center: DVec3::new(12.0, 10.0, 5.0), radius: 1.0 });
     let f = w.add_fish(0, DVec3::new(6.0, 10.0, 5.0), DVec3::X);
     w.get_mut(f).unwrap().motor.speed = 1.0;
     let (contacts, inside) = no_penetration_run(w, f, 60.0);
@@ -203,7 +203,11 @@ fn a_fish_at_top_speed_never_enters_a_rock_or_the_seabed() {
 
     // A box and a capsule as well.
     for rock in [
-        Rock::Box { centre: DVec3::new(12.0, 10.0, 5.0), half: DVec3::new(0.5, 2.0, 2.0), yaw: 0.4 },
+        Rock::Box {
+            center: DVec3::new(12.0, 10.0, 5.0),
+            half_extents: DVec3::new(0.5, 2.0, 2.0),
+            yaw_deg: 0.4f64.to_degrees(),
+        },
         Rock::Capsule { a: DVec3::new(12.0, 8.0, 5.0), b: DVec3::new(12.0, 12.0, 5.0), radius: 0.4 },
     ] {
         let mut w = tank_world();
@@ -327,7 +331,7 @@ proptest! {
 fn plants_bend_around_rocks_not_into_them() {
     let mut w = tank_world();
     // A blade just upstream of a rock, in a strong current that would lay it across the rock.
-    w.rocks.push(Rock::Sphere { centre: DVec3::new(10.6, 10.0, 0.5), radius: 0.45 });
+    w.rocks.push(Rock::Sphere { center: DVec3::new(10.6, 10.0, 0.5), radius: 0.45 });
     let first = w.add_plant(PlantConfig {
         anchor: DVec3::new(10.0, 10.0, 0.0),
         height: 1.2,

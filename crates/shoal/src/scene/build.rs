@@ -11,11 +11,9 @@ use glam::DVec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::model::{HookMove, RockGeometry, Scene};
+use super::model::Scene;
 use crate::body::{IntegratorConfig, Preset};
 use crate::world::fields::{CurrentField, LightField, TemperatureField};
-use crate::world::hook::{Hook, HookAction};
-use crate::world::obstacles::Rock;
 use crate::world::plants::PlantConfig;
 use crate::world::water::Tank;
 use crate::world::{Species, World};
@@ -74,17 +72,7 @@ pub fn build_world(scene: &Scene) -> World {
     world.light =
         LightField { surface: w.light.surface, attenuation: w.light.attenuation, shade: w.light.shade };
 
-    for r in &scene.rock {
-        if let Some(g) = r.geometry() {
-            world.rocks.push(match g {
-                RockGeometry::Sphere { center, radius } => Rock::Sphere { centre: center, radius },
-                RockGeometry::Capsule { a, b, radius } => Rock::Capsule { a, b, radius },
-                RockGeometry::Box { center, half_extents, yaw } => {
-                    Rock::Box { centre: center, half: half_extents, yaw }
-                }
-            });
-        }
-    }
+    world.rocks.extend_from_slice(&scene.rock);
     for p in &scene.plant {
         let (x, y) = (p.position[0], p.position[1]);
         let (floor, _) = world.tank.seabed_at(x, y);
@@ -112,18 +100,9 @@ pub fn build_world(scene: &Scene) -> World {
     }
 
     if let Some(h) = &scene.hook {
-        let script = h
-            .script
-            .iter()
-            .filter_map(|s| s.to_move())
-            .map(|m| match m {
-                HookMove::Descend { depth, speed } => HookAction::Descend { depth, speed },
-                HookMove::Wait { seconds } => HookAction::Wait { seconds },
-                HookMove::Rise { speed } => HookAction::Rise { speed },
-            })
-            .collect();
-        let hook = Hook::new(h.x, h.y, size.z, script);
-        if h.bait {
+        let mut hook = h.clone();
+        hook.hang(size.z);
+        if hook.baited {
             world.set_hook(hook);
         } else {
             world.hook = Some(hook);

@@ -4,7 +4,8 @@
 //! validated before anything runs. `docs/scenes.md` documents every field.
 //!
 //! Reading goes: TOML text → toml's spanned tree ([`toml::de::DeTable`]) → species merged
-//! over the built-in they inherit ([`species`]) → a path-tracking serde deserializer (`de`)
+//! over the built-in they inherit ([`species`]), and the keys of rocks and hook steps checked
+//! against their shape or action (`tagged`) → a path-tracking serde deserializer (`de`)
 //! → range and consistency rules (`validate`). Every problem on the way becomes a
 //! [`Diagnostic`] with file, line, column and dotted field path; nothing on any input
 //! panics.
@@ -14,6 +15,7 @@ mod de;
 pub mod error;
 pub mod model;
 pub mod species;
+mod tagged;
 mod validate;
 
 pub use build::build_world;
@@ -181,9 +183,12 @@ pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
     if !problems.is_empty() {
         return Err(place(problems, &index));
     }
+    // Keys that depend on a rock's shape or a hook step's action are checked on the tree (a
+    // typed rock or step has no room for a key of another shape); validation reports them.
+    let tagged = tagged::check(doc.get_mut());
     let root = de::root_value(doc);
     let scene: Scene = de::from_tree(&root).map_err(|e| place(vec![*e.problem], &index))?;
-    let problems = validate::check(&scene);
+    let problems = validate::check(&scene, tagged);
     if !problems.is_empty() {
         return Err(place(problems, &index));
     }
@@ -385,7 +390,7 @@ impl Scene {
     /// Checks a scene built or changed in code against the same rules as a file. Its
     /// diagnostics have no line (0) and name the file `<scene>`.
     pub fn validate(&self) -> Result<(), SceneError> {
-        let problems = validate::check(self);
+        let problems = validate::check(self, Default::default());
         if problems.is_empty() {
             return Ok(());
         }

@@ -1,5 +1,10 @@
-//! The scene data model: plain serde structs that describe a world declaratively (DESIGN §9,
-//! issue 4), independent of how the world stores it.
+//! The scene data model: serde types that describe a world declaratively (DESIGN §9,
+//! issue 4).
+//!
+//! What the world itself holds is read straight into the world's own types, re-exported
+//! here, whose serde form is the file's: [`Rock`], [`Hook`] and its [`HookAction`]s,
+//! [`Seabed`], [`FoodConfig`] (the `[food]` table), [`Vortex`], [`Vent`] and [`Region`].
+//! The rest (species, populations, plants, the camera) exists only in scenes.
 //!
 //! Units: metres, seconds, degrees Celsius, metres per second. Positions are world
 //! coordinates `[x, y, z]` with the seabed at z = 0 and the surface at z = `world.size[2]`.
@@ -11,6 +16,8 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 pub use crate::world::fields::{Vent, Vortex};
 pub use crate::world::food::FoodConfig;
+pub use crate::world::hook::{Hook, HookAction, DEFAULT_HOOK_SPEED};
+pub use crate::world::obstacles::Rock;
 pub use crate::world::water::{Region, Seabed};
 
 /// A whole scene: the world, who lives in it, and how the run is stepped.
@@ -29,6 +36,7 @@ pub struct Scene {
     /// Species defined by the scene; each inherits a built-in species.
     pub species: Vec<SpeciesDef>,
     pub population: Vec<Population>,
+    /// The `[[rock]]` tables: static obstacles.
     pub rock: Vec<Rock>,
     pub plant: Vec<Plant>,
     /// The `[food]` table; absent means no food ([`FoodConfig::none`]).
@@ -368,87 +376,6 @@ fn one() -> f64 {
     1.0
 }
 
-/// Rock shapes (DESIGN §8).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Shape {
-    Sphere,
-    Capsule,
-    Box,
-}
-
-/// A static obstacle. Which fields apply depends on `shape`: sphere — `center`, `radius`;
-/// capsule (a cylinder with round ends) — `a`, `b`, `radius`; box — `center`,
-/// `half_extents`, `yaw_deg`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Rock {
-    pub shape: Shape,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub center: Option<[f64; 3]>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub radius: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub a: Option<[f64; 3]>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub b: Option<[f64; 3]>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub half_extents: Option<[f64; 3]>,
-    /// Rotation of a box about the vertical axis, degrees. Default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub yaw_deg: Option<f64>,
-}
-
-/// A rock's geometry, with only the fields its shape has.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum RockGeometry {
-    Sphere {
-        center: DVec3,
-        radius: f64,
-    },
-    Capsule {
-        a: DVec3,
-        b: DVec3,
-        radius: f64,
-    },
-    /// `yaw` in radians about +z.
-    Box {
-        center: DVec3,
-        half_extents: DVec3,
-        yaw: f64,
-    },
-}
-
-impl Rock {
-    /// The geometry, or `None` if a field its shape needs is missing (never for a validated
-    /// scene).
-    pub fn geometry(&self) -> Option<RockGeometry> {
-        let v = DVec3::from_array;
-        Some(match self.shape {
-            Shape::Sphere => RockGeometry::Sphere { center: v(self.center?), radius: self.radius? },
-            Shape::Capsule => RockGeometry::Capsule { a: v(self.a?), b: v(self.b?), radius: self.radius? },
-            Shape::Box => RockGeometry::Box {
-                center: v(self.center?),
-                half_extents: v(self.half_extents?),
-                yaw: self.yaw_deg.unwrap_or(0.0).to_radians(),
-            },
-        })
-    }
-
-    /// A sphere rock.
-    pub fn sphere(center: [f64; 3], radius: f64) -> Rock {
-        Rock {
-            shape: Shape::Sphere,
-            center: Some(center),
-            radius: Some(radius),
-            a: None,
-            b: None,
-            half_extents: None,
-            yaw_deg: None,
-        }
-    }
-}
-
 /// A plant anchored on the seabed: a stem of segments with fronds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -475,78 +402,6 @@ fn default_segments() -> u32 {
 
 fn default_fronds() -> u32 {
     3
-}
-
-/// The fishing hook and line (Plate 1), hanging from the surface at (x, y).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Hook {
-    /// Where the line enters the water, metres.
-    pub x: f64,
-    pub y: f64,
-    /// Whether the hook carries bait (sensed like food). Default true.
-    #[serde(default = "yes")]
-    pub bait: bool,
-    /// Steps run in order from t = 0; the hook starts at the surface.
-    #[serde(default)]
-    pub script: Vec<HookStep>,
-}
-
-fn yes() -> bool {
-    true
-}
-
-/// What a hook step does.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum HookAction {
-    Descend,
-    Wait,
-    Rise,
-}
-
-/// One step of the hook's script: `{ action = "descend", depth = 2.5, speed = 0.3 }`,
-/// `{ action = "wait", seconds = 20 }`, `{ action = "rise", speed = 0.5 }`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct HookStep {
-    pub action: HookAction,
-    /// descend: depth of the hook below the surface at the end of the step, metres.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub depth: Option<f64>,
-    /// descend, rise: line speed, m/s. Default 0.25.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub speed: Option<f64>,
-    /// wait: how long, seconds.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub seconds: Option<f64>,
-}
-
-/// Default line speed of a hook step, m/s.
-pub const DEFAULT_HOOK_SPEED: f64 = 0.25;
-
-/// A hook step with only the fields its action has.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum HookMove {
-    /// Lower the hook to `depth` metres below the surface at `speed` m/s.
-    Descend { depth: f64, speed: f64 },
-    /// Hold still for `seconds`.
-    Wait { seconds: f64 },
-    /// Reel in to the surface at `speed` m/s.
-    Rise { speed: f64 },
-}
-
-impl HookStep {
-    /// The move, or `None` if a field its action needs is missing (never for a validated
-    /// scene).
-    pub fn to_move(&self) -> Option<HookMove> {
-        let speed = self.speed.unwrap_or(DEFAULT_HOOK_SPEED);
-        Some(match self.action {
-            HookAction::Descend => HookMove::Descend { depth: self.depth?, speed },
-            HookAction::Wait => HookMove::Wait { seconds: self.seconds? },
-            HookAction::Rise => HookMove::Rise { speed },
-        })
-    }
 }
 
 /// The scripted camera: keyframes interpolated in time.

@@ -7,12 +7,16 @@
 
 use super::error::{nearest, ErrorKind, Problem};
 use super::limits::*;
-use super::model::{Kind, Region, Rock, Scene, Shape, WorldDef};
+use super::model::{HookAction, Kind, Region, Rock, Scene, WorldDef};
 use super::species::BUILTIN_NAMES;
+use super::tagged::Tagged;
 
-/// The problems of `scene`, in the order the rules ran.
-pub(crate) fn check(scene: &Scene) -> Vec<Problem> {
-    let mut c = Checker { out: Vec::new() };
+/// The problems of `scene`, in the order the rules ran. `tagged` holds what the file's rock
+/// and hook step tables got wrong before they were read (nothing, for a scene built in code):
+/// its problems are reported with their rock or step, and nothing is reported about the
+/// stand-in values it patched in.
+pub(crate) fn check(scene: &Scene, tagged: Tagged) -> Vec<Problem> {
+    let mut c = Checker { out: Vec::new(), tagged };
     c.limits(scene);
     c.top(scene);
     c.world(&scene.world);
@@ -69,11 +73,14 @@ fn num(v: f64) -> String {
 
 struct Checker {
     out: Vec<Problem>,
+    tagged: Tagged,
 }
 
 impl Checker {
     fn push(&mut self, p: Problem) {
-        self.out.push(p);
+        if !self.tagged.is_patched(&p.field) {
+            self.out.push(p);
+        }
     }
 
     /// Checks `lo ⋚ v ⋚ hi`; NaN and ∞ (possible in scenes built in code) are `not_finite`.
@@ -434,56 +441,29 @@ impl Checker {
         }
     }
 
+    /// Rock positions and sizes. (Which keys a rock's shape has is checked on the file's
+    /// tables, before they are read: a [`Rock`] has exactly its shape's fields.)
     fn rocks(&mut self, s: &Scene) {
         let w = &s.world;
         for (i, r) in s.rock.iter().enumerate() {
             let f = |k: &str| format!("rock[{i}].{k}");
-            let needs: &[&str] = match r.shape {
-                Shape::Sphere => &["center", "radius"],
-                Shape::Capsule => &["a", "b", "radius"],
-                Shape::Box => &["center", "half_extents"],
-            };
-            let allowed: &[&str] = match r.shape {
-                Shape::Sphere => &["center", "radius"],
-                Shape::Capsule => &["a", "b", "radius"],
-                Shape::Box => &["center", "half_extents", "yaw_deg"],
-            };
-            let shape = format!("{:?}", r.shape).to_lowercase();
-            for (k, present) in rock_fields(r) {
-                if present && !allowed.contains(&k) {
-                    self.push(
-                        Problem::new(
-                            ErrorKind::Inconsistent,
-                            f(k),
-                            format!("only {} for shape = \"{shape}\"", allowed.join(", ")),
-                        )
-                        .found(format!("`{k}`")),
-                    );
-                } else if !present && needs.contains(&k) {
-                    self.push(Problem::new(
-                        ErrorKind::MissingKey,
-                        f(k),
-                        format!("a value for `{k}`, which shape = \"{shape}\" requires"),
-                    ));
+            let keys = self.tagged.rock(i);
+            self.out.extend(keys);
+            match *r {
+                Rock::Sphere { center, radius } => {
+                    self.inside(&f("center"), center.to_array(), w);
+                    self.range(f("radius"), radius, B::Ex(0.0), B::In(1000.0));
                 }
-            }
-            if let Some(c) = r.center {
-                self.inside(&f("center"), c, w);
-            }
-            if let Some(a) = r.a {
-                self.inside(&f("a"), a, w);
-            }
-            if let Some(b) = r.b {
-                self.inside(&f("b"), b, w);
-            }
-            if let Some(rad) = r.radius {
-                self.range(f("radius"), rad, B::Ex(0.0), B::In(1000.0));
-            }
-            if let Some(h) = r.half_extents {
-                self.vec3(&f("half_extents"), h, B::Ex(0.0), B::In(1000.0));
-            }
-            if let Some(y) = r.yaw_deg {
-                self.range(f("yaw_deg"), y, B::In(-360.0), B::In(360.0));
+                Rock::Capsule { a, b, radius } => {
+                    self.inside(&f("a"), a.to_array(), w);
+                    self.inside(&f("b"), b.to_array(), w);
+                    self.range(f("radius"), radius, B::Ex(0.0), B::In(1000.0));
+                }
+                Rock::Box { center, half_extents, yaw_deg } => {
+                    self.inside(&f("center"), center.to_array(), w);
+                    self.vec3(&f("half_extents"), half_extents.to_array(), B::Ex(0.0), B::In(1000.0));
+                    self.range(f("yaw_deg"), yaw_deg, B::In(-360.0), B::In(360.0));
+                }
             }
         }
     }
@@ -526,56 +506,34 @@ impl Checker {
         let w = &s.world;
         let inside =
             self.coord("hook.x".into(), h.x, w.size[0]) & self.coord("hook.y".into(), h.y, w.size[1]);
-        let depth = w.size[2] - if inside { w.seabed.height_at(w.size, h.x, h.y) } else { 0.0 };
+        let water = w.size[2] - if inside { w.seabed.height_at(w.size, h.x, h.y) } else { 0.0 };
+        // Which keys a step's action has is checked on the file's tables, before they are
+        // read: a [`HookAction`] has exactly its action's fields.
         for (i, st) in h.script.iter().enumerate() {
             let f = |k: &str| format!("hook.script[{i}].{k}");
-            use super::model::HookAction::*;
-            let (needs, allowed): (&[&str], &[&str]) = match st.action {
-                Descend => (&["depth"], &["depth", "speed"]),
-                Wait => (&["seconds"], &["seconds"]),
-                Rise => (&[], &["speed"]),
+            let keys = self.tagged.step(i);
+            self.out.extend(keys);
+            let (depth, speed, seconds) = match *st {
+                HookAction::Descend { depth, speed } => (Some(depth), Some(speed), None),
+                HookAction::Wait { seconds } => (None, None, Some(seconds)),
+                HookAction::Rise { speed } => (None, Some(speed), None),
             };
-            let action = format!("{:?}", st.action).to_lowercase();
-            for (k, present) in [
-                ("depth", st.depth.is_some()),
-                ("speed", st.speed.is_some()),
-                ("seconds", st.seconds.is_some()),
-            ] {
-                if present && !allowed.contains(&k) {
-                    let only =
-                        if allowed.is_empty() { "no other keys".to_string() } else { allowed.join(", ") };
-                    self.push(
-                        Problem::new(
-                            ErrorKind::Inconsistent,
-                            f(k),
-                            format!("only {only} for action = \"{action}\""),
-                        )
-                        .found(format!("`{k}`")),
-                    );
-                } else if !present && needs.contains(&k) {
-                    self.push(Problem::new(
-                        ErrorKind::MissingKey,
-                        f(k),
-                        format!("a value for `{k}`, which action = \"{action}\" requires"),
-                    ));
-                }
-            }
-            if let Some(d) = st.depth {
-                if self.range(f("depth"), d, B::Ex(0.0), B::In(10_000.0)) && d > depth {
+            if let Some(d) = depth {
+                if self.range(f("depth"), d, B::Ex(0.0), B::In(10_000.0)) && d > water {
                     self.push(
                         Problem::new(
                             ErrorKind::OutsideWorld,
                             f("depth"),
-                            format!("a depth above the seabed under the hook, at most {depth:.3} m"),
+                            format!("a depth above the seabed under the hook, at most {water:.3} m"),
                         )
                         .found(format!("the number {}", num(d))),
                     );
                 }
             }
-            if let Some(v) = st.speed {
+            if let Some(v) = speed {
                 self.range(f("speed"), v, B::Ex(0.0), B::In(5.0));
             }
-            if let Some(t) = st.seconds {
+            if let Some(t) = seconds {
                 self.range(f("seconds"), t, B::Ex(0.0), B::In(86_400.0));
             }
         }
@@ -613,15 +571,4 @@ impl Checker {
             self.range(f("fov_deg"), k.fov_deg, B::In(5.0), B::In(150.0));
         }
     }
-}
-
-fn rock_fields(r: &Rock) -> [(&'static str, bool); 6] {
-    [
-        ("center", r.center.is_some()),
-        ("radius", r.radius.is_some()),
-        ("a", r.a.is_some()),
-        ("b", r.b.is_some()),
-        ("half_extents", r.half_extents.is_some()),
-        ("yaw_deg", r.yaw_deg.is_some()),
-    ]
 }

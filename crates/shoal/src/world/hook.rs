@@ -2,51 +2,267 @@
 //! baited hook, moved by a script (descend, wait, rise). A fish that sucks in the bait is
 //! hooked: a stiff spring ties its mouth node to the hook, and when the line rises it drags
 //! the fish, struggling with its own muscles, to the surface.
+//!
+//! [`Hook`] and [`HookAction`] are also what a scene file's `[hook]` table reads into
+//! (`docs/scenes.md`): their serde form is the file's. A snapshot also stores the hook's
+//! progress, which no scene file may set; [`snapshot`] is that fuller form.
+
+use std::fmt;
 
 use glam::DVec3;
-use serde::{Deserialize, Serialize};
+use serde::de::{self, MapAccess, Visitor};
+use serde::ser::SerializeStruct;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-/// One step of the hook's script.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "action", rename_all = "lowercase")]
+/// Default line speed of a descend or rise step, m/s.
+pub const DEFAULT_HOOK_SPEED: f64 = 0.25;
+
+/// One step of the hook's script; in a scene file `{ action = "descend", depth = 2.5,
+/// speed = 0.3 }`, `{ action = "wait", seconds = 20 }` or `{ action = "rise", speed = 0.5 }`
+/// (`speed` defaults to [`DEFAULT_HOOK_SPEED`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum HookAction {
     /// Lower the hook to `depth` metres below the surface at `speed` m/s.
-    Descend { depth: f64, speed: f64 },
+    Descend {
+        /// Depth of the hook below the surface at the end of the step, metres.
+        depth: f64,
+        /// Line speed, m/s.
+        speed: f64,
+    },
     /// Hold still for `seconds`.
-    Wait { seconds: f64 },
+    Wait {
+        /// How long, seconds.
+        seconds: f64,
+    },
     /// Raise the hook to the surface at `speed` m/s.
-    Rise { speed: f64 },
+    Rise {
+        /// Line speed, m/s.
+        speed: f64,
+    },
 }
 
-/// The hook, its line and its script.
+impl HookAction {
+    /// Every key of a script step, in the order a scene is written.
+    pub const FILE_KEYS: &'static [&'static str] = &["action", "depth", "speed", "seconds"];
+
+    /// For an `action` name, the keys a script step of that action must have and the keys
+    /// it may have (besides `action`); `None` for an unknown action. The scene reader checks
+    /// these on the file's tables, where it can point at the offending key.
+    pub fn keys_of_action(action: &str) -> Option<(&'static [&'static str], &'static [&'static str])> {
+        match action {
+            "descend" => Some((&["depth"], &["depth", "speed"])),
+            "wait" => Some((&["seconds"], &["seconds"])),
+            "rise" => Some((&[], &["speed"])),
+            _ => None,
+        }
+    }
+}
+
+impl Serialize for HookAction {
+    /// A script step of a scene file: `action`, then its keys in the order of
+    /// [`HookAction::FILE_KEYS`]; a `speed` equal to [`DEFAULT_HOOK_SPEED`] is left out.
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let custom = |speed: f64| speed.to_bits() != DEFAULT_HOOK_SPEED.to_bits();
+        match *self {
+            HookAction::Descend { depth, speed } => {
+                let mut t = s.serialize_struct("HookAction", 2 + usize::from(custom(speed)))?;
+                t.serialize_field("action", "descend")?;
+                t.serialize_field("depth", &depth)?;
+                if custom(speed) {
+                    t.serialize_field("speed", &speed)?;
+                } else {
+                    t.skip_field("speed")?;
+                }
+                t.end()
+            }
+            HookAction::Wait { seconds } => {
+                let mut t = s.serialize_struct("HookAction", 2)?;
+                t.serialize_field("action", "wait")?;
+                t.serialize_field("seconds", &seconds)?;
+                t.end()
+            }
+            HookAction::Rise { speed } => {
+                let mut t = s.serialize_struct("HookAction", 1 + usize::from(custom(speed)))?;
+                t.serialize_field("action", "rise")?;
+                if custom(speed) {
+                    t.serialize_field("speed", &speed)?;
+                } else {
+                    t.skip_field("speed")?;
+                }
+                t.end()
+            }
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for HookAction {
+    /// Reads a script step (see [`HookAction::keys_of_action`]): `depth` metres, `speed`
+    /// m/s, `seconds` seconds. A key of another action, or one the action needs and lacks,
+    /// is an error.
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_struct("HookStep", HookAction::FILE_KEYS, StepVisitor)
+    }
+}
+
+/// The value of a script step's `action` key.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Action {
+    Descend,
+    Wait,
+    Rise,
+}
+
+/// A key of a script step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum StepKey {
+    Action,
+    Depth,
+    Speed,
+    Seconds,
+}
+
+impl<'de> Deserialize<'de> for StepKey {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct KeyVisitor;
+        impl Visitor<'_> for KeyVisitor {
+            type Value = StepKey;
+
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a hook step key")
+            }
+
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<StepKey, E> {
+                Ok(match v {
+                    "action" => StepKey::Action,
+                    "depth" => StepKey::Depth,
+                    "speed" => StepKey::Speed,
+                    "seconds" => StepKey::Seconds,
+                    _ => return Err(E::unknown_field(v, HookAction::FILE_KEYS)),
+                })
+            }
+        }
+        d.deserialize_identifier(KeyVisitor)
+    }
+}
+
+struct StepVisitor;
+
+impl<'de> Visitor<'de> for StepVisitor {
+    type Value = HookAction;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // The scene reader words "struct …" as "a table".
+        f.write_str("struct HookStep")
+    }
+
+    fn visit_map<M: MapAccess<'de>>(self, mut map: M) -> Result<HookAction, M::Error> {
+        // Each value is read as soon as its key is, so an error names the key it is under.
+        let (mut action, mut depth, mut speed, mut seconds) = (None, None, None, None);
+        fn once<T, E: de::Error>(slot: &mut Option<T>, key: &'static str, value: T) -> Result<(), E> {
+            if slot.is_some() {
+                return Err(E::duplicate_field(key));
+            }
+            *slot = Some(value);
+            Ok(())
+        }
+        while let Some(key) = map.next_key::<StepKey>()? {
+            match key {
+                StepKey::Action => once(&mut action, "action", map.next_value::<Action>()?)?,
+                StepKey::Depth => once(&mut depth, "depth", map.next_value::<f64>()?)?,
+                StepKey::Speed => once(&mut speed, "speed", map.next_value::<f64>()?)?,
+                StepKey::Seconds => once(&mut seconds, "seconds", map.next_value::<f64>()?)?,
+            }
+        }
+        let action = action.ok_or_else(|| de::Error::missing_field("action"))?;
+        let name = match action {
+            Action::Descend => "descend",
+            Action::Wait => "wait",
+            Action::Rise => "rise",
+        };
+        // The scene reader reports these on the file's table before it gets here; other
+        // readers (a snapshot) get them from here.
+        let (_, allowed) = HookAction::keys_of_action(name).unwrap_or((&[], &[]));
+        let present =
+            [("depth", depth.is_some()), ("speed", speed.is_some()), ("seconds", seconds.is_some())];
+        if let Some((k, _)) = present.iter().find(|(k, p)| *p && !allowed.contains(k)) {
+            return Err(de::Error::unknown_field(k, allowed));
+        }
+        let speed = speed.unwrap_or(DEFAULT_HOOK_SPEED);
+        Ok(match action {
+            Action::Descend => {
+                HookAction::Descend { depth: depth.ok_or_else(|| de::Error::missing_field("depth"))?, speed }
+            }
+            Action::Wait => {
+                HookAction::Wait { seconds: seconds.ok_or_else(|| de::Error::missing_field("seconds"))? }
+            }
+            Action::Rise => HookAction::Rise { speed },
+        })
+    }
+}
+
+/// The hook, its line and its script. In a scene file, the `[hook]` table gives `x`, `y`,
+/// `bait` and `script`; the rest is the hook's progress while the world runs, which starts
+/// at the surface ([`Hook::hang`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Hook {
-    /// Where the line enters the water (x, y); the line hangs from the surface there.
+    /// Where the line enters the water along x, metres; the line hangs from the surface there.
     pub x: f64,
+    /// Where the line enters the water along y, metres.
     pub y: f64,
+    /// Whether the hook carries bait, sensed like food (the file's `bait`, default true). Read
+    /// when the hook is hung in a world: [`super::World::set_hook`] baits it.
+    #[serde(rename = "bait", default = "yes")]
+    pub baited: bool,
+    /// Steps run in order from t = 0.
+    #[serde(default)]
     pub script: Vec<HookAction>,
-    /// Index of the script step in progress and seconds spent in it.
+    /// Index of the script step in progress.
+    #[serde(skip)]
     pub stage: usize,
+    /// Seconds spent in the step in progress.
+    #[serde(skip)]
     pub stage_time: f64,
-    /// Current hook position and velocity.
+    /// Current hook position, metres.
+    #[serde(skip)]
     pub pos: DVec3,
+    /// Current hook velocity, m/s.
+    #[serde(skip)]
     pub vel: DVec3,
     /// The bait, a food particle (handle index), while not yet taken.
+    #[serde(skip)]
     pub bait: Option<super::food::FoodId>,
     /// The hooked fish, if any.
+    #[serde(skip)]
     pub hooked: Option<super::FishId>,
     /// Stiffness of the tie to a hooked fish's mouth per unit body mass, 1/s².
+    #[serde(skip, default = "default_tie_stiffness")]
     pub tie_stiffness: f64,
     /// Damping of the tie per unit body mass, 1/s.
+    #[serde(skip, default = "default_tie_damping")]
     pub tie_damping: f64,
 }
 
+fn yes() -> bool {
+    true
+}
+
+fn default_tie_stiffness() -> f64 {
+    40.0
+}
+
+fn default_tie_damping() -> f64 {
+    4.0
+}
+
 impl Hook {
-    /// A hook at (x, y) hanging at the surface of water `depth` deep.
+    /// A baited hook at (x, y), metres, hanging at the surface of water `depth` metres deep.
     pub fn new(x: f64, y: f64, depth: f64, script: Vec<HookAction>) -> Self {
         Self {
             x,
             y,
+            baited: true,
             script,
             stage: 0,
             stage_time: 0.0,
@@ -54,9 +270,16 @@ impl Hook {
             vel: DVec3::ZERO,
             bait: None,
             hooked: None,
-            tie_stiffness: 40.0,
-            tie_damping: 4.0,
+            tie_stiffness: default_tie_stiffness(),
+            tie_damping: default_tie_damping(),
         }
+    }
+
+    /// Puts the hook at the surface of water `depth` metres deep, at rest, at the start of
+    /// its script, with nothing on it (what a hook read from a scene needs before it runs).
+    pub fn hang(&mut self, depth: f64) {
+        let script = std::mem::take(&mut self.script);
+        *self = Hook { baited: self.baited, ..Hook::new(self.x, self.y, depth, script) };
     }
 
     /// Where the line leaves the surface.
@@ -116,5 +339,160 @@ impl Hook {
     /// True once the script has run to its end.
     pub fn finished(&self) -> bool {
         self.stage >= self.script.len()
+    }
+}
+
+/// The hook as a snapshot stores it (`#[serde(with = "hook::snapshot")]` on an
+/// `Option<Hook>`): every field, its progress included, where the hook's own serde form is
+/// the scene file's, which leaves the progress out. Positions are metres, velocities m/s.
+pub mod snapshot {
+    use glam::DVec3;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use super::{yes, Hook, HookAction};
+    use crate::world::food::FoodId;
+    use crate::world::FishId;
+
+    /// Every field of a [`Hook`], under the names a snapshot has always used (the bait
+    /// particle is `bait`; whether the hook was baited, `baited`).
+    #[derive(Serialize, Deserialize)]
+    struct Full {
+        x: f64,
+        y: f64,
+        #[serde(default = "yes")]
+        baited: bool,
+        script: Vec<HookAction>,
+        stage: usize,
+        stage_time: f64,
+        pos: DVec3,
+        vel: DVec3,
+        bait: Option<FoodId>,
+        hooked: Option<FishId>,
+        tie_stiffness: f64,
+        tie_damping: f64,
+    }
+
+    impl From<&Hook> for Full {
+        fn from(h: &Hook) -> Self {
+            // Destructured without `..`, so that a new field of `Hook` cannot be forgotten here.
+            let Hook {
+                x,
+                y,
+                baited,
+                script,
+                stage,
+                stage_time,
+                pos,
+                vel,
+                bait,
+                hooked,
+                tie_stiffness,
+                tie_damping,
+            } = h.clone();
+            Full {
+                x,
+                y,
+                baited,
+                script,
+                stage,
+                stage_time,
+                pos,
+                vel,
+                bait,
+                hooked,
+                tie_stiffness,
+                tie_damping,
+            }
+        }
+    }
+
+    impl From<Full> for Hook {
+        fn from(f: Full) -> Self {
+            let Full {
+                x,
+                y,
+                baited,
+                script,
+                stage,
+                stage_time,
+                pos,
+                vel,
+                bait,
+                hooked,
+                tie_stiffness,
+                tie_damping,
+            } = f;
+            Hook {
+                x,
+                y,
+                baited,
+                script,
+                stage,
+                stage_time,
+                pos,
+                vel,
+                bait,
+                hooked,
+                tie_stiffness,
+                tie_damping,
+            }
+        }
+    }
+
+    /// Writes the hook, if any, with its progress.
+    pub fn serialize<S: Serializer>(hook: &Option<Hook>, s: S) -> Result<S::Ok, S::Error> {
+        hook.as_ref().map(Full::from).serialize(s)
+    }
+
+    /// Reads a hook written by [`serialize`].
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Hook>, D::Error> {
+        Ok(Option::<Full>::deserialize(d)?.map(Hook::from))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_scene_hook_has_its_file_keys_and_a_snapshot_its_progress() {
+        let text = "x = 4.0\ny = 3.0\nscript = [{ action = \"descend\", depth = 2.5 }, { action = \"wait\", \
+                    seconds = 9.0 }, { action = \"rise\", speed = 0.4 }]\n";
+        let mut h: Hook = toml::from_str(text).unwrap();
+        assert!(h.baited);
+        assert_eq!(
+            h.script,
+            [
+                HookAction::Descend { depth: 2.5, speed: DEFAULT_HOOK_SPEED },
+                HookAction::Wait { seconds: 9.0 },
+                HookAction::Rise { speed: 0.4 }
+            ]
+        );
+        h.hang(6.0);
+        assert_eq!(h, Hook::new(4.0, 3.0, 6.0, h.script.clone()));
+        // The file form: no progress, and the default speed left out.
+        h.advance(1.0, 6.0);
+        let file = toml::to_string(&h).unwrap();
+        assert!(file.starts_with("x = 4.0\ny = 3.0\nbait = true\n"), "{file}");
+        assert!(!file.contains("stage") && !file.contains("pos") && !file.contains("0.25"), "{file}");
+        assert!(file.contains("speed = 0.4"), "{file}");
+        // The snapshot form keeps it.
+        #[derive(Serialize, Deserialize)]
+        struct State {
+            #[serde(with = "snapshot")]
+            hook: Option<Hook>,
+        }
+        let json = serde_json::to_string(&State { hook: Some(h.clone()) }).unwrap();
+        let back: State = serde_json::from_str(&json).unwrap();
+        assert_eq!(back.hook.as_ref(), Some(&h));
+        assert!(h.pos.z < 6.0 && h.stage_time == 0.0);
+        // Keys of another action and progress keys are not a scene's.
+        for bad in [
+            "x = 1\ny = 1\nstage = 2\n",
+            "x = 1\ny = 1\nscript = [{ action = \"rise\", depth = 1 }]\n",
+            "x = 1\ny = 1\nscript = [{ action = \"wait\" }]\n",
+        ] {
+            assert!(toml::from_str::<Hook>(bad).is_err(), "{bad}");
+        }
     }
 }

@@ -285,6 +285,8 @@ pub struct WorldState {
     pub rocks: Vec<Rock>,
     pub plants: Vec<PlantState>,
     pub food: Food,
+    /// The hook with its progress (a scene file's `[hook]` has no progress to store).
+    #[serde(with = "hook::snapshot")]
     pub hook: Option<Hook>,
     pub current: CurrentField,
     pub temperature: TemperatureField,
