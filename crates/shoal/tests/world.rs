@@ -66,11 +66,11 @@ fn vision_covers_300_degrees_within_its_radius() {
 #[test]
 fn a_fish_wholly_behind_a_rock_is_not_seen_and_a_partly_hidden_one_is() {
     // The other fish 2 m ahead, crossing the line of sight; a rock between.
-    let big = Rock::Sphere { centre: DVec3::new(11.2, 10.0, 5.0), radius: 0.5 };
+    let big = Rock::Sphere { center: DVec3::new(11.2, 10.0, 5.0), radius: 0.5 };
     assert!(seen_at(0.0, 2.0, vec![]), "not seen in the open");
     assert!(!seen_at(0.0, 2.0, vec![big]), "seen through a rock");
     // A small rock covers the centre of the body but not its snout or tail.
-    let small = Rock::Sphere { centre: DVec3::new(11.2, 10.0, 5.0), radius: 0.06 };
+    let small = Rock::Sphere { center: DVec3::new(11.2, 10.0, 5.0), radius: 0.06 };
     assert!(seen_at(0.0, 2.0, vec![small]), "a fish showing its head and tail was not seen");
 }
 
@@ -84,9 +84,9 @@ fn temperature_is_read_at_the_body_centre_and_light_is_lower_in_shade() {
     });
     // A rock roof over (15, 15).
     w.model_mut().rocks.push(Rock::Box {
-        centre: DVec3::new(15.0, 15.0, 4.0),
-        half: DVec3::new(1.5, 1.5, 0.3),
-        yaw: 0.0,
+        center: DVec3::new(15.0, 15.0, 4.0),
+        half_extents: DVec3::new(1.5, 1.5, 0.3),
+        yaw_deg: 0.0,
     });
     let warm = w.add_fish(0, DVec3::new(4.0, 4.0, 1.2), DVec3::X).unwrap();
     let open = w.add_fish(0, DVec3::new(8.0, 15.0, 2.0), DVec3::X).unwrap();
@@ -201,7 +201,7 @@ fn no_penetration_run(mut w: World, fish: FishId, seconds: f64) -> (u64, usize) 
 fn a_fish_at_top_speed_never_enters_a_rock_or_the_seabed() {
     // Straight at a rock, no avoidance.
     let mut w = tank_world();
-    w.model_mut().rocks.push(Rock::Sphere { centre: DVec3::new(12.0, 10.0, 5.0), radius: 1.0 });
+    w.model_mut().rocks.push(Rock::Sphere { center: DVec3::new(12.0, 10.0, 5.0), radius: 1.0 });
     let f = w.add_fish(0, DVec3::new(6.0, 10.0, 5.0), DVec3::X).unwrap();
     w.command(f, Command::Swim { speed: 1.0 }).unwrap();
     let (contacts, inside) = no_penetration_run(w, f, 60.0);
@@ -210,7 +210,11 @@ fn a_fish_at_top_speed_never_enters_a_rock_or_the_seabed() {
 
     // A box and a capsule as well.
     for rock in [
-        Rock::Box { centre: DVec3::new(12.0, 10.0, 5.0), half: DVec3::new(0.5, 2.0, 2.0), yaw: 0.4 },
+        Rock::Box {
+            center: DVec3::new(12.0, 10.0, 5.0),
+            half_extents: DVec3::new(0.5, 2.0, 2.0),
+            yaw_deg: 0.4f64.to_degrees(),
+        },
         Rock::Capsule { a: DVec3::new(12.0, 8.0, 5.0), b: DVec3::new(12.0, 12.0, 5.0), radius: 0.4 },
     ] {
         let mut w = tank_world();
@@ -245,19 +249,16 @@ fn a_fish_at_top_speed_never_enters_a_rock_or_the_seabed() {
 fn the_hook_drags_a_tied_fish_to_the_surface() {
     let mut w = tank_world();
     let depth = w.model().tank.depth();
-    w.set_hook(
-        Hook::new(
-            10.0,
-            10.0,
-            depth,
-            vec![
-                HookAction::Descend { depth: 6.0, speed: 0.5 },
-                HookAction::Wait { seconds: 2.0 },
-                HookAction::Rise { speed: 0.3 },
-            ],
-        ),
-        true,
-    );
+    w.set_hook(Hook::new(
+        10.0,
+        10.0,
+        depth,
+        vec![
+            HookAction::Descend { depth: 6.0, speed: 0.5 },
+            HookAction::Wait { seconds: 2.0 },
+            HookAction::Rise { speed: 0.3 },
+        ],
+    ));
     // Let the hook reach its depth, put a fish at the bait and tie it there.
     while w.state().hook.as_ref().unwrap().stage == 0 {
         w.step();
@@ -333,7 +334,7 @@ proptest! {
 fn plants_bend_around_rocks_not_into_them() {
     let mut w = tank_world();
     // A blade just upstream of a rock, in a strong current that would lay it across the rock.
-    w.model_mut().rocks.push(Rock::Sphere { centre: DVec3::new(10.6, 10.0, 0.5), radius: 0.45 });
+    w.model_mut().rocks.push(Rock::Sphere { center: DVec3::new(10.6, 10.0, 0.5), radius: 0.45 });
     let first = w.add_plant(PlantConfig {
         anchor: DVec3::new(10.0, 10.0, 0.0),
         height: 1.2,
@@ -358,12 +359,8 @@ fn plants_bend_around_rocks_not_into_them() {
 fn a_height_field_seabed_holds_fish_above_its_slope() {
     use shoal::world::water::Seabed;
     // A floor rising from 0 m at x = 0 to 3 m at x = 20.
-    let heights: Vec<f64> = (0..3).flat_map(|_| [0.0, 1.5, 3.0]).collect();
-    let tank = Tank {
-        size: DVec3::new(20.0, 20.0, 10.0),
-        seabed: Seabed::Heights { nx: 3, ny: 3, heights },
-        ..Tank::default()
-    };
+    let heights: Vec<Vec<f64>> = (0..3).map(|_| vec![0.0, 1.5, 3.0]).collect();
+    let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), seabed: Seabed { heights }, ..Tank::default() };
     let (z, n) = tank.seabed_at(10.0, 7.0);
     assert!((z - 1.5).abs() < 1e-12 && n.x < 0.0 && (n.length() - 1.0).abs() < 1e-12);
     let mut w = World::with_tank(vec![species()], tank, 3).unwrap();

@@ -11,15 +11,12 @@ use glam::DVec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::model::{HookMove, RockGeometry, Scene};
+use super::model::Scene;
 use crate::body::{IntegratorConfig, Preset};
 use crate::species::{Species, SpeciesMind};
-use crate::world::fields::{CurrentField, LightField, TemperatureField, Vent, Vortex};
-use crate::world::food::FoodConfig;
-use crate::world::hook::{Hook, HookAction};
-use crate::world::obstacles::Rock;
+use crate::world::fields::{CurrentField, LightField, TemperatureField};
 use crate::world::plants::PlantConfig;
-use crate::world::water::{Seabed, Tank};
+use crate::world::water::Tank;
 use crate::world::{World, WorldModel};
 
 use super::model::SpeciesDef;
@@ -32,14 +29,7 @@ const PLACEMENT_STREAM: u64 = 0x5041_4345_4d45_4e54;
 pub fn build_world(scene: &Scene) -> World {
     let w = &scene.world;
     let size = DVec3::from_array(w.size);
-    let seabed = if w.seabed.heights.len() >= 2 {
-        let ny = w.seabed.heights.len();
-        let nx = w.seabed.heights[0].len();
-        Seabed::Heights { nx, ny, heights: w.seabed.heights.iter().flatten().copied().collect() }
-    } else {
-        Seabed::Flat { z: 0.0 }
-    };
-    let tank = Tank { size, seabed, ..Tank::default() };
+    let tank = Tank { size, seabed: w.seabed.clone(), ..Tank::default() };
 
     // One world species per (scene species, size) pair met in the populations, in order.
     let mut keys: Vec<(String, u64)> = Vec::new();
@@ -67,45 +57,17 @@ pub fn build_world(scene: &Scene) -> World {
 
     let mut model = WorldModel::new(species, tank);
     model.visibility = w.visibility;
-    model.current = CurrentField {
-        uniform: DVec3::from_array(w.current.uniform),
-        vortices: w
-            .current
-            .vortex
-            .iter()
-            .map(|v| Vortex {
-                centre: DVec3::from_array(v.center),
-                axis: DVec3::from_array(v.axis),
-                strength: v.strength,
-                core_radius: v.core_radius,
-                period: v.period,
-            })
-            .collect(),
-    };
+    model.current =
+        CurrentField { uniform: DVec3::from_array(w.current.uniform), vortices: w.current.vortex.clone() };
     model.temperature = TemperatureField {
         surface: w.temperature.surface,
         bottom: w.temperature.bottom,
-        vents: w
-            .temperature
-            .vent
-            .iter()
-            .map(|v| Vent { position: DVec3::from_array(v.position), radius: v.radius, extra: v.extra })
-            .collect(),
+        vents: w.temperature.vent.clone(),
     };
     model.light =
         LightField { surface: w.light.surface, attenuation: w.light.attenuation, shade: w.light.shade };
 
-    for r in &scene.rock {
-        if let Some(g) = r.geometry() {
-            model.rocks.push(match g {
-                RockGeometry::Sphere { center, radius } => Rock::Sphere { centre: center, radius },
-                RockGeometry::Capsule { a, b, radius } => Rock::Capsule { a, b, radius },
-                RockGeometry::Box { center, half_extents, yaw } => {
-                    Rock::Box { centre: center, half: half_extents, yaw }
-                }
-            });
-        }
-    }
+    model.rocks.extend_from_slice(&scene.rock);
     let mut world = World::new(model, scene.seed).expect("a scene's species share its time step");
     for p in &scene.plant {
         let (x, y) = (p.position[0], p.position[1]);
@@ -134,29 +96,13 @@ pub fn build_world(scene: &Scene) -> World {
     }
 
     if let Some(h) = &scene.hook {
-        let script = h
-            .script
-            .iter()
-            .filter_map(|s| s.to_move())
-            .map(|m| match m {
-                HookMove::Descend { depth, speed } => HookAction::Descend { depth, speed },
-                HookMove::Wait { seconds } => HookAction::Wait { seconds },
-                HookMove::Rise { speed } => HookAction::Rise { speed },
-            })
-            .collect();
-        let hook = Hook::new(h.x, h.y, size.z, script);
-        world.set_hook(hook, h.bait);
+        let mut hook = h.clone();
+        hook.hang(size.z);
+        world.set_hook(hook);
     }
     // Scene worlds are autonomous: every fish has a mind (paper §4–§6).
     world.enable_minds();
-    let f = &scene.food;
-    world.set_food(FoodConfig {
-        count: f.count as usize,
-        respawn_per_minute: f.respawn_per_minute,
-        sink_speed: f.sink_speed,
-        region: f.region.map(|r| (DVec3::from_array(r.min), DVec3::from_array(r.max))),
-        ..FoodConfig::default()
-    });
+    world.set_food(scene.food);
     world
 }
 

@@ -1,5 +1,10 @@
-//! The scene data model: plain serde structs that describe a world declaratively (DESIGN §9,
-//! issue 4), independent of how the world stores it.
+//! The scene data model: serde types that describe a world declaratively (DESIGN §9,
+//! issue 4).
+//!
+//! What the world itself holds is read straight into the world's own types, re-exported
+//! here, whose serde form is the file's: [`Rock`], [`Hook`] and its [`HookAction`]s,
+//! [`Seabed`], [`FoodConfig`] (the `[food]` table), [`Vortex`], [`Vent`] and [`Region`].
+//! The rest (species, populations, plants, the camera) exists only in scenes.
 //!
 //! Units: metres, seconds, degrees Celsius, metres per second. Positions are world
 //! coordinates `[x, y, z]` with the seabed at z = 0 and the surface at z = `world.size[2]`.
@@ -10,6 +15,11 @@ use glam::DVec3;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 pub use crate::species::{Habits, Kind, LightHabit, MindConstants as Mind, TemperatureHabit};
+pub use crate::world::fields::{Vent, Vortex};
+pub use crate::world::food::FoodConfig;
+pub use crate::world::hook::{Hook, HookAction, DEFAULT_HOOK_SPEED};
+pub use crate::world::obstacles::Rock;
+pub use crate::world::water::{Region, Seabed};
 
 /// A whole scene: the world, who lives in it, and how the run is stepped.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -27,9 +37,11 @@ pub struct Scene {
     /// Species defined by the scene; each inherits a built-in species.
     pub species: Vec<SpeciesDef>,
     pub population: Vec<Population>,
+    /// The `[[rock]]` tables: static obstacles.
     pub rock: Vec<Rock>,
     pub plant: Vec<Plant>,
-    pub food: Food,
+    /// The `[food]` table; absent means no food ([`FoodConfig::none`]).
+    pub food: FoodConfig,
     /// The fishing hook of Plate 1; absent means no hook.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hook: Option<Hook>,
@@ -48,7 +60,7 @@ impl Default for Scene {
             population: Vec::new(),
             rock: Vec::new(),
             plant: Vec::new(),
-            food: Food::default(),
+            food: FoodConfig::none(),
             hook: None,
             camera: Camera::default(),
         }
@@ -62,6 +74,7 @@ pub struct WorldDef {
     /// Extent `[x, y, z]`, metres: the water fills `[0, x] × [0, y] × [0, z]` above the
     /// seabed. Default `[10, 10, 6]`.
     pub size: [f64; 3],
+    /// The `[world.seabed]` table; absent means flat at z = 0.
     pub seabed: Seabed,
     /// Water visibility, metres: no fish sees farther than this, whatever its size (§3).
     /// Default 8.
@@ -100,45 +113,6 @@ impl WorldDef {
     }
 }
 
-/// The seabed: flat at z = 0, or a height field.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Seabed {
-    /// Heights above z = 0, metres, as rows: row j lies at y = j·size.y/(rows − 1), column i
-    /// at x = i·size.x/(columns − 1); bilinear in between. Empty (default) = flat.
-    pub heights: Vec<Vec<f64>>,
-}
-
-impl Seabed {
-    /// The seabed height at (x, y), metres, for a world of the given size; 0 when flat. Points
-    /// outside the grid take the nearest edge's height.
-    pub fn height_at(&self, size: [f64; 3], x: f64, y: f64) -> f64 {
-        let rows = self.heights.len();
-        let cols = self.heights.first().map_or(0, Vec::len);
-        if rows < 2 || cols < 2 || self.heights.iter().any(|r| r.len() != cols) {
-            return 0.0;
-        }
-        let u = (x / size[0]).clamp(0.0, 1.0) * (cols - 1) as f64;
-        let v = (y / size[1]).clamp(0.0, 1.0) * (rows - 1) as f64;
-        let (i, j) = ((u.floor() as usize).min(cols - 2), (v.floor() as usize).min(rows - 2));
-        let (fu, fv) = (u - i as f64, v - j as f64);
-        let h = |j: usize, i: usize| self.heights[j][i];
-        let bottom = h(j, i) * (1.0 - fu) + h(j, i + 1) * fu;
-        let top = h(j + 1, i) * (1.0 - fu) + h(j + 1, i + 1) * fu;
-        bottom * (1.0 - fv) + top * fv
-    }
-
-    /// The lowest point of the seabed, metres.
-    pub fn min_height(&self) -> f64 {
-        self.heights
-            .iter()
-            .flatten()
-            .copied()
-            .fold(None, |m: Option<f64>, h| Some(m.map_or(h, |m| m.min(h))))
-            .unwrap_or(0.0)
-    }
-}
-
 /// The water current: a uniform flow plus vortices.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -149,36 +123,6 @@ pub struct Current {
     pub vortex: Vec<Vortex>,
 }
 
-/// A vortex: flow circling `axis` through `center`, strongest at `core_radius`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Vortex {
-    /// A point on the vortex axis, metres; inside the world. Required.
-    pub center: [f64; 3],
-    /// Direction of the axis (any length but zero); the flow turns counter-clockwise about
-    /// it. Default `[0, 0, 1]`.
-    #[serde(default = "up")]
-    pub axis: [f64; 3],
-    /// Tangential speed at the core radius, m/s; negative turns the other way. Default 0.1.
-    #[serde(default = "default_vortex_strength")]
-    pub strength: f64,
-    /// Radius of the vortex core, metres. Default 1.
-    #[serde(default = "one")]
-    pub core_radius: f64,
-    /// Period of the slow variation of the strength, seconds: the strength swings between
-    /// 0.5 and 1.5 times its value, as 1 + 0.5·sin(2πt/period); 0 = steady. Default 0.
-    #[serde(default)]
-    pub period: f64,
-}
-
-fn up() -> [f64; 3] {
-    [0.0, 0.0, 1.0]
-}
-
-fn default_vortex_strength() -> f64 {
-    0.1
-}
-
 /// The temperature field: linear from the bottom to the surface, plus warm vents.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -187,6 +131,7 @@ pub struct Temperature {
     pub surface: f64,
     /// At z = 0, °C. Default 16.
     pub bottom: f64,
+    /// Warm (or cold) vents, `[[world.temperature.vent]]` tables.
     pub vent: Vec<Vent>,
 }
 
@@ -194,24 +139,6 @@ impl Default for Temperature {
     fn default() -> Self {
         Temperature { surface: 24.0, bottom: 16.0, vent: Vec::new() }
     }
-}
-
-/// A warm (or cold) vent: `extra` degrees at its centre, fading as exp(−r²/radius²).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Vent {
-    /// Centre, metres; inside the world. Required.
-    pub position: [f64; 3],
-    /// Radius of the plume (Gaussian e-folding distance), metres. Default 1.
-    #[serde(default = "one")]
-    pub radius: f64,
-    /// Degrees added at the centre, °C; negative for a cold seep. Default 5.
-    #[serde(default = "default_vent_extra")]
-    pub extra: f64,
-}
-
-fn default_vent_extra() -> f64 {
-    5.0
 }
 
 /// The light field: `surface · exp(−attenuation · depth)`, with shade cast by rocks.
@@ -340,23 +267,12 @@ pub struct SpeciesDef {
     pub sensitivity_box: [f64; 3],
 }
 
-/// An axis-aligned box, metres.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Region {
-    pub min: [f64; 3],
-    pub max: [f64; 3],
-}
-
+// `Region` is the world's ([`crate::world::water::Region`]); the whole-world box is reckoned
+// here, beside the scene's `WorldDef`.
 impl Region {
     /// The whole water volume of `world`.
     pub fn whole(world: &WorldDef) -> Region {
         Region { min: [0.0; 3], max: world.size }
-    }
-
-    /// Volume, m³.
-    pub fn volume(&self) -> f64 {
-        (0..3).map(|i| (self.max[i] - self.min[i]).max(0.0)).product()
     }
 }
 
@@ -399,87 +315,6 @@ fn one() -> f64 {
     1.0
 }
 
-/// Rock shapes (DESIGN §8).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Shape {
-    Sphere,
-    Capsule,
-    Box,
-}
-
-/// A static obstacle. Which fields apply depends on `shape`: sphere — `center`, `radius`;
-/// capsule (a cylinder with round ends) — `a`, `b`, `radius`; box — `center`,
-/// `half_extents`, `yaw_deg`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Rock {
-    pub shape: Shape,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub center: Option<[f64; 3]>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub radius: Option<f64>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub a: Option<[f64; 3]>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub b: Option<[f64; 3]>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub half_extents: Option<[f64; 3]>,
-    /// Rotation of a box about the vertical axis, degrees. Default 0.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub yaw_deg: Option<f64>,
-}
-
-/// A rock's geometry, with only the fields its shape has.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum RockGeometry {
-    Sphere {
-        center: DVec3,
-        radius: f64,
-    },
-    Capsule {
-        a: DVec3,
-        b: DVec3,
-        radius: f64,
-    },
-    /// `yaw` in radians about +z.
-    Box {
-        center: DVec3,
-        half_extents: DVec3,
-        yaw: f64,
-    },
-}
-
-impl Rock {
-    /// The geometry, or `None` if a field its shape needs is missing (never for a validated
-    /// scene).
-    pub fn geometry(&self) -> Option<RockGeometry> {
-        let v = DVec3::from_array;
-        Some(match self.shape {
-            Shape::Sphere => RockGeometry::Sphere { center: v(self.center?), radius: self.radius? },
-            Shape::Capsule => RockGeometry::Capsule { a: v(self.a?), b: v(self.b?), radius: self.radius? },
-            Shape::Box => RockGeometry::Box {
-                center: v(self.center?),
-                half_extents: v(self.half_extents?),
-                yaw: self.yaw_deg.unwrap_or(0.0).to_radians(),
-            },
-        })
-    }
-
-    /// A sphere rock.
-    pub fn sphere(center: [f64; 3], radius: f64) -> Rock {
-        Rock {
-            shape: Shape::Sphere,
-            center: Some(center),
-            radius: Some(radius),
-            a: None,
-            b: None,
-            half_extents: None,
-            yaw_deg: None,
-        }
-    }
-}
-
 /// A plant anchored on the seabed: a stem of segments with fronds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -506,100 +341,6 @@ fn default_segments() -> u32 {
 
 fn default_fronds() -> u32 {
     3
-}
-
-/// Floating plankton.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Food {
-    /// Particles at the start; eaten ones are replaced up to this many. Default 0.
-    pub count: u64,
-    /// Particles respawned per simulated minute while fewer than `count` are alive.
-    /// Default 0.
-    pub respawn_per_minute: f64,
-    /// Sinking speed in still water, m/s; negative floats up. Default 0.01.
-    pub sink_speed: f64,
-    /// Where particles start and respawn; absent = the whole water volume.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub region: Option<Region>,
-}
-
-impl Default for Food {
-    fn default() -> Self {
-        Food { count: 0, respawn_per_minute: 0.0, sink_speed: 0.01, region: None }
-    }
-}
-
-/// The fishing hook and line (Plate 1), hanging from the surface at (x, y).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Hook {
-    /// Where the line enters the water, metres.
-    pub x: f64,
-    pub y: f64,
-    /// Whether the hook carries bait (sensed like food). Default true.
-    #[serde(default = "yes")]
-    pub bait: bool,
-    /// Steps run in order from t = 0; the hook starts at the surface.
-    #[serde(default)]
-    pub script: Vec<HookStep>,
-}
-
-fn yes() -> bool {
-    true
-}
-
-/// What a hook step does.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum HookAction {
-    Descend,
-    Wait,
-    Rise,
-}
-
-/// One step of the hook's script: `{ action = "descend", depth = 2.5, speed = 0.3 }`,
-/// `{ action = "wait", seconds = 20 }`, `{ action = "rise", speed = 0.5 }`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct HookStep {
-    pub action: HookAction,
-    /// descend: depth of the hook below the surface at the end of the step, metres.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub depth: Option<f64>,
-    /// descend, rise: line speed, m/s. Default 0.25.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub speed: Option<f64>,
-    /// wait: how long, seconds.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub seconds: Option<f64>,
-}
-
-/// Default line speed of a hook step, m/s.
-pub const DEFAULT_HOOK_SPEED: f64 = 0.25;
-
-/// A hook step with only the fields its action has.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum HookMove {
-    /// Lower the hook to `depth` metres below the surface at `speed` m/s.
-    Descend { depth: f64, speed: f64 },
-    /// Hold still for `seconds`.
-    Wait { seconds: f64 },
-    /// Reel in to the surface at `speed` m/s.
-    Rise { speed: f64 },
-}
-
-impl HookStep {
-    /// The move, or `None` if a field its action needs is missing (never for a validated
-    /// scene).
-    pub fn to_move(&self) -> Option<HookMove> {
-        let speed = self.speed.unwrap_or(DEFAULT_HOOK_SPEED);
-        Some(match self.action {
-            HookAction::Descend => HookMove::Descend { depth: self.depth?, speed },
-            HookAction::Wait => HookMove::Wait { seconds: self.seconds? },
-            HookAction::Rise => HookMove::Rise { speed },
-        })
-    }
 }
 
 /// The scripted camera: keyframes interpolated in time.

@@ -365,9 +365,9 @@ impl World {
         self.state.food.spawn(pos, false)
     }
 
-    /// Hangs the hook; with `bait`, a bait particle rides on it.
-    pub fn set_hook(&mut self, mut hook: Hook, bait: bool) {
-        if bait {
+    /// Hangs the hook; when it is `baited`, a bait particle rides on it.
+    pub fn set_hook(&mut self, mut hook: Hook) {
+        if hook.baited {
             hook.bait = Some(self.state.food.spawn(hook.pos, true));
         }
         self.state.hook = Some(hook);

@@ -106,8 +106,9 @@ pub struct WorldState {
     /// Food particles and the bait. Written by the environment stage (drift, suction,
     /// respawn) and the resolve stage (eating).
     pub food: Food,
-    /// The hook and line, if any. Written by the environment stage and the resolve stage
-    /// (hooking).
+    /// The hook and line, if any, with its progress (a scene file's `[hook]` has no progress
+    /// to store). Written by the environment stage and the resolve stage (hooking).
+    #[serde(with = "super::hook::snapshot")]
     pub hook: Option<Hook>,
     /// Simulated time, seconds.
     pub time: f64,
