@@ -87,10 +87,16 @@ fn snapshot_and_resume_continue_bit_identically() {
     assert!(String::from_utf8_lossy(&r.stderr).contains("outside the run"));
     // A corrupt snapshot is an error that says so, with exit code 2.
     let bad = tmp("bad-snap.json");
-    std::fs::write(&bad, "{\"format\": \"shoal-snapshot\", \"version\": 1, \"scene\": 3}").unwrap();
+    std::fs::write(&bad, "{\"format\": \"shoal-snapshot\", \"version\": 2, \"scene\": 3}").unwrap();
     let r = shoal(&["resume", bad.to_str().unwrap(), "--steps", "5"]);
     assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("not a Shoal snapshot"));
+    // A snapshot of another version says which it is and which this build reads.
+    std::fs::write(&bad, "{\"format\": \"shoal-snapshot\", \"version\": 1, \"scene\": 3}").unwrap();
+    let r = shoal(&["resume", bad.to_str().unwrap(), "--steps", "5"]);
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("v1") && err.contains("reads v2"), "{err}");
 }
 
 #[test]

@@ -107,15 +107,32 @@ fn no_module_imports_from_a_layer_above_its_own() {
             continue;
         };
         let text = std::fs::read_to_string(f).unwrap();
+        // Inline `mod x { … }` blocks: `super::` inside one is the file's own module.
+        let mut inline: Vec<(String, i32)> = Vec::new();
+        let mut depth = 0i32;
         for (n, line) in text.lines().enumerate() {
-            if line.trim_start().starts_with("#[cfg(test)]") {
+            let t = line.trim_start();
+            if t.starts_with("#[cfg(test)]") {
                 break;
             }
             // Doc comments link upwards freely (a link is not a dependency).
-            if line.trim_start().starts_with("//") {
+            if t.starts_with("//") {
                 continue;
             }
-            for path in crate_paths_in(line, &module) {
+            let opens =
+                t.strip_prefix("pub ").unwrap_or(t).strip_prefix("mod ").and_then(|r| r.strip_suffix(" {"));
+            if let Some(name) = opens {
+                inline.push((name.to_string(), depth));
+            }
+            depth += line.matches('{').count() as i32 - line.matches('}').count() as i32;
+            while inline.last().is_some_and(|(_, d)| depth <= *d) {
+                inline.pop();
+            }
+            let here = std::iter::once(module.clone())
+                .chain(inline.iter().map(|(m, _)| m.clone()))
+                .collect::<Vec<_>>()
+                .join("::");
+            for path in crate_paths_in(line, &here) {
                 match layer_of(&path) {
                     Some(theirs) if theirs > mine => climbs.push(format!(
                         "{}:{}: `{module}` (layer {mine}) uses `crate::{path}` (layer {theirs})",

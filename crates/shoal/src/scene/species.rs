@@ -3,86 +3,32 @@
 //! override happens on the TOML tree (a deep merge of the scene's table over the built-in's),
 //! so a species names exactly the fields it changes.
 
-use super::model::{
-    BodyPreset, Color, Colors, Habits, Kind, LightHabit, Mind, Pattern, SpeciesDef, TemperatureHabit,
-};
+use super::model::SpeciesDef;
 
 /// Names of the built-in species, in the order [`builtin_species`] returns them.
 pub const BUILTIN_NAMES: [&str; 3] = ["default", "prey", "predator"];
 
-/// The paper's nominal mental-state constants (§4.2) with the given appetite and thresholds.
-fn mind(alpha: f64, f0: f64, f1: f64, r: f64, persistence: f64) -> Mind {
-    Mind { p0: 0.00067, p1: 0.0025, d0: 100.0, alpha, f0, f1, r, persistence }
-}
+/// The built-in species' file, read at first use.
+const BUILTIN_TOML: &str = include_str!("builtin-species.toml");
 
-/// Every built-in species, fully specified.
-pub fn builtin_species() -> [SpeciesDef; 3] {
-    [
-        // A mid-sized reef fish that neither schools nor fears: it eats, wanders and courts.
-        SpeciesDef {
-            name: "default".into(),
-            inherits: "default".into(),
-            kind: Kind::Pacifist,
-            preset: BodyPreset::Shoal,
-            body_length: 0.3,
-            colors: Colors {
-                body: Color([0xe8, 0xa3, 0x3d]),
-                belly: Color([0xf6, 0xe7, 0xc1]),
-                fin: Color([0xd9, 0x76, 0x2b]),
-            },
-            pattern: Pattern::Plain,
-            habits: Habits {
-                likes_light: LightHabit::Indifferent,
-                likes_temperature: TemperatureHabit::Indifferent,
-                schools: false,
-            },
-            mind: mind(4.0, 0.3, 0.6, 0.3, 1.0),
-            sensitivity_box: [1.0, 0.5, 0.4],
-        },
-        // Small silvery schooling fish: a low fear threshold, so it flees early.
-        SpeciesDef {
-            name: "prey".into(),
-            inherits: "prey".into(),
-            kind: Kind::Prey,
-            preset: BodyPreset::Shoal,
-            body_length: 0.2,
-            colors: Colors {
-                body: Color([0x8f, 0xa8, 0xc0]),
-                belly: Color([0xe9, 0xee, 0xf2]),
-                fin: Color([0x6d, 0x8a, 0xa6]),
-            },
-            pattern: Pattern::Stripes,
-            habits: Habits {
-                likes_light: LightHabit::Indifferent,
-                likes_temperature: TemperatureHabit::Indifferent,
-                schools: true,
-            },
-            mind: mind(3.0, 0.2, 0.5, 0.3, 0.5),
-            sensitivity_box: [0.9, 0.4, 0.3],
-        },
-        // A large hunter: no fear (f₀ unused), satiated after about α = 3 prey, and devoted
-        // to its target.
-        SpeciesDef {
-            name: "predator".into(),
-            inherits: "predator".into(),
-            kind: Kind::Predator,
-            preset: BodyPreset::Shoal,
-            body_length: 0.5,
-            colors: Colors {
-                body: Color([0x5b, 0x6b, 0x4a]),
-                belly: Color([0xc9, 0xc7, 0xa8]),
-                fin: Color([0x3f, 0x4a, 0x33]),
-            },
-            pattern: Pattern::Spots,
-            habits: Habits {
-                likes_light: LightHabit::Dark,
-                likes_temperature: TemperatureHabit::Indifferent,
-                schools: false,
-            },
-            mind: mind(3.0, 0.5, 0.8, 0.2, 2.0),
-            sensitivity_box: [1.0, 0.5, 0.4],
-        },
-    ]
+/// Every built-in species, fully specified, in the order of [`BUILTIN_NAMES`]: read from
+/// `builtin-species.toml` (embedded in the library).
+pub fn builtin_species() -> Vec<SpeciesDef> {
+    static BUILTINS: std::sync::OnceLock<Vec<SpeciesDef>> = std::sync::OnceLock::new();
+    BUILTINS
+        .get_or_init(|| {
+            #[derive(serde::Deserialize)]
+            #[serde(deny_unknown_fields)]
+            struct File {
+                species: Vec<SpeciesDef>,
+            }
+            // The file ships inside the library and its test reads it: it cannot be malformed
+            // in a build that passed its tests.
+            toml::from_str::<File>(BUILTIN_TOML)
+                .expect("builtin-species.toml is a valid species file")
+                .species
+        })
+        .clone()
 }
 
 /// The built-in species called `name`.
@@ -112,4 +58,26 @@ pub fn builtin_mind(name: &str) -> crate::species::SpeciesMind {
 pub fn builtin_species_named(name: &str) -> Option<crate::species::Species> {
     let def = builtin(name)?;
     Some(super::build::species_of(&def, def.body_length, crate::body::IntegratorConfig::default().dt))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::species::Kind;
+
+    #[test]
+    fn the_builtin_file_holds_the_three_species_with_the_papers_constants() {
+        let all = builtin_species();
+        assert_eq!(all.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(), BUILTIN_NAMES);
+        assert_eq!(
+            all.iter().map(|s| s.kind).collect::<Vec<_>>(),
+            [Kind::Pacifist, Kind::Prey, Kind::Predator]
+        );
+        for s in &all {
+            // §4.2's nominal digestion, libido and fear-distance constants.
+            assert_eq!((s.mind.p0, s.mind.p1, s.mind.d0), (0.00067, 0.0025, 100.0), "{}", s.name);
+            assert_eq!(s.inherits, s.name);
+        }
+        assert!(all[1].habits.schools && !all[0].habits.schools && !all[2].habits.schools);
+    }
 }

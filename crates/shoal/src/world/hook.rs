@@ -350,8 +350,8 @@ pub mod snapshot {
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
     use super::{yes, Hook, HookAction};
+    use crate::fish::FishId;
     use crate::world::food::FoodId;
-    use crate::world::FishId;
 
     /// Every field of a [`Hook`], under the names a snapshot has always used (the bait
     /// particle is `bait`; whether the hook was baited, `baited`).
