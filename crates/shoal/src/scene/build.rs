@@ -14,7 +14,6 @@ use rand_chacha::ChaCha8Rng;
 use super::model::Scene;
 use crate::body::{IntegratorConfig, Preset};
 use crate::species::{Species, SpeciesMind};
-use crate::world::fields::{CurrentField, LightField, TemperatureField};
 use crate::world::plants::PlantConfig;
 use crate::world::water::Tank;
 use crate::world::{World, WorldModel};
@@ -57,15 +56,9 @@ pub fn build_world(scene: &Scene) -> World {
 
     let mut model = WorldModel::new(species, tank);
     model.visibility = w.visibility;
-    model.current =
-        CurrentField { uniform: DVec3::from_array(w.current.uniform), vortices: w.current.vortex.clone() };
-    model.temperature = TemperatureField {
-        surface: w.temperature.surface,
-        bottom: w.temperature.bottom,
-        vents: w.temperature.vent.clone(),
-    };
-    model.light =
-        LightField { surface: w.light.surface, attenuation: w.light.attenuation, shade: w.light.shade };
+    model.current = w.current.clone();
+    model.temperature = w.temperature.clone();
+    model.light = w.light;
 
     model.rocks.extend_from_slice(&scene.rock);
     let mut world = World::new(model, scene.seed).expect("a scene's species share its time step");

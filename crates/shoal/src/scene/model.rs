@@ -15,7 +15,7 @@ use glam::DVec3;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 pub use crate::species::{Habits, Kind, LightHabit, MindConstants as Mind, TemperatureHabit};
-pub use crate::world::fields::{Vent, Vortex};
+pub use crate::world::fields::{CurrentField, LightField, TemperatureField, Vent, Vortex};
 pub use crate::world::food::FoodConfig;
 pub use crate::world::hook::{Hook, HookAction, DEFAULT_HOOK_SPEED};
 pub use crate::world::obstacles::Rock;
@@ -33,18 +33,22 @@ pub struct Scene {
     pub dt: f64,
     /// Seed of the world's random streams (placement, per-fish streams). Default 0.
     pub seed: u64,
+    /// The `[world]` table: the water volume and its fields.
     pub world: WorldDef,
     /// Species defined by the scene; each inherits a built-in species.
     pub species: Vec<SpeciesDef>,
+    /// The `[[population]]` tables: who lives in the world and where they start.
     pub population: Vec<Population>,
     /// The `[[rock]]` tables: static obstacles.
     pub rock: Vec<Rock>,
+    /// The `[[plant]]` tables: plants anchored on the seabed.
     pub plant: Vec<Plant>,
     /// The `[food]` table; absent means no food ([`FoodConfig::none`]).
     pub food: FoodConfig,
     /// The fishing hook of Plate 1; absent means no hook.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hook: Option<Hook>,
+    /// The `[camera]` table: the scripted camera.
     pub camera: Camera,
 }
 
@@ -82,9 +86,12 @@ pub struct WorldDef {
     /// Factor on the water coefficient of the face and fin forces (1 = the calibrated water).
     /// Default 1.
     pub viscosity: f64,
-    pub current: Current,
-    pub temperature: Temperature,
-    pub light: Light,
+    /// The `[world.current]` table: the water's flow.
+    pub current: CurrentField,
+    /// The `[world.temperature]` table: the temperature field, °C.
+    pub temperature: TemperatureField,
+    /// The `[world.light]` table: the light field.
+    pub light: LightField,
 }
 
 impl Default for WorldDef {
@@ -94,9 +101,9 @@ impl Default for WorldDef {
             seabed: Seabed::default(),
             visibility: 8.0,
             viscosity: 1.0,
-            current: Current::default(),
-            temperature: Temperature::default(),
-            light: Light::default(),
+            current: CurrentField::default(),
+            temperature: TemperatureField::default(),
+            light: LightField::default(),
         }
     }
 }
@@ -110,52 +117,6 @@ impl WorldDef {
     /// Whether `p` lies in the closed box `[0, size]`.
     pub fn contains(&self, p: [f64; 3]) -> bool {
         (0..3).all(|i| p[i] >= 0.0 && p[i] <= self.size[i])
-    }
-}
-
-/// The water current: a uniform flow plus vortices.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Current {
-    /// Uniform velocity, m/s. Default `[0, 0, 0]`.
-    pub uniform: [f64; 3],
-    /// Vortices added to the uniform flow.
-    pub vortex: Vec<Vortex>,
-}
-
-/// The temperature field: linear from the bottom to the surface, plus warm vents.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Temperature {
-    /// At the surface, °C. Default 24.
-    pub surface: f64,
-    /// At z = 0, °C. Default 16.
-    pub bottom: f64,
-    /// Warm (or cold) vents, `[[world.temperature.vent]]` tables.
-    pub vent: Vec<Vent>,
-}
-
-impl Default for Temperature {
-    fn default() -> Self {
-        Temperature { surface: 24.0, bottom: 16.0, vent: Vec::new() }
-    }
-}
-
-/// The light field: `surface · exp(−attenuation · depth)`, with shade cast by rocks.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Light {
-    /// Brightness just below the surface, relative (1 = daylight). Default 1.
-    pub surface: f64,
-    /// Attenuation per metre of depth, 1/m. Default 0.08.
-    pub attenuation: f64,
-    /// Fraction of the light that remains in a rock's shade. Default 0.3.
-    pub shade: f64,
-}
-
-impl Default for Light {
-    fn default() -> Self {
-        Light { surface: 1.0, attenuation: 0.08, shade: 0.3 }
     }
 }
 
@@ -182,9 +143,13 @@ impl From<BodyPreset> for crate::body::Preset {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Pattern {
+    /// One color, no markings.
     Plain,
+    /// Stripes.
     Stripes,
+    /// Spots.
     Spots,
+    /// Bars.
     Bars,
 }
 
@@ -241,8 +206,11 @@ impl<'de> Deserialize<'de> for Color {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Colors {
+    /// Back and flanks.
     pub body: Color,
+    /// Underside.
     pub belly: Color,
+    /// Fins and tail.
     pub fin: Color,
 }
 
@@ -254,13 +222,19 @@ pub struct SpeciesDef {
     pub name: String,
     /// The built-in species this one starts from.
     pub inherits: String,
+    /// Predator, prey or pacifist (§6).
     pub kind: Kind,
+    /// Which body and motor constants it starts from.
     pub preset: BodyPreset,
     /// Body length, metres (the unit of the fish model).
     pub body_length: f64,
+    /// Skin colors.
     pub colors: Colors,
+    /// Skin texture (appearance only).
     pub pattern: Pattern,
+    /// Habits: light and temperature preferences, schooling (§4.1).
     pub habits: Habits,
+    /// Mental-state constants and thresholds (§4.2, §5).
     pub mind: Mind,
     /// Half extents of the collision sensitivity box around the body `[forward, sideways,
     /// vertical]`, body lengths (§5: large = timid, tight = courageous).

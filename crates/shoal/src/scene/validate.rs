@@ -238,8 +238,8 @@ impl Checker {
             }
         }
         self.limit("food.count", s.food.count as u64, MAX_FOOD, "food particles");
-        self.limit("world.current.vortex", s.world.current.vortex.len() as u64, MAX_VORTICES, "vortices");
-        self.limit("world.temperature.vent", s.world.temperature.vent.len() as u64, MAX_VENTS, "vents");
+        self.limit("world.current.vortex", s.world.current.vortices.len() as u64, MAX_VORTICES, "vortices");
+        self.limit("world.temperature.vent", s.world.temperature.vents.len() as u64, MAX_VENTS, "vents");
         if let Some(h) = &s.hook {
             self.limit("hook.script", h.script.len() as u64, MAX_HOOK_STEPS, "hook steps");
         }
@@ -298,8 +298,8 @@ impl Checker {
             }
         }
         let c = &w.current;
-        let speed = glam::DVec3::from_array(c.uniform).length();
-        if self.vec3("world.current.uniform", c.uniform, B::In(-MAX_CURRENT), B::In(MAX_CURRENT))
+        let speed = c.uniform.length();
+        if self.vec3("world.current.uniform", c.uniform.to_array(), B::In(-MAX_CURRENT), B::In(MAX_CURRENT))
             && speed > MAX_CURRENT
         {
             self.push(
@@ -311,7 +311,7 @@ impl Checker {
                 .found(format!("{speed:.3} m/s")),
             );
         }
-        for (k, v) in c.vortex.iter().enumerate() {
+        for (k, v) in c.vortices.iter().enumerate() {
             let f = format!("world.current.vortex[{k}]");
             if size_ok {
                 self.inside(&format!("{f}.center"), v.center.to_array(), w);
@@ -331,7 +331,7 @@ impl Checker {
         let t = &w.temperature;
         self.range("world.temperature.surface", t.surface, B::In(-5.0), B::In(50.0));
         self.range("world.temperature.bottom", t.bottom, B::In(-5.0), B::In(50.0));
-        for (k, v) in t.vent.iter().enumerate() {
+        for (k, v) in t.vents.iter().enumerate() {
             let f = format!("world.temperature.vent[{k}]");
             if size_ok {
                 self.inside(&format!("{f}.position"), v.position.to_array(), w);

@@ -64,11 +64,15 @@ mod vec3 {
     }
 }
 
-/// The water current.
+/// The water current: a uniform flow plus vortices. The scene file's `[world.current]` table.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct CurrentField {
-    /// Uniform flow, metres per second.
+    /// Uniform flow, metres per second. Default `[0, 0, 0]`.
+    #[serde(with = "vec3")]
     pub uniform: DVec3,
+    /// Vortices added to the uniform flow (`[[world.current.vortex]]` tables).
+    #[serde(rename = "vortex")]
     pub vortices: Vec<Vortex>,
 }
 
@@ -118,11 +122,17 @@ pub struct Vent {
     pub extra: f64,
 }
 
-/// Water temperature, °C: linear from the bottom to the surface, plus vents.
+/// Water temperature, °C: linear from the bottom to the surface, plus vents. The scene file's
+/// `[world.temperature]` table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct TemperatureField {
+    /// At the surface, °C. Default 24.
     pub surface: f64,
+    /// At z = 0, °C. Default 16.
     pub bottom: f64,
+    /// Warm (or cold) vents (`[[world.temperature.vent]]` tables).
+    #[serde(rename = "vent")]
     pub vents: Vec<Vent>,
 }
 
@@ -145,13 +155,16 @@ impl TemperatureField {
     }
 }
 
-/// Light from above: brightness in [0, 1] at the surface, attenuated exponentially with depth.
+/// Light from above: `surface · exp(−attenuation · depth)`, with shade cast by rocks. The
+/// scene file's `[world.light]` table.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct LightField {
+    /// Brightness just below the surface, relative (1 = daylight). Default 1.
     pub surface: f64,
-    /// Attenuation per metre of depth.
+    /// Attenuation per metre of depth, 1/m. Default 0.08.
     pub attenuation: f64,
-    /// Fraction of the light that remains in a rock's shade.
+    /// Fraction of the light that remains in a rock's shade. Default 0.3.
     pub shade: f64,
 }
 
