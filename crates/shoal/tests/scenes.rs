@@ -112,7 +112,7 @@ fn shipped_scenes_hold_what_their_names_promise() {
 
     let reef = load("reef.toml");
     assert!(reef.fish_count() >= 1000);
-    assert!(reef.summary().species >= 3);
+    assert!(reef.contents().species >= 3);
     assert!(!reef.plant.is_empty() && !reef.rock.is_empty());
     assert!(!reef.world.current.vortices.is_empty() && reef.world.current.uniform != glam::DVec3::ZERO);
 }

@@ -68,8 +68,9 @@ pub mod limits {
     pub const MAX_FILE_BYTES: usize = 8 << 20;
     /// Largest current speed (uniform flow, vortex strength), m/s.
     pub const MAX_CURRENT: f64 = 10.0;
-    /// Time step range, seconds.
+    /// Smallest time step, seconds.
     pub const MIN_DT: f64 = 1e-4;
+    /// Largest time step, seconds.
     pub const MAX_DT: f64 = 0.1;
 }
 
@@ -357,17 +358,22 @@ impl SpanIndex {
 
 /// What a scene holds, in numbers (what `shoal check` prints).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Summary {
+pub struct Contents {
+    /// Fishes in all populations.
     pub fishes: u64,
     /// Distinct species with at least one fish.
     pub species: usize,
+    /// `[[rock]]` tables.
     pub rocks: usize,
+    /// `[[plant]]` tables.
     pub plants: usize,
+    /// Food particles alive at once (`food.count`).
     pub food: u64,
+    /// Whether the scene has a fishing hook.
     pub hook: bool,
 }
 
-impl std::fmt::Display for Summary {
+impl std::fmt::Display for Contents {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let s = |n: u64, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
         write!(
@@ -418,12 +424,12 @@ impl Scene {
     }
 
     /// Counts of what the scene holds.
-    pub fn summary(&self) -> Summary {
+    pub fn contents(&self) -> Contents {
         let mut names: Vec<&str> =
             self.population.iter().filter(|p| p.count > 0).map(|p| p.species.as_str()).collect();
         names.sort_unstable();
         names.dedup();
-        Summary {
+        Contents {
             fishes: self.fish_count(),
             species: names.len(),
             rocks: self.rock.len(),
