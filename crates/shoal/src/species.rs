@@ -13,8 +13,11 @@ use crate::motor::{self, MotorParams};
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Kind {
+    /// Hunts and sucks in prey (§6.1); no fear, no schooling, no mating, no leaving.
     Predator,
+    /// Schools and escapes predators (§6.2).
     Prey,
+    /// Courts and mates instead of schooling or escaping (§6.3).
     Pacifist,
 }
 
@@ -23,8 +26,11 @@ pub enum Kind {
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum LightHabit {
+    /// Content where the ambient light is at least [`SpeciesMind::dark_below`].
     Bright,
+    /// Content where the ambient light is below [`SpeciesMind::dark_below`].
     Dark,
+    /// No preference (`none` in scene files).
     #[serde(rename = "none")]
     Indifferent,
 }
@@ -34,8 +40,11 @@ pub enum LightHabit {
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum TemperatureHabit {
+    /// Content where the water is at least [`SpeciesMind::cold_below`].
     Warm,
+    /// Content where the water is below [`SpeciesMind::cold_below`].
     Cold,
+    /// No preference (`none` in scene files).
     #[serde(rename = "none")]
     Indifferent,
 }
@@ -44,7 +53,9 @@ pub enum TemperatureHabit {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Habits {
+    /// Light preference, read by the wander/leave intentions.
     pub likes_light: LightHabit,
+    /// Temperature preference, read by the wander/leave intentions.
     pub likes_temperature: TemperatureHabit,
     /// Whether the fish schools (prey only, §6).
     pub schools: bool,
@@ -54,9 +65,9 @@ pub struct Habits {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MindConstants {
-    /// Digestion rate p₀ of R(x) = 1 − p₀x, per step (paper: 0.00067).
+    /// Digestion rate p₀ of R(x) = 1 − p₀x, per paper step of 0.055 s (paper: 0.00067).
     pub p0: f64,
-    /// Libido rate p₁ of s(x) = p₁x, per step (paper: 0.0025).
+    /// Libido rate p₁ of s(x) = p₁x, per paper step of 0.055 s (paper: 0.0025).
     pub p1: f64,
     /// Fear distance constant D₀ of Fⁱ = min(D₀/dⁱ, 1), paper units (paper: 100).
     pub d0: f64,
@@ -139,9 +150,10 @@ impl Default for SpeciesMind {
 pub struct SpeciesTraits {
     /// Body colour, sRGB (what other fishes see).
     pub color: [u8; 3],
-    /// Belly and fin colours, sRGB (appearance only).
+    /// Belly colour, sRGB (appearance only).
     #[serde(default = "default_belly")]
     pub belly_color: [u8; 3],
+    /// Fin and tail colour, sRGB (appearance only).
     #[serde(default = "default_fin")]
     pub fin_color: [u8; 3],
     /// The skin's pattern, as the scene names it (`plain`, `stripes`, `spots`, `bars`).

@@ -37,7 +37,7 @@ fn seen_at(angle_deg: f64, dist: f64, rocks: Vec<Rock>) -> bool {
     // Place the other fish so that its centre of mass is at the given angle and distance.
     let target = eye + DVec3::new(a.cos(), a.sin(), 0.0) * dist;
     let other = w.add_fish(0, target, DVec3::Y).unwrap();
-    let com = BodyFrame::of(&w.species()[0].body, &w.fish(other).unwrap().body()).com;
+    let com = BodyFrame::of(&w.species()[0].body, w.fish(other).unwrap().body()).com;
     let shift = target - com;
     w.translate_fish(other, shift).unwrap();
     w.step();
@@ -94,7 +94,7 @@ fn temperature_is_read_at_the_body_centre_and_light_is_lower_in_shade() {
     w.step();
     for id in [warm, open, shaded] {
         let f = w.fish(id).unwrap();
-        let com = BodyFrame::of(&w.species()[0].body, &f.body()).com;
+        let com = BodyFrame::of(&w.species()[0].body, f.body()).com;
         let expect = w.model().temperature.at(com, w.model().tank.depth());
         let sensed = &w.state().senses[id.index as usize];
         assert!(
@@ -241,7 +241,7 @@ fn a_fish_at_top_speed_never_enters_a_rock_or_the_seabed() {
         }
     }
     assert!(lowest >= 0.0, "a node went {lowest} m below the seabed");
-    let z = BodyFrame::of(&w.species()[0].body, &w.fish(f).unwrap().body()).com.z;
+    let z = BodyFrame::of(&w.species()[0].body, w.fish(f).unwrap().body()).com.z;
     assert!(z < 0.5, "the fish never reached the seabed (centre at {z:.2} m)");
 }
 
@@ -290,7 +290,7 @@ fn the_hook_drags_a_tied_fish_to_the_surface() {
     }
     let hook = w.state().hook.as_ref().unwrap();
     assert!(hook.finished(), "the line has not risen yet");
-    let com = BodyFrame::of(&w.species()[0].body, &w.fish(f).unwrap().body()).com;
+    let com = BodyFrame::of(&w.species()[0].body, w.fish(f).unwrap().body()).com;
     assert!(
         w.model().tank.depth() - com.z < 1.5 * BL,
         "the fish's centre is {:.2} m below the surface",

@@ -400,7 +400,17 @@ pub fn settle(minds: &mut [MindState], before: &[Stage], fish: &[Peer], events: 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Notice {
     /// The fish in slot `fish` entered `stage`.
-    Stage { fish: usize, stage: Stage },
+    Stage {
+        /// The fish's slot.
+        fish: usize,
+        /// The stage it entered.
+        stage: Stage,
+    },
     /// The male and the female (slots) mated.
-    Mated { male: usize, female: usize },
+    Mated {
+        /// The male's slot.
+        male: usize,
+        /// The female's slot.
+        female: usize,
+    },
 }

@@ -64,6 +64,7 @@ pub const LEAVE_SPEED: f64 = 0.9;
 /// What a routine knows of the fish's own body.
 #[derive(Debug, Clone, Copy)]
 pub struct BodyView<'a> {
+    /// The body's own frame this step.
     pub frame: &'a BodyFrame,
     /// The snout (mouth), metres.
     pub snout: DVec3,
@@ -76,8 +77,11 @@ pub struct BodyView<'a> {
 /// The motor controllers and the mouth: everything a routine may command.
 #[derive(Debug)]
 pub struct Actuators<'a> {
+    /// The species' calibrated motor controller parameters (read only).
     pub params: &'a MotorParams,
+    /// The motor controllers' commands and state, which the routine sets.
     pub motor: &'a mut MotorState,
+    /// Whether the mouth is open (an open predator mouth sucks in prey, §6.1).
     pub mouth_open: &'a mut bool,
 }
 

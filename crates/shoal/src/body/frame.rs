@@ -9,9 +9,14 @@ use super::topology::{ring, NODES, SNOUT};
 /// swimming muscles do not bend).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BodyFrame {
+    /// Centre of mass of all 23 nodes, world units (metres).
     pub com: DVec3,
+    /// Unit forward axis: from the mean of ring R2 to the snout.
     pub forward: DVec3,
+    /// Unit left axis, perpendicular to `forward` and `up`.
     pub left: DVec3,
+    /// Unit up (dorsal) axis, from R1–R2's bottom corners to their top corners, made
+    /// orthogonal to `forward`.
     pub up: DVec3,
 }
 

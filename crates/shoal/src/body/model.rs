@@ -44,7 +44,9 @@ impl Default for IntegratorConfig {
 /// One spring of the model.
 #[derive(Debug, Clone, Copy)]
 pub struct Spring {
+    /// First node, index into the 23 nodes.
     pub a: usize,
+    /// Second node, index into the 23 nodes.
     pub b: usize,
     /// Spring constant (force per unit length).
     pub c: f64,
@@ -59,9 +61,11 @@ pub struct Spring {
 /// One muscle: which spring, which gap, which side.
 #[derive(Debug, Clone, Copy)]
 pub struct Muscle {
+    /// Index into [`BodyModel::springs`].
     pub spring: usize,
     /// 1, 2 or 3 (gap g joins ring g to ring g + 1).
     pub gap: usize,
+    /// Which side of the body it pulls.
     pub side: Side,
 }
 
@@ -86,17 +90,25 @@ pub const TIPS: [usize; 2] = [topology::TAIL_TOP, topology::TAIL_BOTTOM];
 /// Everything about a species' body that never changes during a run.
 #[derive(Debug, Clone)]
 pub struct BodyModel {
+    /// The constants it was built from, for a fish of one body length.
     pub params: BodyParams,
     /// Body length, world units (metres in scene files).
     pub length: f64,
+    /// The integrator settings the system matrix was factored for.
     pub integrator: IntegratorConfig,
     /// Rest positions in the body frame (x forward, y left, z up; centre of mass at origin).
     pub rest: [DVec3; NODES],
+    /// Node masses, mass units: the paper's masses times length³.
     pub mass: [f64; NODES],
+    /// `1 / mass` per node.
     pub inv_mass: [f64; NODES],
+    /// Sum of the node masses, mass units.
     pub total_mass: f64,
+    /// All 91 springs, in [`topology::springs`] order.
     pub springs: Vec<Spring>,
+    /// The 12 muscles, in spring order: gap 1's four, then gap 2's, then gap 3's.
     pub muscles: Vec<Muscle>,
+    /// The hydrodynamic faces of the surface (§2.2), oriented outward.
     pub faces: Vec<Face>,
     /// Spring damping coefficient on elongation rate, world units.
     pub spring_damping: f64,

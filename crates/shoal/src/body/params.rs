@@ -47,7 +47,8 @@ pub struct RingGeom {
 /// All constants of a fish body of one body length.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct BodyParams {
-    /// Node masses in the paper's units (footnote of §2.1), before `mass_scale`.
+    /// Node masses in the paper's units (footnote of §2.1), before the length³ scaling of
+    /// [`BodyModel::new`](super::BodyModel::new).
     pub masses: [f64; 23],
     /// Spring constant of ring edges, passive lengthwise springs, snout and tail edges.
     pub c_structural: f64,
@@ -74,8 +75,9 @@ pub struct BodyParams {
     pub fin_water: f64,
     /// The five rings R1–R5.
     pub rings: [RingGeom; 5],
-    /// Caudal-fin tips: distance behind the snout and height above/below the axis.
+    /// Caudal-fin tips: distance behind the snout, body lengths.
     pub tail_axial: f64,
+    /// Caudal-fin tips: height above (upper tip) and below (lower tip) the axis, body lengths.
     pub tail_half_height: f64,
     /// Minimum muscle length as a fraction of its rest length (contraction factor 1).
     pub muscle_min_fraction: f64,

@@ -48,7 +48,9 @@ pub enum SpringClass {
 /// Body side of a muscle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Side {
+    /// The fish's own left (+y in the body frame).
     Left,
+    /// The fish's own right (−y in the body frame).
     Right,
 }
 
@@ -72,8 +74,11 @@ impl Side {
 /// One spring of the topology.
 #[derive(Debug, Clone, Copy)]
 pub struct SpringDef {
+    /// First node index.
     pub a: usize,
+    /// Second node index.
     pub b: usize,
+    /// Its spring class, which sets its spring constant.
     pub class: SpringClass,
     /// For muscles: the gap (1, 2 or 3; gap g joins ring g to ring g + 1) and side.
     pub muscle: Option<(usize, Side)>,
@@ -140,7 +145,10 @@ pub fn springs() -> Vec<SpringDef> {
 /// forces have no handedness (a single split along one diagonal rolls the fish, DESIGN §3).
 #[derive(Debug, Clone, Copy)]
 pub struct FaceDef {
+    /// The three node indices (not yet oriented; [`BodyModel`](super::BodyModel) orients them).
     pub nodes: [usize; 3],
+    /// Multiplies the face's area in the water force: 1 for a whole triangle, ½ for each
+    /// triangle of a both-way quad split.
     pub weight: f64,
 }
 

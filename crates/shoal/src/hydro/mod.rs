@@ -160,12 +160,13 @@ pub fn fish_forces(
 pub struct Tie {
     /// The tied fish's slot.
     pub slot: usize,
-    /// The anchor's position, metres, and velocity, metres per second.
+    /// The anchor's position, metres.
     pub pos: DVec3,
+    /// The anchor's velocity, metres per second.
     pub vel: DVec3,
-    /// Stiffness, per second squared, and damping, per second (both per unit of the fish's
-    /// mass).
+    /// Stiffness, per second squared (per unit of the fish's mass).
     pub stiffness: f64,
+    /// Damping, per second (per unit of the fish's mass).
     pub damping: f64,
 }
 

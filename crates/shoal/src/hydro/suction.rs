@@ -26,10 +26,13 @@ pub const SUCTION_TAU_S: f64 = 0.2;
 /// The suction of one open predator mouth on one prey, for one step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pull {
-    /// Slots of the predator and the prey.
+    /// Slot of the predator whose mouth is open.
     pub predator: u32,
+    /// Slot of the prey it pulls.
     pub prey: u32,
+    /// The predator's snout (mouth) position, metres.
     pub mouth: DVec3,
+    /// The predator's unit forward axis: only prey nodes in front of the mouth are pulled.
     pub forward: DVec3,
     /// Reach, metres.
     pub radius: f64,

@@ -36,10 +36,11 @@ pub const LOOP_RADIUS_BL: f64 = 2.0;
 pub const LOOP_LEAD_DEG: f64 = 90.0;
 /// Swim-MC parameter while looping ("swims vigorously").
 pub const LOOP_SPEED: f64 = 0.9;
-/// Height of the looping point above the female's centre, and its bobbing amplitude, her
-/// body lengths; the bobbing period, seconds.
+/// Height of the looping point above the female's centre, her body lengths.
 pub const LOOP_ABOVE_BL: f64 = 0.1;
+/// Amplitude of the looping point's bobbing up and down, her body lengths.
 pub const BOB_BL: f64 = 0.2;
+/// Period of the looping point's bobbing, seconds.
 pub const BOB_PERIOD_S: f64 = 4.0;
 /// A loop's winding counts only within this many looping radii of the female.
 pub const LOOP_FAR_RADII: f64 = 2.5;
@@ -54,17 +55,20 @@ pub const ABANDON_S: f64 = 20.0;
 pub const UNSEEN_S: f64 = 6.0;
 /// Swim-MC parameter while circling.
 pub const CIRCLE_SPEED: f64 = 0.6;
-/// The spawning ascent: rise, body lengths, and longest duration, seconds; it also ends
-/// [`ASCENT_HEADROOM_BL`] body lengths below the surface.
+/// The spawning ascent's rise, body lengths; it also ends [`ASCENT_HEADROOM_BL`] body
+/// lengths below the surface.
 pub const ASCENT_RISE_BL: f64 = 2.0;
+/// The spawning ascent's longest duration, seconds.
 pub const ASCENT_MAX_S: f64 = 8.0;
+/// Headroom below the surface at which the spawning ascent ends, body lengths.
 pub const ASCENT_HEADROOM_BL: f64 = 1.5;
 /// The abdomen point below the female's centre, her body lengths (her widest ring's half
 /// height is 0.11).
 pub const BELLY_BL: f64 = 0.11;
-/// Nuzzling's approach point below the abdomen, and the horizontal distance within which the
-/// male rises to the abdomen itself, his body lengths.
+/// Depth of nuzzling's approach point below the abdomen, his body lengths.
 pub const BELOW_BL: f64 = 0.3;
+/// Horizontal distance from the abdomen within which the nuzzling male rises to the abdomen
+/// itself, his body lengths.
 pub const UNDER_BL: f64 = 1.0;
 /// A touch: the male's mouth within this many of his body lengths of her abdomen point.
 pub const TOUCH_BL: f64 = 0.2;
@@ -108,6 +112,7 @@ pub struct Heard {
 /// One fish's courtship (§6.3), kept in its [`MindState`].
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Courtship {
+    /// The courtship's stage (§6.3).
     pub stage: Stage,
     /// The fish courted.
     pub partner: Option<Target>,
@@ -117,14 +122,15 @@ pub struct Courtship {
     pub loops: u32,
     /// Touches of the female's abdomen (the male's).
     pub touches: u32,
-    /// The male's bearing around the female wound since the last counted loop, radians, and
-    /// the last bearing seen.
+    /// The male's bearing around the female wound since the last counted loop, radians.
     pub winding: f64,
+    /// The male's last bearing around the female, radians.
     pub last_bearing: Option<f64>,
     /// Looping direction: +1 counter-clockwise seen from above, −1 clockwise, 0 not chosen.
     pub sense: f64,
-    /// The female's heading wound while circling, radians, and the last heading.
+    /// The female's heading wound while circling, radians.
     pub circled: f64,
+    /// The female's last heading seen while circling, radians.
     pub last_heading: Option<f64>,
     /// Seconds in the current stage.
     pub timer: f64,
@@ -140,8 +146,9 @@ pub struct Courtship {
     pub shun: Option<(Target, f64)>,
     /// The partner's signal of this step.
     pub heard: Option<Heard>,
-    /// The last focus on the partner and the seconds since it was last seen.
+    /// The last focus on the partner, with the partner it was on.
     pub seen: Option<(Target, Focus)>,
+    /// Seconds since the partner was last seen (see [`UNSEEN_S`]).
     pub unseen: f64,
     /// Metres from the centre of mass up to the surface (set by the mind).
     pub headroom: f64,
@@ -329,6 +336,7 @@ pub fn wrap(d: f64) -> f64 {
     }
 }
 
+/// The horizontal (x, y) part of `v`, the vertical dropped.
 pub fn horizontal(v: DVec3) -> DVec2 {
     DVec2::new(v.x, v.y)
 }

@@ -19,9 +19,13 @@ pub const LOOKAHEAD_S: f64 = 3.0;
 /// Qualitative constraints on the avoiding routines: which ways are blocked.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Constraints {
+    /// An obstacle on the left: no left turn.
     pub no_left: bool,
+    /// An obstacle on the right: no right turn.
     pub no_right: bool,
+    /// An obstacle above: no ascent.
     pub no_up: bool,
+    /// An obstacle below: no descent.
     pub no_down: bool,
 }
 
@@ -29,21 +33,55 @@ pub struct Constraints {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub enum Focus {
+    /// Nothing passed (no intention needs anything, or none has been chosen).
     #[default]
     None,
     /// The most dangerous obstacle: a point of a rock, wall, seabed or surface (`fish` false)
     /// or another fish's centre (`fish` true), with its velocity.
-    Avoid { point: DVec3, velocity: DVec3, fish: bool, constraints: Constraints },
+    Avoid {
+        /// The obstacle point or fish centre, metres.
+        point: DVec3,
+        /// Its velocity, metres per second (zero for static obstacles).
+        velocity: DVec3,
+        /// True for a fish, false for a static obstacle.
+        fish: bool,
+        /// Which ways are blocked.
+        constraints: Constraints,
+    },
     /// The most threatening predator.
-    Escape { predator: DVec3, velocity: DVec3 },
+    Escape {
+        /// The predator's centre (or where it was last seen), metres.
+        predator: DVec3,
+        /// Its velocity, metres per second (zero when only remembered).
+        velocity: DVec3,
+    },
     /// Schoolmates in sight: their mean position and mean unit heading, and the nearest.
-    School { centre: DVec3, heading: DVec3, nearest: DVec3, count: u32 },
+    School {
+        /// Mean centre of the schoolmates in sight, metres.
+        centre: DVec3,
+        /// Mean of their unit velocity directions, normalized (zero if they cancel).
+        heading: DVec3,
+        /// Centre of the nearest schoolmate, metres.
+        nearest: DVec3,
+        /// Number of schoolmates in sight.
+        count: u32,
+    },
     /// The food particle, bait or prey to eat.
-    Food { position: DVec3, velocity: DVec3, fish: bool },
+    Food {
+        /// Its position (a prey's centre), metres.
+        position: DVec3,
+        /// Its velocity, metres per second.
+        velocity: DVec3,
+        /// True for prey (a fish), false for a particle or the bait.
+        fish: bool,
+    },
     /// The chosen mate: its centre, velocity and body length.
     Mate {
+        /// The mate's centre of mass, metres.
         position: DVec3,
+        /// Its velocity, metres per second.
         velocity: DVec3,
+        /// Its body length, metres.
         #[serde(default)]
         size: f64,
     },

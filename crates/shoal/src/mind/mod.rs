@@ -48,8 +48,11 @@ pub use stage::{think_stage, IntentionChange};
 pub const PAPER_STEP_S: f64 = 0.055;
 /// The paper's unit of length, metres (read as centimetres).
 pub const PAPER_LENGTH_M: f64 = 0.01;
-/// Predator target cost weights of §6.1: C_k = d_k(1 + β₁S_k + β₂E_k/π).
+/// Predator target cost weight β₁ of §6.1: C_k = d_k(1 + β₁S_k + β₂E_k/π), on S_k (1 when
+/// prey k is in a school, else 0).
 pub const BETA1: f64 = 0.5;
+/// Predator target cost weight β₂ of §6.1, on the prey's angle E_k off the heading (radians,
+/// so E_k/π is in [0, 1]).
 pub const BETA2: f64 = 0.2;
 /// Seconds an *escape* goes on after the predator was last seen, from where it was: a prey
 /// fleeing straight away puts its predator in the 60° blind cone behind it, and without this
@@ -103,15 +106,29 @@ pub const INTENTION_CODES: [&str; 8] = Intention::NAMES;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub enum Target {
-    Food { index: u32, generation: u32 },
-    Fish { index: u32, generation: u32 },
+    /// A food particle (the bait among them).
+    Food {
+        /// Slot of the particle in the world's food.
+        index: u32,
+        /// Generation of that slot, so a respawned particle is not the same target.
+        generation: u32,
+    },
+    /// A fish (prey or mate).
+    Fish {
+        /// Slot of the fish.
+        index: u32,
+        /// Generation of that slot, so a later fish in it is not the same target.
+        generation: u32,
+    },
 }
 
 /// The single-item short-term memory (§5): an interrupted eat or mate intention and its
 /// target.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Memory {
+    /// The interrupted intention: [`Intention::Eat`] or [`Intention::Mate`].
     pub intention: Intention,
+    /// What it was aimed at, resumed with it.
     pub target: Target,
 }
 
@@ -159,6 +176,7 @@ pub struct MindState {
     /// behavior stages leave the fish to whoever sets its motor commands.
     #[serde(default = "yes")]
     pub enabled: bool,
+    /// This fish's habits and tunings (§4.1), copied from its species when it was added.
     pub habits: FishHabits,
     /// nₑ: food in the stomach at the last meal, particles (or prey).
     pub stomach: f64,
@@ -166,12 +184,17 @@ pub struct MindState {
     pub since_meal: f64,
     /// Δt_L: seconds since the last mating.
     pub since_mating: f64,
+    /// H, hunger in [0, 1] (§4.2), written by the mind stage.
     pub hunger: f64,
+    /// L, libido in [0, 1] (§4.2), written by the mind stage; 0 for kinds that do not mate.
     pub libido: f64,
+    /// F, fear in [0, 1] (§4.2), written by the mind stage; 0 for predators.
     pub fear: f64,
+    /// The intention chosen this step (Fig. 5).
     pub intention: Intention,
     /// Target of the current eat or mate intention.
     pub target: Option<Target>,
+    /// The single-item memory (§5): an interrupted eat or mate intention to resume.
     pub memory: Option<Memory>,
     /// The predator last fled from and the seconds the escape still goes on without sight of
     /// it ([`ESCAPE_MEMORY_S`]).
@@ -319,6 +342,7 @@ pub fn content(h: &FishHabits, sm: &SpeciesMind, light: f64, temperature: f64) -
 pub struct SelfView<'a> {
     /// Slot of this fish (its own percepts never include itself).
     pub index: u32,
+    /// The body's own frame this step.
     pub frame: &'a BodyFrame,
     /// The snout (eye and mouth), metres.
     pub snout: DVec3,
@@ -326,16 +350,20 @@ pub struct SelfView<'a> {
     pub velocity: DVec3,
     /// Body length, metres.
     pub length: f64,
+    /// Sex: true for a male.
     pub male: bool,
+    /// Index of its species in the world's species.
     pub species: usize,
 }
 
 /// Everything the mind reads besides the fish's own state.
 #[derive(Debug, Clone, Copy)]
 pub struct Surroundings<'a> {
+    /// This fish's percepts and sensor readings of this step (§3).
     pub senses: &'a Senses,
     /// Minds of every species of the world, by species index.
     pub species: &'a [Species],
+    /// The water volume's bounds.
     pub tank: &'a Tank,
     /// Sex of every fish slot (true for a male), for mate choice.
     pub males: &'a [bool],

@@ -17,8 +17,9 @@ use crate::world::water::Tank;
 pub struct IntentionChange {
     /// The fish's slot.
     pub slot: usize,
-    /// The intention before the step, and after.
+    /// The intention before the step.
     pub from: Intention,
+    /// The intention after the step.
     pub to: Intention,
 }
 

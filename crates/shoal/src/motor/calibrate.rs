@@ -21,10 +21,16 @@ use crate::species::Species;
 /// One fish alone in still water, stepped exactly as the world steps it.
 #[derive(Debug, Clone)]
 pub struct Swimmer {
+    /// The fish's species: its body model, motor parameters and traits.
     pub species: Species,
+    /// The fish's body state.
     pub body: BodyState,
+    /// The motor controllers' commands and clocks; set `speed`, `pitch`, `brake` or request a
+    /// turn to drive it.
     pub motor: MotorState,
+    /// Simulated time since [`Swimmer::new`], seconds.
     pub time: f64,
+    /// Steps taken since [`Swimmer::new`].
     pub steps: u64,
     forces: External,
     scratch: StepScratch,
@@ -48,6 +54,7 @@ impl Swimmer {
         }
     }
 
+    /// The time step of the species' integrator, seconds.
     pub fn dt(&self) -> f64 {
         self.species.body.integrator.dt
     }
@@ -80,6 +87,7 @@ impl Swimmer {
         self.time += dt;
     }
 
+    /// The body's own frame now.
     pub fn frame(&self) -> BodyFrame {
         BodyFrame::of(&self.species.body, &self.body)
     }
@@ -118,6 +126,7 @@ impl Swimmer {
 /// Swim figures at one swim-MC parameter (field names are part of the CLI's JSON).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SwimFigures {
+    /// The swim-MC speed parameter measured, in [0, 1].
     pub param: f64,
     /// Forward speed along the beat-averaged heading, body lengths per second.
     pub speed_bl_per_s: f64,
@@ -137,8 +146,12 @@ pub struct SwimFigures {
 /// Turn figures (field names are part of the CLI's JSON).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TurnFigures {
+    /// `"left"` or `"right"`.
     pub side: String,
+    /// The turn angle asked of the turn-MC, degrees.
     pub requested_deg: f64,
+    /// Change of the beat-averaged heading from before the turn to just after it, degrees
+    /// (towards the turn positive).
     pub achieved_deg: f64,
     /// Steps from the request until the turn-MC finished.
     pub steps: u64,
@@ -151,13 +164,18 @@ pub struct TurnFigures {
     pub path: Vec<(f64, f64)>,
 }
 
+/// Pitch figures: the depth rate under a full ascend or descend command (field names are part
+/// of the CLI's JSON).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PitchFigures {
+    /// `"up"` or `"down"`.
     pub dir: String,
     /// Rate of change of depth of the centre of mass (up positive), body lengths per second.
     pub depth_rate_bl_per_s: f64,
 }
 
+/// Stopping distances from full-speed cruise, coasting and braking (field names are part of
+/// the CLI's JSON).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct BrakeFigures {
     /// Distance travelled after the muscles stop, fins folded, body lengths.
@@ -166,21 +184,32 @@ pub struct BrakeFigures {
     pub brake_distance_bl: f64,
 }
 
+/// How well the balance controller keeps the fish upright (field names are part of the CLI's
+/// JSON).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct BalanceFigures {
+    /// Largest roll during the 90° turns, left or right, degrees.
     pub max_roll_deg_during_90_turn: f64,
 }
 
 /// Everything `shoal calibrate` reports.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CalibrationReport {
+    /// The body preset calibrated.
     pub preset: Preset,
+    /// The species' body length, metres.
     pub body_length: f64,
+    /// The integrator's time step, seconds.
     pub dt: f64,
+    /// Straight swimming at each of [`SWIM_PARAMS`].
     pub swim: Vec<SwimFigures>,
+    /// Turns left, then right, at each of [`TURN_ANGLES`].
     pub turns: Vec<TurnFigures>,
+    /// Full pitch up, then down.
     pub pitch: Vec<PitchFigures>,
+    /// Stopping distances without and with the brake.
     pub brake: BrakeFigures,
+    /// Roll under the balance controller.
     pub balance: BalanceFigures,
 }
 

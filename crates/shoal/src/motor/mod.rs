@@ -25,9 +25,13 @@ use crate::hydro::FinCommand;
 /// frequency (Hz) of the anterior and posterior swimming segments.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Gait {
+    /// Anterior (gap 2) contraction amplitude, fraction of the muscle's range in [0, 1].
     pub r1: f64,
+    /// Anterior (gap 2) frequency, Hz.
     pub s1: f64,
+    /// Posterior (gap 3) contraction amplitude, fraction of the muscle's range in [0, 1].
     pub r2: f64,
+    /// Posterior (gap 3) frequency, Hz.
     pub s2: f64,
 }
 
@@ -35,9 +39,13 @@ pub struct Gait {
 /// rates s0, s1 (amplitude per second), plus the pectoral yaw assist used for large turns.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TurnParams {
+    /// Gap 1 contraction amplitude, fraction of the muscle's range in [0, 1].
     pub r0: f64,
+    /// Gap 1 contraction rate, amplitude per second.
     pub s0: f64,
+    /// Gap 2 contraction amplitude, fraction of the muscle's range in [0, 1].
     pub r1: f64,
+    /// Gap 2 contraction rate, amplitude per second.
     pub s1: f64,
     /// Pectoral yaw deflection in [0, 1] held while the muscles are contracted (§2.4: "when
     /// the fin angles differ the fish yaws").
@@ -112,7 +120,9 @@ impl MotorParams {
 /// A turn in progress.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ActiveTurn {
+    /// The side contracted: [`Side::Left`] turns left.
     pub side: Side,
+    /// The turn-MC parameters of this turn (from the steering map).
     pub params: TurnParams,
     /// Seconds since the contraction began (negative while waiting for the gait phase).
     pub t: f64,
@@ -142,8 +152,9 @@ crate::code_enum! {
 pub struct MotorState {
     /// swim-MC speed parameter in [0, 1].
     pub speed: f64,
-    /// Gait phase of the anterior and posterior swim segments, radians.
+    /// Gait phase of the anterior (gap 2) swim segment, radians.
     pub phase1: f64,
+    /// Gait phase of the posterior (gap 3) swim segment, radians (starts π behind).
     pub phase2: f64,
     /// The turn in progress, if any.
     pub turn: Option<ActiveTurn>,

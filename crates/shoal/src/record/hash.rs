@@ -28,6 +28,7 @@ impl Default for TrajectoryHasher {
 }
 
 impl TrajectoryHasher {
+    /// A hasher with nothing fed yet (the FNV-1a offset basis).
     pub fn new() -> Self {
         Self { state: OFFSET_BASIS }
     }
@@ -58,13 +59,13 @@ impl TrajectoryHasher {
         }
     }
 
-    /// The hash so far.
     /// A hasher that continues from `state` (a previous [`finish`](Self::finish)), so a resumed
     /// run ends with the hash of the uninterrupted one.
     pub fn from_state(state: u64) -> Self {
         Self { state }
     }
 
+    /// The hash so far.
     pub fn finish(&self) -> u64 {
         self.state
     }

@@ -11,29 +11,40 @@ use super::{Frame, RecordError, RecordingReader};
 /// A recording at a glance.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Info {
+    /// The file's format version.
     pub format_version: u16,
+    /// What produced the recording ([`Header::software`](super::Header::software)).
     pub software: String,
+    /// The run's seed.
     pub seed: u64,
     /// World step, seconds.
     pub dt: f64,
     /// Whole frames.
     pub frames: u64,
+    /// World step of the first frame (`None` without frames).
     pub first_step: Option<u64>,
+    /// World step of the last whole frame (`None` without frames).
     pub last_step: Option<u64>,
     /// Simulated time from the first frame to the last, seconds.
     pub duration: f64,
     /// True when the file ends inside a frame (a cut-off write).
     pub truncated: bool,
+    /// Bytes after the last whole frame that were not read as a frame.
     pub bytes_ignored: u64,
+    /// Fish counts by species, in the header's species order.
     pub species: Vec<SpeciesCount>,
 }
 
 /// Fishes of one species in the first and last frames.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct SpeciesCount {
+    /// The species' name (made up, `species N`, for a code the header does not name).
     pub name: String,
+    /// `"predator"`, `"prey"` or `"pacifist"` (empty for an unnamed code).
     pub kind: String,
+    /// Its fishes in the first frame.
     pub first: u32,
+    /// Its fishes in the last whole frame.
     pub last: u32,
 }
 

@@ -20,26 +20,37 @@ use super::{courtship, Event, Frame, FISH_NODES};
 /// distance.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SchoolingSpecies {
+    /// The species' code ([`FishFrame::species`](super::FishFrame::species)).
     pub species: u16,
+    /// Its body length, metres.
     pub body_length: f64,
 }
 
 /// Entries into each courtship stage.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct CourtshipCounts {
+    /// Entries into looping.
     pub looping: u64,
+    /// Entries into circling.
     pub circling: u64,
+    /// Entries into the spawning ascent.
     pub ascending: u64,
+    /// Entries into nuzzling.
     pub nuzzling: u64,
 }
 
 /// Event counts over the run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct EventCounts {
+    /// Food particles swallowed ([`Event::FoodEaten`]).
     pub food_eaten: u64,
+    /// Prey swallowed by predators ([`Event::PreyEaten`]).
     pub prey_eaten: u64,
+    /// Fishes caught on the hook ([`Event::Hooked`]).
     pub hooked: u64,
+    /// Pairs that mated ([`Event::Mated`]).
     pub matings: u64,
+    /// Entries into each courtship stage ([`Event::CourtshipStage`]).
     pub courtship_stages: CourtshipCounts,
     /// Changes of any fish's intention.
     #[serde(default)]
@@ -64,8 +75,11 @@ pub use crate::world::Health;
 /// The `events`, `school` and `health` parts of the run summary (issue 5, item 9).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
+    /// Event counts over the whole run.
     pub events: EventCounts,
+    /// Schooling figures over the second half of the run.
     pub school: SchoolStats,
+    /// Health counters from the health events.
     pub health: Health,
 }
 
@@ -183,6 +197,8 @@ pub struct SummaryBuilder {
 }
 
 impl SummaryBuilder {
+    /// A builder that measures schools of the `schooling` species (those with a finite,
+    /// positive body length).
     pub fn new(schooling: &[SchoolingSpecies]) -> Self {
         let n = schooling.iter().map(|s| s.species as usize + 1).max().unwrap_or(0);
         let mut body_length = vec![None; n];

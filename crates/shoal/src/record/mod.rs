@@ -124,12 +124,13 @@ impl Default for Header {
 /// How one species looks: what a viewer or exporter needs to draw its fishes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SpeciesAppearance {
+    /// The species' name, as in the scene file.
     pub name: String,
     /// `"predator"`, `"prey"` or `"pacifist"` (opaque to the format).
     pub kind: String,
     /// Body length, metres.
     pub body_length: f64,
-    /// Colors, sRGB.
+    /// Colors, sRGB: body, belly, fins (as the world's recordings write them).
     pub colors: Vec<[u8; 3]>,
     /// Pattern name, as in the scene file.
     pub pattern: String,
@@ -139,10 +140,13 @@ pub struct SpeciesAppearance {
 /// the writer did not name them.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct CodeNames {
+    /// Names of [`FishFrame::intention`]'s codes.
     #[serde(default)]
     pub intentions: Vec<String>,
+    /// Names of [`FishFrame::behavior`]'s codes.
     #[serde(default)]
     pub behaviors: Vec<String>,
+    /// Names of [`FishFrame::motor`]'s codes.
     #[serde(default)]
     pub motors: Vec<String>,
 }
@@ -154,9 +158,13 @@ pub struct Frame {
     pub step: u64,
     /// Simulated time, seconds.
     pub time: f64,
+    /// The live fishes, in slot order.
     pub fishes: Vec<FishFrame>,
+    /// The plant blades (each an anchored chain), in the world's order.
     pub plants: Vec<PlantFrame>,
+    /// The live food particles (the bait is in `hook`).
     pub food: Vec<FoodFrame>,
+    /// The fishing line and hook, if the scene has one.
     pub hook: Option<HookFrame>,
     /// What happened since the previous recorded frame (all of it, when frames are recorded
     /// less often than every step), in the order it happened.
@@ -181,15 +189,18 @@ pub struct FishFrame {
     pub behavior: u8,
     /// Motor-controller code (named by [`CodeNames::motors`]).
     pub motor: u8,
-    /// Mental state in [0, 1], stored to 1/255.
+    /// Hunger H in [0, 1] (§4.2), stored to 1/255; 0 unless the world is autonomous.
     pub hunger: f32,
+    /// Libido L in [0, 1] (§4.2), stored to 1/255; 0 unless the world is autonomous.
     pub libido: f32,
+    /// Fear F in [0, 1] (§4.2), stored to 1/255; 0 unless the world is autonomous.
     pub fear: f32,
 }
 
 /// One plant: an anchored chain of nodes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlantFrame {
+    /// The blade's index in the world.
     pub id: u32,
     /// Node world positions, metres, anchor first. Quantized as fish nodes are.
     pub nodes: Vec<[f32; 3]>,
@@ -198,6 +209,7 @@ pub struct PlantFrame {
 /// One food particle.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FoodFrame {
+    /// The particle's slot index.
     pub id: u32,
     /// World position, metres (stored exactly).
     pub pos: [f32; 3],
@@ -219,42 +231,63 @@ pub struct HookFrame {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub enum Event {
+    /// A fish swallowed a food particle.
     FoodEaten {
+        /// The fish's id.
         fish: u32,
+        /// The particle's id.
         food: u32,
     },
+    /// A predator swallowed a prey (§6.1).
     PreyEaten {
+        /// The predator's id.
         predator: u32,
+        /// The prey's id (removed from later frames).
         prey: u32,
     },
+    /// A fish sucked in the bait and is on the hook.
     Hooked {
+        /// The fish's id.
         fish: u32,
     },
+    /// A fish's intention changed.
     IntentionChanged {
+        /// The fish's id.
         fish: u32,
+        /// The intention code before (named by [`CodeNames::intentions`]).
         from: u8,
+        /// The intention code after.
         to: u8,
     },
     /// A fish entered a courtship stage (codes in [`courtship`]).
     CourtshipStage {
+        /// The fish's id.
         fish: u32,
+        /// The stage's code.
         stage: u8,
     },
+    /// A male and a female mated (the end of §6.3's courtship).
     Mated {
+        /// The male's id.
         male: u32,
+        /// The female's id.
         female: u32,
     },
     /// A body went non-finite and was reset (counted in `health.nonfinite_resets`).
     NonfiniteReset {
+        /// The fish's id.
         fish: u32,
     },
     /// A fish was found inside an obstacle (`health.obstacle_penetrations`).
     ObstaclePenetration {
+        /// The fish's id.
         fish: u32,
     },
     /// Two fishes' bodies overlapped (`health.fish_interpenetrations`).
     FishInterpenetration {
+        /// One fish's id.
         a: u32,
+        /// The other fish's id.
         b: u32,
     },
 }

@@ -32,6 +32,7 @@ pub struct FrameEntry {
     pub offset: u64,
     /// Payload length, bytes.
     pub len: u32,
+    /// World step index of the frame.
     pub step: u64,
     /// Simulated time, seconds.
     pub time: f64,
@@ -40,6 +41,7 @@ pub struct FrameEntry {
 /// Every whole frame's record, in file order.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FrameIndex {
+    /// One entry per whole frame, in file order.
     pub entries: Vec<FrameEntry>,
     /// How indexing ended: `frames` is `entries.len()`.
     pub summary: ReadSummary,
@@ -48,8 +50,11 @@ pub struct FrameIndex {
 /// A whole recording in memory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
+    /// The recording's header.
     pub header: Header,
+    /// Every whole frame, in file order.
     pub frames: Vec<Frame>,
+    /// How the read ended (a cut-off last record is reported here).
     pub summary: ReadSummary,
 }
 

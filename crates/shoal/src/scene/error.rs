@@ -105,6 +105,7 @@ pub struct Diagnostic {
     /// Dotted path of the field, e.g. `species[1].body_length`; empty for syntax errors
     /// that belong to no field.
     pub field: String,
+    /// What kind of problem it is.
     pub kind: ErrorKind,
     /// What the field should hold, e.g. "a number in 0.1..=0.5".
     pub expected: String,
@@ -136,7 +137,12 @@ impl fmt::Display for Diagnostic {
 pub enum SceneError {
     /// The file could not be read.
     #[error("cannot read scene file {}: {source}", path.display())]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        /// The path given.
+        path: PathBuf,
+        /// The i/o error.
+        source: std::io::Error,
+    },
     /// The scene is invalid; at least one diagnostic, in file order.
     #[error("{}", DiagnosticList(.0))]
     Invalid(Vec<Diagnostic>),

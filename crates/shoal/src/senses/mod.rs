@@ -30,8 +30,11 @@ pub const VIEW_HALF_ANGLE_DEG: f64 = 150.0;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub enum PerceptKind {
+    /// Another fish.
     Fish,
+    /// A food particle.
     Food,
+    /// The bait on the hook.
     Bait,
 }
 
@@ -39,6 +42,7 @@ pub enum PerceptKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub enum Sensed {
+    /// Seen: in the view volume and not hidden by a rock.
     Sight,
     /// Smelled only (food out of sight).
     Smell,
@@ -50,17 +54,21 @@ pub enum Sensed {
 /// stage's largest memory traffic.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Percept {
+    /// Fish, food or bait.
     pub kind: PerceptKind,
+    /// Seen or only smelled.
     pub sensed: Sensed,
     /// Species index (fishes only).
     pub species: u16,
-    /// Slot and generation of the fish or food particle.
+    /// Slot of the fish or food particle.
     pub index: u32,
+    /// Generation of that slot (with `index`, the object's handle).
     pub generation: u32,
     /// Distance from the eye to the object's nearest visible sample point, metres.
     pub distance: f32,
     /// Body length of a fish, diameter of food, metres.
     pub size: f32,
+    /// Colour, sRGB: a fish's species colour; food and bait are green.
     pub color: [u8; 3],
     /// Unit direction from the eye to the object's centre.
     pub direction: Vec3,
@@ -73,6 +81,7 @@ pub struct Percept {
 /// A rock near the fish.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ObstaclePercept {
+    /// Index of the rock in the world's rocks.
     pub rock: u32,
     /// Distance from the eye to the rock's surface, metres.
     pub distance: f64,
@@ -83,7 +92,9 @@ pub struct ObstaclePercept {
 /// Everything a fish sensed this step. Written by the perceive stage.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Senses {
+    /// The fishes seen and the food and bait seen or smelled.
     pub percepts: Vec<Percept>,
+    /// The rocks whose surface is within the vision radius (in any direction).
     pub obstacles: Vec<ObstaclePercept>,
     /// Water temperature at the body's centre, °C.
     pub temperature: f64,
@@ -94,7 +105,9 @@ pub struct Senses {
 /// The geometry of one looking fish.
 #[derive(Debug, Clone, Copy)]
 pub struct Eye {
+    /// The eye's position (the snout), metres.
     pub pos: DVec3,
+    /// Unit forward axis of the body frame: the axis of the view cone.
     pub forward: DVec3,
     /// Vision radius, metres.
     pub radius: f64,

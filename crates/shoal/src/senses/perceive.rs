@@ -95,8 +95,9 @@ pub struct Surroundings<'a> {
     pub size: DVec3,
     /// The water's visibility, metres.
     pub visibility: f64,
-    /// The temperature and light fields.
+    /// The temperature field.
     pub temperature: &'a TemperatureField,
+    /// The light field.
     pub light: &'a LightField,
 }
 

@@ -12,16 +12,22 @@ use super::water::Region;
 /// particle's handle never resolves to the particle that later takes its slot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct FoodId {
+    /// Slot in [`Food::particles`].
     pub index: u32,
+    /// Generation of the slot: it grows each time the slot is reused.
     pub generation: u32,
 }
 
 /// One particle.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Particle {
+    /// Position, metres.
     pub pos: DVec3,
+    /// Velocity, metres per second.
     pub vel: DVec3,
+    /// Generation of its slot (see [`FoodId`]).
     pub generation: u32,
+    /// False once eaten (the slot waits for a respawn).
     pub alive: bool,
     /// True for the bait on the hook (moved by the hook, never respawned).
     pub bait: bool,
@@ -124,12 +130,14 @@ pub struct Food {
     /// The settings; a snapshot stores them in full (with the private `snapshot` form).
     #[serde(with = "snapshot")]
     pub config: FoodConfig,
+    /// Every particle slot, live or eaten, the bait among them.
     pub particles: Vec<Particle>,
     /// Fractional particles owed by the respawn rate.
     pub respawn_debt: f64,
 }
 
 impl Food {
+    /// No particles yet, with the settings `config`.
     pub fn new(config: FoodConfig) -> Self {
         Self { config, particles: Vec::new(), respawn_debt: 0.0 }
     }

@@ -55,10 +55,24 @@ pub enum WorldError {
     NoSuchFish(FishId),
     /// A species index beyond the model's species.
     #[error("species {index} does not exist: the world has {count} species")]
-    NoSuchSpecies { index: usize, count: usize },
+    NoSuchSpecies {
+        /// The species index asked for.
+        index: usize,
+        /// Number of species in the model.
+        count: usize,
+    },
     /// The species do not share one time step.
     #[error("species {index} ({name}) steps by {dt} s but the world by {world_dt} s: all species share the world's time step")]
-    TimeStep { index: usize, name: String, dt: f64, world_dt: f64 },
+    TimeStep {
+        /// Index of the offending species.
+        index: usize,
+        /// Its name.
+        name: String,
+        /// Its integrator's time step, seconds.
+        dt: f64,
+        /// The world's time step, seconds.
+        world_dt: f64,
+    },
     /// A snapshot that does not fit this world's model.
     #[error("the snapshot does not fit this world: {0}")]
     Restore(String),

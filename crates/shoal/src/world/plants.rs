@@ -51,9 +51,13 @@ impl Default for PlantConfig {
 /// The immutable model of one plant: rest shape, masses, springs, prefactored matrix.
 #[derive(Debug, Clone)]
 pub struct PlantModel {
+    /// The blade's own settings (its anchor and height).
     pub config: PlantConfig,
+    /// Rest positions relative to the anchor, metres: a straight vertical chain.
     pub rest: [DVec3; PLANT_NODES],
+    /// Node masses, kg (the anchor's is huge, so it stays put).
     pub mass: [f64; PLANT_NODES],
+    /// The segments of the chain and its bending springs over two segments.
     pub springs: Vec<Spring>,
     rest_lengths: Vec<f64>,
     inv: Vec<f64>,
@@ -64,7 +68,9 @@ pub struct PlantModel {
 /// Moving state of one plant. Written by the environment stage.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlantState {
+    /// Node positions, metres (node 0 the anchor).
     pub x: [DVec3; PLANT_NODES],
+    /// Node velocities, metres per second.
     pub v: [DVec3; PLANT_NODES],
 }
 

@@ -28,25 +28,66 @@ use crate::senses::Senses;
 #[non_exhaustive]
 pub enum WorldEvent {
     /// A fish swallowed a food particle.
-    FoodEaten { fish: FishId, food: FoodId },
+    FoodEaten {
+        /// The fish that ate.
+        fish: FishId,
+        /// The particle eaten.
+        food: FoodId,
+    },
     /// A fish sucked in the bait and is tied to the hook.
-    Hooked { fish: FishId },
+    Hooked {
+        /// The fish on the hook.
+        fish: FishId,
+    },
     /// A predator sucked in and swallowed a prey (§6.1); the prey is removed.
-    PreyEaten { predator: FishId, prey: FishId },
+    PreyEaten {
+        /// The predator that swallowed.
+        predator: FishId,
+        /// The prey swallowed (no longer live).
+        prey: FishId,
+    },
     /// A fish's intention changed (codes of [`crate::mind::Intention`]).
-    IntentionChanged { fish: FishId, from: u8, to: u8 },
+    IntentionChanged {
+        /// The fish.
+        fish: FishId,
+        /// The intention's code before the step.
+        from: u8,
+        /// The intention's code after the step.
+        to: u8,
+    },
     /// A fish entered a courtship stage (§6.3; codes of [`crate::mind::courtship::Stage`]: 0
     /// none or abandoned, 1 looping, 2 circling, 3 ascending, 4 nuzzling).
-    CourtshipStage { fish: FishId, stage: u8 },
+    CourtshipStage {
+        /// The fish.
+        fish: FishId,
+        /// The stage's code.
+        stage: u8,
+    },
     /// A male and a female mated (the end of §6.3's courtship).
-    Mated { male: FishId, female: FishId },
+    Mated {
+        /// The male.
+        male: FishId,
+        /// The female.
+        female: FishId,
+    },
     /// A fish whose state went non-finite was reset to rest at its last good position.
-    NonFiniteReset { fish: FishId },
+    NonFiniteReset {
+        /// The fish reset.
+        fish: FishId,
+    },
     /// Nodes of a fish were still inside a rock after the contacts were resolved.
-    ObstaclePenetration { fish: FishId },
+    ObstaclePenetration {
+        /// The fish inside a rock.
+        fish: FishId,
+    },
     /// Two fishes' bodies came to overlap (counted once as they meet, not every step they
     /// stay in contact).
-    FishInterpenetration { a: FishId, b: FishId },
+    FishInterpenetration {
+        /// One of the fishes.
+        a: FishId,
+        /// The other.
+        b: FishId,
+    },
 }
 
 /// Counters of things that should not happen (or that the world had to correct), over the

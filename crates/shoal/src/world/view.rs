@@ -136,19 +136,35 @@ impl<'w> FishView<'w> {
 #[non_exhaustive]
 pub enum Command {
     /// The swim-MC's speed parameter in [0, 1].
-    Swim { speed: f64 },
+    Swim {
+        /// Speed parameter in [0, 1] (0 stops the gait).
+        speed: f64,
+    },
     /// A turn-MC turn by this many degrees, positive to the left.
-    Turn { degrees: f64 },
+    Turn {
+        /// Turn angle, degrees, positive to the left (over 90° composed of equal turns).
+        degrees: f64,
+    },
     /// The pectoral fins' pitch in [−1, 1], positive nose up.
-    Pitch { amount: f64 },
+    Pitch {
+        /// Pitch command in [−1, 1]: +1 full ascend, −1 full descend.
+        amount: f64,
+    },
     /// The pectoral fins' brake in [0, 1].
-    Brake { amount: f64 },
+    Brake {
+        /// Brake command in [0, 1]: the fraction of the full braking force (fins across the
+        /// flow, γ = π).
+        amount: f64,
+    },
     /// Contraction factors of the twelve muscles in [0, 1], held until changed or released.
     Muscles([f64; crate::body::topology::MUSCLES]),
     /// The pectoral fins' angles, held until changed or released.
     Fins(FinCommand),
     /// Opens or closes the mouth (an open mouth sucks in food, §6.1).
-    Mouth { open: bool },
+    Mouth {
+        /// True opens the mouth, false closes it.
+        open: bool,
+    },
 }
 
 /// Reading and steering fishes.

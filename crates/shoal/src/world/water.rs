@@ -89,6 +89,7 @@ impl Region {
 pub struct Tank {
     /// Extent, metres.
     pub size: DVec3,
+    /// The seabed's height field (flat at z = 0 by default).
     pub seabed: Seabed,
     /// Fraction of a node's sliding velocity kept at each contact step (1: frictionless).
     pub friction_keep: f64,
