@@ -19,16 +19,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         world.step();
     }
     for f in world.fishes() {
-        let p = f.position();
-        println!(
-            "{} ({}): ({:.2}, {:.2}, {:.2}) m, {:?}",
-            f.id(),
-            f.species().name,
-            p.x,
-            p.y,
-            p.z,
-            f.intention()
-        );
+        let (p, name) = (f.position(), &f.species().name);
+        println!("{} ({name}): ({:.2}, {:.2}, {:.2}) m, {:?}", f.id(), p.x, p.y, p.z, f.intention());
     }
     Ok(())
 }
