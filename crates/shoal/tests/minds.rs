@@ -384,8 +384,7 @@ fn a_hungry_fish_takes_the_bait_like_food_and_is_hooked() {
             HookAction::Wait { seconds: 60.0 },
             HookAction::Rise { speed: 0.2 },
         ];
-        let top = w.model().tank.size.z;
-        w.set_hook(Hook::new(12.0, 10.0, top, script));
+        w.set_hook(Hook::new(12.0, 10.0, script));
         let a = 0.8 * seed as f64;
         w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::new(a.cos(), a.sin(), 0.0)).unwrap();
         let mut hooked = None;
@@ -545,7 +544,8 @@ fn go_fish_a_fish_bites_the_bait_and_is_dragged_to_the_surface() {
         let mut w = scene_world("go-fish.toml", seed);
         let mut hooked_at = None;
         let mut worst_gap: f64 = 0.0;
-        while w.time() < 150.0 && !w.state().hook.as_ref().unwrap().finished() {
+        while w.time() < 150.0 && !w.state().hook.as_ref().unwrap().finished(w.model().hook.as_ref().unwrap())
+        {
             w.step();
             if hooked_at.is_none() && w.events().iter().any(|e| matches!(e, WorldEvent::Hooked { .. })) {
                 hooked_at = Some(w.time());
@@ -566,7 +566,11 @@ fn go_fish_a_fish_bites_the_bait_and_is_dragged_to_the_surface() {
             hooked_at.unwrap(),
             w.time()
         );
-        assert!(h.finished(), "seed {seed}: the line has not risen by {:.0} s", w.time());
+        assert!(
+            h.finished(w.model().hook.as_ref().unwrap()),
+            "seed {seed}: the line has not risen by {:.0} s",
+            w.time()
+        );
         assert!(below < 1.5 * bl, "seed {seed}: the catch is {below:.2} m below the surface");
         assert!(worst_gap < 0.5 * bl, "seed {seed}: the mouth strayed {worst_gap:.3} m from the hook");
     }

@@ -248,11 +248,9 @@ fn a_fish_at_top_speed_never_enters_a_rock_or_the_seabed() {
 #[test]
 fn the_hook_drags_a_tied_fish_to_the_surface() {
     let mut w = tank_world();
-    let depth = w.model().tank.depth();
     w.set_hook(Hook::new(
         10.0,
         10.0,
-        depth,
         vec![
             HookAction::Descend { depth: 6.0, speed: 0.5 },
             HookAction::Wait { seconds: 2.0 },
@@ -289,7 +287,7 @@ fn the_hook_drags_a_tied_fish_to_the_surface() {
         worst_gap = worst_gap.max(fish.body().x[SNOUT].distance(hook));
     }
     let hook = w.state().hook.as_ref().unwrap();
-    assert!(hook.finished(), "the line has not risen yet");
+    assert!(hook.finished(w.model().hook.as_ref().unwrap()), "the line has not risen yet");
     let com = BodyFrame::of(&w.species()[0].body, w.fish(f).unwrap().body()).com;
     assert!(
         w.model().tank.depth() - com.z < 1.5 * BL,

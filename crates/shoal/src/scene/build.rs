@@ -89,9 +89,7 @@ pub fn build_world(scene: &Scene) -> World {
     }
 
     if let Some(h) = &scene.hook {
-        let mut hook = h.clone();
-        hook.hang(size.z);
-        world.set_hook(hook);
+        world.set_hook(h.clone());
     }
     // Scene worlds are autonomous: every fish has a mind (paper §4–§6).
     world.enable_minds();

@@ -8,8 +8,8 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use super::fields::CurrentField;
-use super::food::Food;
-use super::hook::Hook;
+use super::food::{Food, FoodConfig};
+use super::hook::{Hook, HookState};
 use super::obstacles::Rock;
 use super::plants::{PlantModel, PlantState, PLANT_NODES};
 use super::water::{self, Tank};
@@ -31,9 +31,9 @@ pub struct Fishes<'a> {
 }
 
 /// The hook follows its script; the bait rides on it.
-pub fn hook_stage(hook: Option<&mut Hook>, food: &mut Food, dt: f64, depth: f64) {
-    let Some(h) = hook else { return };
-    h.advance(dt, depth);
+pub fn hook_stage(hook: Option<&Hook>, state: Option<&mut HookState>, food: &mut Food, dt: f64, depth: f64) {
+    let (Some(hook), Some(h)) = (hook, state) else { return };
+    h.advance(hook, dt, depth);
     if let Some(b) = h.bait {
         if let Some(p) = food.particles.get_mut(b.index as usize) {
             p.pos = h.pos;
@@ -47,6 +47,7 @@ pub fn hook_stage(hook: Option<&mut Hook>, food: &mut Food, dt: f64, depth: f64)
 #[allow(clippy::too_many_arguments)]
 pub fn food_stage(
     food: &mut Food,
+    config: &FoodConfig,
     fishes: Fishes,
     tank: &Tank,
     rocks: &[Rock],
@@ -55,7 +56,7 @@ pub fn food_stage(
     dt: f64,
     rng: &mut ChaCha8Rng,
 ) {
-    food.drift(dt, |p| current.at(p, time));
+    food.drift(config, dt, |p| current.at(p, time));
     let food_pts: Vec<DVec3> = food.particles.iter().map(|p| p.pos).collect();
     let food_grid = SpatialGrid::build(&food_pts, DVec3::ZERO, tank.size, 1.0);
     let mut near = Vec::new();
@@ -73,7 +74,7 @@ pub fn food_stage(
         water::resolve_point(tank, rocks, 0.005, &mut p.pos, &mut v);
         p.vel = v;
     }
-    food.respawn(dt, tank.size, rng);
+    food.respawn(config, dt, tank.size, rng);
 }
 
 /// Plants: pushed by the fish nodes that reach into them (one-way: the plants are light and

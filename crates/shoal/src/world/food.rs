@@ -87,49 +87,10 @@ impl FoodConfig {
     }
 }
 
-/// Food settings as a snapshot stores them (`#[serde(with = "snapshot")]` on
-/// [`Food::config`]): every field, the response time and spawn layer included, where the
-/// config's own serde form is the scene file's, which leaves them out.
-mod snapshot {
-    use glam::DVec3;
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
-
-    use super::FoodConfig;
-    use crate::world::water::Region;
-
-    /// Every field of a [`FoodConfig`], the region as its (min, max) corners, metres.
-    #[derive(Serialize, Deserialize)]
-    struct Full {
-        count: usize,
-        respawn_per_minute: f64,
-        sink_speed: f64,
-        response_time: f64,
-        spawn_layer: f64,
-        #[serde(default)]
-        region: Option<(DVec3, DVec3)>,
-    }
-
-    pub fn serialize<S: Serializer>(c: &FoodConfig, s: S) -> Result<S::Ok, S::Error> {
-        // Destructured without `..`, so that a new field cannot be forgotten here.
-        let FoodConfig { count, respawn_per_minute, sink_speed, response_time, spawn_layer, region } = *c;
-        let region = region.map(|r| r.corners());
-        Full { count, respawn_per_minute, sink_speed, response_time, spawn_layer, region }.serialize(s)
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<FoodConfig, D::Error> {
-        let Full { count, respawn_per_minute, sink_speed, response_time, spawn_layer, region } =
-            Full::deserialize(d)?;
-        let region = region.map(|(min, max)| Region { min: min.to_array(), max: max.to_array() });
-        Ok(FoodConfig { count, respawn_per_minute, sink_speed, response_time, spawn_layer, region })
-    }
-}
-
-/// All food particles (the bait among them).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// All food particles (the bait among them): the world's state. Their settings, a
+/// [`FoodConfig`], are the world's model and are passed to what needs them.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Food {
-    /// The settings; a snapshot stores them in full (with the private `snapshot` form).
-    #[serde(with = "snapshot")]
-    pub config: FoodConfig,
     /// Every particle slot, live or eaten, the bait among them.
     pub particles: Vec<Particle>,
     /// Fractional particles owed by the respawn rate.
@@ -137,11 +98,6 @@ pub struct Food {
 }
 
 impl Food {
-    /// No particles yet, with the settings `config`.
-    pub fn new(config: FoodConfig) -> Self {
-        Self { config, particles: Vec::new(), respawn_debt: 0.0 }
-    }
-
     /// Adds a particle at `pos`, reusing a dead slot; returns its handle.
     pub fn spawn(&mut self, pos: DVec3, bait: bool) -> FoodId {
         if let Some(i) = self.particles.iter().position(|p| !p.alive && !p.bait) {
@@ -182,10 +138,10 @@ impl Food {
 
     /// Drift: each particle's velocity relaxes towards the water's plus its settling velocity
     /// (exactly, over the step: `v ← u + (v − u)e^{−dt/τ}`), then it moves.
-    pub fn drift(&mut self, dt: f64, water: impl Fn(DVec3) -> DVec3) {
-        let k = (-dt / self.config.response_time.max(1e-6)).exp();
+    pub fn drift(&mut self, config: &FoodConfig, dt: f64, water: impl Fn(DVec3) -> DVec3) {
+        let k = (-dt / config.response_time.max(1e-6)).exp();
         for p in self.particles.iter_mut().filter(|p| p.alive && !p.bait) {
-            let target = water(p.pos) - DVec3::Z * self.config.sink_speed;
+            let target = water(p.pos) - DVec3::Z * config.sink_speed;
             p.vel = target + (p.vel - target) * k;
             p.pos += p.vel * dt;
         }
@@ -219,33 +175,33 @@ impl Food {
     }
 
     /// Respawns particles owed by the rate at random places in the spawn layer.
-    pub fn respawn(&mut self, dt: f64, size: DVec3, rng: &mut impl Rng) -> usize {
-        if self.live() >= self.config.count {
+    pub fn respawn(&mut self, config: &FoodConfig, dt: f64, size: DVec3, rng: &mut impl Rng) -> usize {
+        if self.live() >= config.count {
             self.respawn_debt = 0.0;
             return 0;
         }
-        self.respawn_debt += self.config.respawn_per_minute / 60.0 * dt;
+        self.respawn_debt += config.respawn_per_minute / 60.0 * dt;
         let mut n = 0;
-        while self.respawn_debt >= 1.0 && self.live() < self.config.count {
+        while self.respawn_debt >= 1.0 && self.live() < config.count {
             self.respawn_debt -= 1.0;
-            self.spawn_at_random(size, rng);
+            self.spawn_at_random(config, size, rng);
             n += 1;
         }
         n
     }
 
     /// Scatters `n` particles at random places where new food appears.
-    pub fn scatter(&mut self, n: usize, size: DVec3, rng: &mut impl Rng) {
+    pub fn scatter(&mut self, config: &FoodConfig, n: usize, size: DVec3, rng: &mut impl Rng) {
         for _ in 0..n {
-            self.spawn_at_random(size, rng);
+            self.spawn_at_random(config, size, rng);
         }
     }
 
     /// One particle at a random place in the spawn region (or the spawn layer of a tank of
     /// `size`).
-    fn spawn_at_random(&mut self, size: DVec3, rng: &mut impl Rng) {
-        let (lo, hi) = self.config.region.map(|r| r.corners()).unwrap_or_else(|| {
-            let z0 = size.z * (1.0 - self.config.spawn_layer.clamp(0.0, 1.0));
+    fn spawn_at_random(&mut self, config: &FoodConfig, size: DVec3, rng: &mut impl Rng) {
+        let (lo, hi) = config.region.map(|r| r.corners()).unwrap_or_else(|| {
+            let z0 = size.z * (1.0 - config.spawn_layer.clamp(0.0, 1.0));
             (
                 DVec3::new(0.05 * size.x, 0.05 * size.y, z0),
                 DVec3::new(0.95 * size.x, 0.95 * size.y, 0.98 * size.z),
@@ -261,7 +217,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_food_table_reads_into_the_config_and_a_snapshot_keeps_all_of_it() {
+    fn the_food_table_reads_into_the_config() {
         let c: FoodConfig =
             toml::from_str("count = 30\nregion = { min = [1, 1, 1], max = [2, 2, 2] }\n").unwrap();
         assert_eq!(
@@ -279,9 +235,5 @@ mod tests {
         let file = toml::to_string(&c).unwrap();
         assert!(!file.contains("response_time") && !file.contains("spawn_layer"), "{file}");
         assert!(toml::from_str::<FoodConfig>("response_time = 1.0\n").is_err());
-        let mut food = Food::new(FoodConfig { response_time: 0.7, spawn_layer: 0.2, ..c });
-        food.spawn(DVec3::ONE, false);
-        let back: Food = serde_json::from_str(&serde_json::to_string(&food).unwrap()).unwrap();
-        assert_eq!(back, food);
     }
 }

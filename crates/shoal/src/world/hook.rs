@@ -3,9 +3,10 @@
 //! hooked: a stiff spring ties its mouth node to the hook, and when the line rises it drags
 //! the fish, struggling with its own muscles, to the surface.
 //!
-//! [`Hook`] and [`HookAction`] are also what a scene file's `[hook]` table reads into
-//! (`docs/scenes.md`): their serde form is the file's. A snapshot also stores the hook's
-//! progress, which no scene file may set; [`snapshot`] is that fuller form.
+//! [`Hook`] (where the line hangs, its script, the tie) is part of the world's model, and what a
+//! scene file's `[hook]` table reads into (`docs/scenes.md`): its serde form is the file's.
+//! [`HookState`] (how far the script has run, where the hook is, what is on it) is part of the
+//! world's state, and what a snapshot stores.
 
 use std::fmt;
 
@@ -201,9 +202,8 @@ impl<'de> Visitor<'de> for StepVisitor {
     }
 }
 
-/// The hook, its line and its script. In a scene file, the `[hook]` table gives `x`, `y`,
-/// `bait` and `script`; the rest is the hook's progress while the world runs, which starts
-/// at the surface ([`Hook::hang`]).
+/// The hook, its line and its script: what does not change while the world runs. In a scene
+/// file, the `[hook]` table gives `x`, `y`, `bait` and `script`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Hook {
@@ -211,35 +211,17 @@ pub struct Hook {
     pub x: f64,
     /// Where the line enters the water along y, metres.
     pub y: f64,
-    /// Whether the hook carries bait, sensed like food (the file's `bait`, default true). Read
-    /// when the hook is hung in a world: [`super::World::set_hook`] baits it.
+    /// Whether the hook carries bait, sensed like food (the file's `bait`, default true):
+    /// [`super::World::set_hook`] baits it.
     #[serde(rename = "bait", default = "yes")]
     pub baited: bool,
     /// Steps run in order from t = 0.
     #[serde(default)]
     pub script: Vec<HookAction>,
-    /// Index of the script step in progress.
-    #[serde(skip)]
-    pub stage: usize,
-    /// Seconds spent in the step in progress.
-    #[serde(skip)]
-    pub stage_time: f64,
-    /// Current hook position, metres.
-    #[serde(skip)]
-    pub pos: DVec3,
-    /// Current hook velocity, m/s.
-    #[serde(skip)]
-    pub vel: DVec3,
-    /// The bait, a food particle (handle index), while not yet taken.
-    #[serde(skip)]
-    pub bait: Option<super::food::FoodId>,
-    /// The hooked fish, if any.
-    #[serde(skip)]
-    pub hooked: Option<crate::fish::FishId>,
-    /// Stiffness of the tie to a hooked fish's mouth per unit body mass, 1/s².
+    /// Stiffness of the tie to a hooked fish's mouth per unit body mass, 1/s² (not a file key).
     #[serde(skip, default = "default_tie_stiffness")]
     pub tie_stiffness: f64,
-    /// Damping of the tie per unit body mass, 1/s.
+    /// Damping of the tie per unit body mass, 1/s (not a file key).
     #[serde(skip, default = "default_tie_damping")]
     pub tie_damping: f64,
 }
@@ -257,42 +239,63 @@ fn default_tie_damping() -> f64 {
 }
 
 impl Hook {
-    /// A baited hook at (x, y), metres, hanging at the surface of water `depth` metres deep.
-    pub fn new(x: f64, y: f64, depth: f64, script: Vec<HookAction>) -> Self {
+    /// A baited hook on a line at (x, y), metres, with `script`.
+    pub fn new(x: f64, y: f64, script: Vec<HookAction>) -> Self {
         Self {
             x,
             y,
             baited: true,
             script,
-            stage: 0,
-            stage_time: 0.0,
-            pos: DVec3::new(x, y, depth),
-            vel: DVec3::ZERO,
-            bait: None,
-            hooked: None,
             tie_stiffness: default_tie_stiffness(),
             tie_damping: default_tie_damping(),
         }
     }
 
-    /// Puts the hook at the surface of water `depth` metres deep, at rest, at the start of
-    /// its script, with nothing on it (what a hook read from a scene needs before it runs).
-    pub fn hang(&mut self, depth: f64) {
-        let script = std::mem::take(&mut self.script);
-        *self = Hook { baited: self.baited, ..Hook::new(self.x, self.y, depth, script) };
-    }
-
-    /// Where the line leaves the surface.
+    /// Where the line leaves the surface of water `depth` metres deep.
     pub fn line_top(&self, depth: f64) -> DVec3 {
         DVec3::new(self.x, self.y, depth)
     }
+}
 
-    /// Advances the script by `dt` in water `depth` deep.
-    pub fn advance(&mut self, dt: f64, depth: f64) {
+/// How far a hook's script has run, where the hook is and what is on it: what changes while
+/// the world runs (written by the environment stage, and by the resolve stage when a fish
+/// takes the bait).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HookState {
+    /// Index of the script step in progress.
+    pub stage: usize,
+    /// Seconds spent in the step in progress.
+    pub stage_time: f64,
+    /// Current hook position, metres.
+    pub pos: DVec3,
+    /// Current hook velocity, m/s.
+    pub vel: DVec3,
+    /// The bait, a food particle (handle index), while not yet taken.
+    pub bait: Option<super::food::FoodId>,
+    /// The hooked fish, if any.
+    pub hooked: Option<crate::fish::FishId>,
+}
+
+impl HookState {
+    /// `hook` hung at the surface of water `depth` metres deep, at rest, at the start of its
+    /// script, with nothing on it.
+    pub fn hung(hook: &Hook, depth: f64) -> Self {
+        HookState {
+            stage: 0,
+            stage_time: 0.0,
+            pos: hook.line_top(depth),
+            vel: DVec3::ZERO,
+            bait: None,
+            hooked: None,
+        }
+    }
+
+    /// Advances `hook`'s script by `dt` seconds in water `depth` metres deep.
+    pub fn advance(&mut self, hook: &Hook, dt: f64, depth: f64) {
         let before = self.pos;
         let mut remaining = dt;
-        while remaining > 0.0 && self.stage < self.script.len() {
-            match self.script[self.stage] {
+        while remaining > 0.0 && self.stage < hook.script.len() {
+            match hook.script[self.stage] {
                 HookAction::Descend { depth: d, speed } => {
                     let target = (depth - d).max(0.0);
                     let step = speed.max(0.0) * remaining;
@@ -336,117 +339,9 @@ impl Hook {
         self.stage_time = 0.0;
     }
 
-    /// True once the script has run to its end.
-    pub fn finished(&self) -> bool {
-        self.stage >= self.script.len()
-    }
-}
-
-/// The hook as a snapshot stores it (`#[serde(with = "hook::snapshot")]` on an
-/// `Option<Hook>`): every field, its progress included, where the hook's own serde form is
-/// the scene file's, which leaves the progress out. Positions are metres, velocities m/s.
-pub mod snapshot {
-    use glam::DVec3;
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
-
-    use super::{yes, Hook, HookAction};
-    use crate::fish::FishId;
-    use crate::world::food::FoodId;
-
-    /// Every field of a [`Hook`], under the names a snapshot has always used (the bait
-    /// particle is `bait`; whether the hook was baited, `baited`).
-    #[derive(Serialize, Deserialize)]
-    struct Full {
-        x: f64,
-        y: f64,
-        #[serde(default = "yes")]
-        baited: bool,
-        script: Vec<HookAction>,
-        stage: usize,
-        stage_time: f64,
-        pos: DVec3,
-        vel: DVec3,
-        bait: Option<FoodId>,
-        hooked: Option<FishId>,
-        tie_stiffness: f64,
-        tie_damping: f64,
-    }
-
-    impl From<&Hook> for Full {
-        fn from(h: &Hook) -> Self {
-            // Destructured without `..`, so that a new field of `Hook` cannot be forgotten here.
-            let Hook {
-                x,
-                y,
-                baited,
-                script,
-                stage,
-                stage_time,
-                pos,
-                vel,
-                bait,
-                hooked,
-                tie_stiffness,
-                tie_damping,
-            } = h.clone();
-            Full {
-                x,
-                y,
-                baited,
-                script,
-                stage,
-                stage_time,
-                pos,
-                vel,
-                bait,
-                hooked,
-                tie_stiffness,
-                tie_damping,
-            }
-        }
-    }
-
-    impl From<Full> for Hook {
-        fn from(f: Full) -> Self {
-            let Full {
-                x,
-                y,
-                baited,
-                script,
-                stage,
-                stage_time,
-                pos,
-                vel,
-                bait,
-                hooked,
-                tie_stiffness,
-                tie_damping,
-            } = f;
-            Hook {
-                x,
-                y,
-                baited,
-                script,
-                stage,
-                stage_time,
-                pos,
-                vel,
-                bait,
-                hooked,
-                tie_stiffness,
-                tie_damping,
-            }
-        }
-    }
-
-    /// Writes the hook, if any, with its progress.
-    pub fn serialize<S: Serializer>(hook: &Option<Hook>, s: S) -> Result<S::Ok, S::Error> {
-        hook.as_ref().map(Full::from).serialize(s)
-    }
-
-    /// Reads a hook written by [`serialize`].
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Hook>, D::Error> {
-        Ok(Option::<Full>::deserialize(d)?.map(Hook::from))
+    /// True once `hook`'s script has run to its end.
+    pub fn finished(&self, hook: &Hook) -> bool {
+        self.stage >= hook.script.len()
     }
 }
 
@@ -455,10 +350,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_scene_hook_has_its_file_keys_and_a_snapshot_its_progress() {
+    fn a_scene_hook_has_its_file_keys_and_no_progress() {
         let text = "x = 4.0\ny = 3.0\nscript = [{ action = \"descend\", depth = 2.5 }, { action = \"wait\", \
                     seconds = 9.0 }, { action = \"rise\", speed = 0.4 }]\n";
-        let mut h: Hook = toml::from_str(text).unwrap();
+        let h: Hook = toml::from_str(text).unwrap();
         assert!(h.baited);
         assert_eq!(
             h.script,
@@ -468,24 +363,15 @@ mod tests {
                 HookAction::Rise { speed: 0.4 }
             ]
         );
-        h.hang(6.0);
-        assert_eq!(h, Hook::new(4.0, 3.0, 6.0, h.script.clone()));
-        // The file form: no progress, and the default speed left out.
-        h.advance(1.0, 6.0);
+        assert_eq!(h, Hook::new(4.0, 3.0, h.script.clone()));
+        // The file form: the default speed left out; the progress is not the hook's.
+        let mut st = HookState::hung(&h, 6.0);
+        st.advance(&h, 1.0, 6.0);
+        assert!(st.pos.z < 6.0 && st.stage_time == 0.0);
         let file = toml::to_string(&h).unwrap();
         assert!(file.starts_with("x = 4.0\ny = 3.0\nbait = true\n"), "{file}");
-        assert!(!file.contains("stage") && !file.contains("pos") && !file.contains("0.25"), "{file}");
+        assert!(!file.contains("tie") && !file.contains("0.25"), "{file}");
         assert!(file.contains("speed = 0.4"), "{file}");
-        // The snapshot form keeps it.
-        #[derive(Serialize, Deserialize)]
-        struct State {
-            #[serde(with = "snapshot")]
-            hook: Option<Hook>,
-        }
-        let json = serde_json::to_string(&State { hook: Some(h.clone()) }).unwrap();
-        let back: State = serde_json::from_str(&json).unwrap();
-        assert_eq!(back.hook.as_ref(), Some(&h));
-        assert!(h.pos.z < 6.0 && h.stage_time == 0.0);
         // Keys of another action and progress keys are not a scene's.
         for bad in [
             "x = 1\ny = 1\nstage = 2\n",

@@ -43,6 +43,7 @@ use crate::species::SpeciesMind;
 use environment::Fishes;
 use food::{Food, FoodConfig};
 use hook::Hook;
+use hook::HookState;
 use plants::{PlantConfig, PlantModel};
 use water::Tank;
 
@@ -154,7 +155,7 @@ impl World {
             minds: Vec::new(),
             free: Vec::new(),
             plants: Vec::new(),
-            food: Food::new(FoodConfig { count: 0, ..FoodConfig::default() }),
+            food: Food::default(),
             hook: None,
             time: 0.0,
             steps: 0,
@@ -365,8 +366,9 @@ impl World {
     pub fn set_food(&mut self, config: FoodConfig) {
         let s = &mut self.state;
         let bait = s.food.particles.iter().any(|p| p.bait);
-        s.food = Food::new(config);
-        s.food.scatter(config.count, self.model.tank.size, &mut s.rng);
+        self.model.food = config;
+        s.food = Food::default();
+        s.food.scatter(&config, config.count, self.model.tank.size, &mut s.rng);
         if bait {
             if let Some(h) = s.hook.as_mut() {
                 h.bait = Some(s.food.spawn(h.pos, true));
@@ -379,12 +381,14 @@ impl World {
         self.state.food.spawn(pos, false)
     }
 
-    /// Hangs the hook; when it is `baited`, a bait particle rides on it.
-    pub fn set_hook(&mut self, mut hook: Hook) {
+    /// Hangs `hook` at the surface; when it is `baited`, a bait particle rides on it.
+    pub fn set_hook(&mut self, hook: Hook) {
+        let mut st = HookState::hung(&hook, self.model.tank.depth());
         if hook.baited {
-            hook.bait = Some(self.state.food.spawn(hook.pos, true));
+            st.bait = Some(self.state.food.spawn(st.pos, true));
         }
-        self.state.hook = Some(hook);
+        self.model.hook = Some(hook);
+        self.state.hook = Some(st);
     }
 
     /// Ties a fish to the hook by its mouth (what sucking in the bait does).
@@ -444,10 +448,11 @@ impl World {
         let mut clock = Clock::start();
 
         if full {
-            environment::hook_stage(s.hook.as_mut(), &mut s.food, m.dt, m.tank.depth());
+            environment::hook_stage(m.hook.as_ref(), s.hook.as_mut(), &mut s.food, m.dt, m.tank.depth());
             let fishes = Fishes { species: &m.species, fish: &s.fish, bodies: &s.bodies };
             environment::food_stage(
                 &mut s.food,
+                &m.food,
                 fishes,
                 &m.tank,
                 &m.rocks,
@@ -531,9 +536,15 @@ impl World {
         self.stage_times.motor += clock.lap();
 
         let pulls = if full { contacts::suction_pulls(m, s, &self.index) } else { Vec::new() };
-        let tie = s.hook.as_ref().and_then(|h| {
+        let tie = m.hook.as_ref().zip(s.hook.as_ref()).and_then(|(hook, h)| {
             let slot = s.resolve(h.hooked?)?;
-            Some(Tie { slot, pos: h.pos, vel: h.vel, stiffness: h.tie_stiffness, damping: h.tie_damping })
+            Some(Tie {
+                slot,
+                pos: h.pos,
+                vel: h.vel,
+                stiffness: hook.tie_stiffness,
+                damping: hook.tie_damping,
+            })
         });
         let (time, current) = (s.time, &m.current);
         let model_of = |i: usize| fish[i].alive.then(|| &m.species[fish[i].species].body);
@@ -597,6 +608,11 @@ impl World {
         ];
         if let Some((what, len)) = lens.iter().find(|(_, l)| *l != n) {
             return Err(WorldError::Restore(format!("{len} {what} for {n} fish slots")));
+        }
+        if state.hook.is_some() != self.model.hook.is_some() {
+            return Err(WorldError::Restore(
+                "a hook's progress but the model has no hook, or the other way".into(),
+            ));
         }
         if let Some(&slot) = state.free.iter().find(|&&f| f as usize >= n || state.fish[f as usize].alive) {
             return Err(WorldError::Restore(format!("free slot {slot} is not an empty slot")));

@@ -3,6 +3,8 @@
 //! visibility and the time step. Stages read it; none writes it.
 
 use super::fields::{CurrentField, LightField, TemperatureField};
+use super::food::FoodConfig;
+use super::hook::Hook;
 use super::obstacles::Rock;
 use super::plants::PlantModel;
 use super::water::Tank;
@@ -33,6 +35,10 @@ pub struct WorldModel {
     pub visibility: f64,
     /// The time step, seconds, shared by every species' integrator.
     pub dt: f64,
+    /// The food supply's settings (set with [`crate::world::World::set_food`]).
+    pub food: FoodConfig,
+    /// The hook, its line and script, if any (hung with [`crate::world::World::set_hook`]).
+    pub hook: Option<Hook>,
 }
 
 impl WorldModel {
@@ -51,6 +57,8 @@ impl WorldModel {
             light: LightField::default(),
             visibility: 30.0,
             dt,
+            food: FoodConfig { count: 0, ..FoodConfig::default() },
+            hook: None,
         }
     }
 

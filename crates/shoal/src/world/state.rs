@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::food::{Food, FoodId};
-use super::hook::Hook;
+use super::hook::HookState;
 use super::plants::PlantState;
 use crate::body::integrate::External;
 use crate::body::BodyState;
@@ -147,10 +147,9 @@ pub struct WorldState {
     /// Food particles and the bait. Written by the environment stage (drift, suction,
     /// respawn) and the resolve stage (eating).
     pub food: Food,
-    /// The hook and line, if any, with its progress (a scene file's `[hook]` has no progress
-    /// to store). Written by the environment stage and the resolve stage (hooking).
-    #[serde(with = "super::hook::snapshot")]
-    pub hook: Option<Hook>,
+    /// The hook's progress, if the model has a hook. Written by the environment stage and
+    /// the resolve stage (hooking).
+    pub hook: Option<HookState>,
     /// Simulated time, seconds.
     pub time: f64,
     /// Steps taken.
