@@ -30,7 +30,7 @@ fn main() {
     for _ in 0..1200 {
         w.step();
     }
-    let m = w.model().plant_models[p].clone();
+    let m = w.model().plant_models()[p].clone();
     let bent = (w.state().plants[p].x[STEM_NODES - 1] - m.config.anchor).x / m.config.height;
     w.model_mut().current = CurrentField::default();
     for _ in 0..1800 {

@@ -544,8 +544,7 @@ fn go_fish_a_fish_bites_the_bait_and_is_dragged_to_the_surface() {
         let mut w = scene_world("go-fish.toml", seed);
         let mut hooked_at = None;
         let mut worst_gap: f64 = 0.0;
-        while w.time() < 150.0 && !w.state().hook.as_ref().unwrap().finished(w.model().hook.as_ref().unwrap())
-        {
+        while w.time() < 150.0 && !w.state().hook.as_ref().unwrap().finished(w.model().hook().unwrap()) {
             w.step();
             if hooked_at.is_none() && w.events().iter().any(|e| matches!(e, WorldEvent::Hooked { .. })) {
                 hooked_at = Some(w.time());
@@ -567,7 +566,7 @@ fn go_fish_a_fish_bites_the_bait_and_is_dragged_to_the_surface() {
             w.time()
         );
         assert!(
-            h.finished(w.model().hook.as_ref().unwrap()),
+            h.finished(w.model().hook().unwrap()),
             "seed {seed}: the line has not risen by {:.0} s",
             w.time()
         );

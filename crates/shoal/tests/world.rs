@@ -122,7 +122,7 @@ fn a_plant_in_the_world_bends_with_the_current_and_returns_upright() {
     for _ in 0..1200 {
         w.step();
     }
-    let m = w.model().plant_models[p].clone();
+    let m = w.model().plant_models()[p].clone();
     let tip = w.state().plants[p].x[STEM_NODES - 1] - m.config.anchor;
     assert!(tip.x > 0.15 * m.config.height, "tip moved {:.3} m downstream", tip.x);
     w.model_mut().current = CurrentField::default();
@@ -287,7 +287,7 @@ fn the_hook_drags_a_tied_fish_to_the_surface() {
         worst_gap = worst_gap.max(fish.body().x[SNOUT].distance(hook));
     }
     let hook = w.state().hook.as_ref().unwrap();
-    assert!(hook.finished(w.model().hook.as_ref().unwrap()), "the line has not risen yet");
+    assert!(hook.finished(w.model().hook().unwrap()), "the line has not risen yet");
     let com = BodyFrame::of(&w.species()[0].body, w.fish(f).unwrap().body()).com;
     assert!(
         w.model().tank.depth() - com.z < 1.5 * BL,

@@ -33,8 +33,8 @@ pub fn header(scene: &Scene, world: &World) -> Header {
         seed: scene.seed,
         fish_count: st.fish.len() as u32,
         has_plants: !st.plants.is_empty(),
-        has_food: world.model().food.count > 0,
-        has_hook: world.model().hook.is_some(),
+        has_food: world.model().food().count > 0,
+        has_hook: world.model().hook().is_some(),
         codes: CodeNames {
             intentions: crate::mind::INTENTION_CODES.iter().map(|s| s.to_string()).collect(),
             behaviors: crate::behavior::BEHAVIOR_CODES.iter().map(|s| s.to_string()).collect(),
@@ -91,7 +91,7 @@ pub fn frame(world: &World, events: &[WorldEvent]) -> Frame {
         .filter(|(_, p)| p.alive && !p.bait)
         .map(|(i, p)| FoodFrame { id: i as u32, pos: f32x3(p.pos) })
         .collect();
-    let hook = world.model().hook.as_ref().zip(st.hook.as_ref()).map(|(line, h)| HookFrame {
+    let hook = world.model().hook().zip(st.hook.as_ref()).map(|(line, h)| HookFrame {
         line_top: f32x3(line.line_top(world.model().tank.depth())),
         hook: f32x3(h.pos),
         hooked_fish: h.hooked.map(|f| f.index),

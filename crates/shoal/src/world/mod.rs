@@ -190,8 +190,8 @@ impl World {
         &self.model
     }
 
-    /// The model, to change between steps (the current, the light, the rocks). Species may be
-    /// changed but not removed while fishes of theirs live.
+    /// The model, to change between steps: the tank, rocks, current, temperature, light and
+    /// visibility (what the state's arrays depend on is set through the world's own methods).
     pub fn model_mut(&mut self) -> &mut WorldModel {
         &mut self.model
     }

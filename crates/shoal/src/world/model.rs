@@ -12,19 +12,25 @@ use crate::body::IntegratorConfig;
 use crate::species::Species;
 
 /// What does not change while the world runs. Build one in code (then
-/// [`crate::world::World::new`]) or from a scene ([`crate::scene::build_world`]).
+/// [`crate::world::World::new`]) or from a scene ([`crate::scene::build_world`]). The fields
+/// that the state's arrays depend on (species, plant blades, food settings, the hook, the
+/// time step) are read through accessors and set through the world
+/// ([`crate::world::World::add_plant`], [`crate::world::World::set_food`],
+/// [`crate::world::World::set_hook`], [`crate::world::World::set_species_mind`]); the rest
+/// (tank, rocks, fields, visibility) may be changed between steps with
+/// [`crate::world::World::model_mut`].
 #[derive(Debug, Clone)]
 #[non_exhaustive]
 pub struct WorldModel {
     /// The species, indexed by [`crate::fish::Fish::species`].
-    pub species: Vec<Species>,
+    pub(crate) species: Vec<Species>,
     /// The water volume and its seabed.
     pub tank: Tank,
     /// Static obstacles.
     pub rocks: Vec<Rock>,
     /// Each plant blade's chain model, by blade (added with
     /// [`crate::world::World::add_plant`]).
-    pub plant_models: Vec<PlantModel>,
+    pub(crate) plant_models: Vec<PlantModel>,
     /// The water's velocity field.
     pub current: CurrentField,
     /// The temperature field.
@@ -34,11 +40,11 @@ pub struct WorldModel {
     /// How far one can see in this water, metres.
     pub visibility: f64,
     /// The time step, seconds, shared by every species' integrator.
-    pub dt: f64,
+    pub(crate) dt: f64,
     /// The food supply's settings (set with [`crate::world::World::set_food`]).
-    pub food: FoodConfig,
+    pub(crate) food: FoodConfig,
     /// The hook, its line and script, if any (hung with [`crate::world::World::set_hook`]).
-    pub hook: Option<Hook>,
+    pub(crate) hook: Option<Hook>,
 }
 
 impl WorldModel {
@@ -60,6 +66,31 @@ impl WorldModel {
             food: FoodConfig { count: 0, ..FoodConfig::default() },
             hook: None,
         }
+    }
+
+    /// The species, indexed by [`crate::fish::Fish::species`].
+    pub fn species(&self) -> &[Species] {
+        &self.species
+    }
+
+    /// Each plant blade's chain model, by blade.
+    pub fn plant_models(&self) -> &[PlantModel] {
+        &self.plant_models
+    }
+
+    /// The time step, seconds.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The food supply's settings.
+    pub fn food(&self) -> &FoodConfig {
+        &self.food
+    }
+
+    /// The hook's line and script, if the world has a hook.
+    pub fn hook(&self) -> Option<&Hook> {
+        self.hook.as_ref()
     }
 
     /// The longest body length of any species, metres.
