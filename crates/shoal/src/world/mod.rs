@@ -14,20 +14,20 @@ pub mod hook;
 mod model;
 pub mod obstacles;
 pub mod plants;
+mod stage_times;
 mod state;
 mod view;
 pub mod water;
 
-use std::time::Instant;
-
 use glam::DVec3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
 
 pub use crate::fish::{Control, Fish, FishId};
 pub use crate::species::{Species, SpeciesTraits};
 pub use model::WorldModel;
+use stage_times::Clock;
+pub use stage_times::StageTimes;
 pub use state::{Health, WorldEvent, WorldState};
 pub use view::{Command, FishView};
 
@@ -77,48 +77,6 @@ pub enum WorldError {
     /// A snapshot that does not fit this world's model.
     #[error("the snapshot does not fit this world: {0}")]
     Restore(String),
-}
-
-/// Wall-clock seconds spent in each stage, summed over steps ([`World::stage_times`]).
-#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
-pub struct StageTimes {
-    /// Hook, food and plants.
-    pub environment: f64,
-    /// Spatial indexes, vision, smell, temperature, light.
-    pub perceive: f64,
-    /// Mental state, intention and focus.
-    pub mind: f64,
-    /// Behavior routines and the courtship signal.
-    pub behave: f64,
-    /// Motor controllers.
-    pub motor: f64,
-    /// Face forces, fins, suction, the hook's pull.
-    pub forces: f64,
-    /// The implicit step of every body.
-    pub integrate: f64,
-    /// Contacts, resets, eating, hooking, swallowing, meals.
-    pub resolve: f64,
-}
-
-impl StageTimes {
-    /// The stages' names and times, in step order.
-    pub fn stages(&self) -> [(&'static str, f64); 8] {
-        [
-            ("environment", self.environment),
-            ("perceive", self.perceive),
-            ("mind", self.mind),
-            ("behave", self.behave),
-            ("motor", self.motor),
-            ("forces", self.forces),
-            ("integrate", self.integrate),
-            ("resolve", self.resolve),
-        ]
-    }
-
-    /// The sum over all stages.
-    pub fn total(&self) -> f64 {
-        self.stages().iter().map(|s| s.1).sum()
-    }
 }
 
 /// The simulated world: its model, its state, and the caches rebuilt from the state.
@@ -650,23 +608,6 @@ fn digest_meals(m: &WorldModel, s: &mut WorldState) {
         };
         let c = m.species[s.fish[i].species].mind.constants;
         s.minds[i].eat(&c, amount);
-    }
-}
-
-/// Times consecutive stages.
-struct Clock(Instant);
-
-impl Clock {
-    fn start() -> Self {
-        Clock(Instant::now())
-    }
-
-    /// Seconds since the last lap (or the start).
-    fn lap(&mut self) -> f64 {
-        let now = Instant::now();
-        let dt = (now - self.0).as_secs_f64();
-        self.0 = now;
-        dt
     }
 }
 
