@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-/// Wall-clock seconds spent in each stage, summed over steps ([`World::stage_times`]).
+/// Wall-clock seconds spent in each stage, summed over steps ([`super::World::stage_times`]).
 #[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
 pub struct StageTimes {
     /// Hook, food and plants.
