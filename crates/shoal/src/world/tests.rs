@@ -97,3 +97,16 @@ fn a_snapshot_of_another_model_is_refused() {
     assert!(matches!(w.restore(snap), Err(WorldError::Restore(_))));
     assert_eq!(w.state().live_count(), 1, "a refused restore leaves the world as it was");
 }
+
+#[test]
+fn species_of_another_time_step_and_unknown_species_are_typed_errors() {
+    let mut slow = Species::default_species();
+    slow.body.integrator.dt = 1.0 / 30.0;
+    let err = World::with_species(vec![Species::default_species(), slow]).unwrap_err();
+    assert!(matches!(err, WorldError::TimeStep { index: 1, .. }), "{err}");
+    assert!(err.to_string().contains("share the world's time step"), "{err}");
+    let mut w = World::with_species(vec![Species::default_species()]).unwrap();
+    let err = w.add_fish(2, DVec3::ONE, DVec3::X).unwrap_err();
+    assert_eq!(err, WorldError::NoSuchSpecies { index: 2, count: 1 });
+    assert_eq!(w.state().fish.len(), 0, "nothing was added");
+}
