@@ -256,8 +256,7 @@ fn reef_world(n: usize, minds: bool) -> anyhow::Result<World> {
         fish.mouth_open = !minds && i % 3 == 0;
     }
     world.restore(state)?;
-    if minds {
-        world.enable_minds();
-    }
+    // Without minds nothing but the bench's commands drives the fishes.
+    world.set_autonomous(minds);
     Ok(world)
 }

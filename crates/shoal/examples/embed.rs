@@ -14,7 +14,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         world.add_fish(0, at, DVec3::X)?;
     }
     world.add_fish(1, DVec3::new(9.0, 9.0, 3.0), -DVec3::X)?;
-    world.enable_minds();
     while world.time() < 10.0 {
         world.step();
     }

@@ -28,7 +28,6 @@ fn main() {
             ..Species::default_species().with_length(0.2)
         };
         let mut w = World::with_tank(vec![sp], tank, seed).unwrap();
-        w.enable_minds();
         for i in 0..n {
             let a = (i * 5 + seed) as f64 * 0.37;
             let p = DVec3::new(

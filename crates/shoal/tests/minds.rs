@@ -20,7 +20,6 @@ fn world(seed: u64) -> World {
         World::with_tank(vec![sp], Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() }, seed)
             .unwrap();
     w.set_food(FoodConfig { count: 0, respawn_per_minute: 0.0, sink_speed: 0.0, ..FoodConfig::default() });
-    w.enable_minds();
     w
 }
 
@@ -189,7 +188,6 @@ fn school_metrics(w: &World) -> (f64, f64) {
 fn school_of_twelve(seed: u64) -> World {
     let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
     let mut w = World::with_tank(vec![named("prey", 0.2)], tank, seed).unwrap();
-    w.enable_minds();
     add_twelve(&mut w, DVec3::new(9.0, 9.0, 5.0), seed);
     w
 }
@@ -311,7 +309,6 @@ fn a_fish_that_likes_darkness_spends_more_than_the_chance_share_of_time_in_shade
             half_extents: DVec3::new(2.0, 2.0, 0.25),
             yaw_deg: 0.0,
         });
-        w.enable_minds();
         let mut m = w.species()[0].mind.clone();
         m.habits.likes_light = LightHabit::Dark;
         w.set_species_mind(0, m).unwrap();
@@ -416,7 +413,6 @@ fn measure_stage_costs() {
             DVec3::new(1.0 + (i % 40) as f64 * 0.7, 1.0 + (i / 40) as f64 * 0.55, 1.0 + (i % 7) as f64 * 0.9);
         w.add_fish(0, p, DVec3::new(a.cos(), a.sin(), 0.0)).unwrap();
     }
-    w.enable_minds();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     for _ in 0..60 {
         pool.install(|| w.step());
@@ -482,7 +478,6 @@ fn a_school_meeting_a_rock_splits_around_it_and_rejoins() {
     for seed in 0..6u64 {
         let tank = Tank { size: DVec3::new(30.0, 30.0, 8.0), ..Tank::default() };
         let mut w = World::with_tank(vec![named("prey", 0.2)], tank, seed).unwrap();
-        w.enable_minds();
         for i in 0..16u64 {
             let p = DVec3::new(
                 13.0 + (i % 4) as f64 * 0.22 + 0.03 * seed as f64,

@@ -28,7 +28,6 @@ fn predator_of(w: &World) -> usize {
 fn suck_in(gap: f64) -> Option<f64> {
     let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
     let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, 0).unwrap();
-    w.enable_minds();
     w.add_fish(1, DVec3::new(10.0, 10.0, 5.0), DVec3::X).unwrap();
     w.add_fish(0, DVec3::new(5.0, 5.0, 5.0), DVec3::Y).unwrap();
     let mouth = w.state().bodies[0].x[0];
@@ -158,7 +157,6 @@ fn predation_steps_identically_on_any_thread_count() {
 fn escape_trial(seed: u64, bearing_deg: f64) -> Option<(f64, f64)> {
     let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
     let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, seed).unwrap();
-    w.enable_minds();
     let a = seed as f64 * 0.63;
     let prey = w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::new(a.cos(), a.sin(), 0.0)).unwrap();
     let predator = w.add_fish(1, DVec3::new(2.0, 2.0, 5.0), DVec3::X).unwrap();
@@ -242,7 +240,6 @@ fn school_centre(w: &World) -> DVec3 {
 fn scatter_run(seed: u64) -> (f64, f64, usize) {
     let tank = Tank { size: DVec3::new(30.0, 30.0, 10.0), ..Tank::default() };
     let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, seed).unwrap();
-    w.enable_minds();
     add_twelve(&mut w, DVec3::new(14.0, 14.0, 5.0), seed);
     let (mut before, mut n_before) = (0.0, 0);
     for k in 0..40 * 60 {

@@ -91,8 +91,6 @@ pub fn build_world(scene: &Scene) -> World {
     if let Some(h) = &scene.hook {
         world.set_hook(h.clone());
     }
-    // Scene worlds are autonomous: every fish has a mind (paper §4–§6).
-    world.enable_minds();
     world.set_food(scene.food);
     world
 }

@@ -122,7 +122,7 @@ impl World {
             seed,
             rng: ChaCha8Rng::seed_from_u64(seed),
             fish_touching: Default::default(),
-            autonomous: false,
+            autonomous: true,
         };
         Ok(World {
             model,
@@ -205,19 +205,15 @@ impl World {
         self.stage_times = StageTimes::default();
     }
 
-    /// Whether the fishes are autonomous (their minds drive them).
+    /// Whether the fishes are autonomous: their minds drive them (from the start, in a world
+    /// built in code or from a scene, paper §4–§6), except a fish the caller commands.
     pub fn autonomous(&self) -> bool {
         self.state.autonomous
     }
 
-    /// Makes the fishes autonomous: the mind and behavior stages drive their motor
-    /// controllers from the next step (every world built from a scene is).
-    pub fn enable_minds(&mut self) {
-        self.state.autonomous = true;
-    }
-
     /// Turns the fishes' autonomy on or off: off, the mind and behavior stages do not run and
-    /// the caller's motor commands alone drive the fishes.
+    /// the caller's motor commands alone drive the fishes (a physics experiment, a
+    /// controller's test).
     pub fn set_autonomous(&mut self, on: bool) {
         self.state.autonomous = on;
     }
@@ -393,7 +389,7 @@ impl World {
     ///    non-finite bodies reset; overlaps counted; eating, hooking, swallowing; then meals
     ///    into the eaters' stomachs.
     ///
-    /// Mind and behave run when the fishes are autonomous ([`World::enable_minds`]); only
+    /// Mind and behave run when the fishes are autonomous ([`World::set_autonomous`]); only
     /// motor, forces and integrate run with [`World::set_physics_only`]. Fishes are
     /// independent within each parallel stage and collected in slot order; everything that
     /// couples them (eating, hooking, swallowing, the courtship signal) runs serially in slot
