@@ -165,16 +165,21 @@ fn autonomous_fishes_step_identically_on_any_thread_count() {
 }
 
 #[test]
-fn a_hand_built_world_is_not_autonomous() {
+fn a_commanded_fish_is_left_to_the_caller_and_the_others_to_their_minds() {
     let sp = Species::default_species().with_length(BL);
     let mut w = World::with_tank(vec![sp], Tank::default(), 0).unwrap();
     let f = w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::X).unwrap();
+    let free = w.add_fish(0, DVec3::new(4.0, 4.0, 5.0), DVec3::Y).unwrap();
     w.command(f, Command::Swim { speed: 0.7 }).unwrap();
     for _ in 0..60 {
         w.step();
     }
-    assert_eq!(w.state().motors[0].speed, 0.7, "the caller's command stands");
-    assert_eq!(w.state().minds[0].intention, Intention::None);
+    assert_eq!(w.fish(f).unwrap().motor().speed, 0.7, "the caller's command stands");
+    assert_eq!(w.fish(f).unwrap().intention(), Intention::None, "its mind did not run");
+    assert_ne!(w.fish(free).unwrap().intention(), Intention::None, "a hand-built world's fish has a mind");
+    w.release(f).unwrap();
+    w.step();
+    assert_ne!(w.fish(f).unwrap().intention(), Intention::None, "released, its mind drives it again");
 }
 
 /// Polarization and mean nearest-neighbour distance in body lengths of the live fishes of
