@@ -167,7 +167,7 @@ impl Stages {
 fn physics_world(n: usize) -> anyhow::Result<World> {
     let side = (n as f64).cbrt().ceil() as usize;
     let extent = side as f64 * 2.0 + 4.0;
-    let tank = Tank { size: DVec3::splat(extent), ..Tank::default() };
+    let tank = Tank::sized(DVec3::splat(extent));
     let mut world = World::with_tank(vec![Species::default_species()], tank, 1)?;
     world.set_physics_only(true);
     for i in 0..n {
@@ -189,7 +189,7 @@ fn physics_world(n: usize) -> anyhow::Result<World> {
 fn reef_world(n: usize, minds: bool) -> anyhow::Result<World> {
     let depth = 10.0;
     let side = (n as f64 * 16.0 / depth).sqrt();
-    let tank = Tank { size: DVec3::new(side, side, depth), ..Tank::default() };
+    let tank = Tank::sized(DVec3::new(side, side, depth));
     let named = |name: &str, length: f64| Species {
         name: name.into(),
         mind: builtin_mind(name),
@@ -214,7 +214,7 @@ fn reef_world(n: usize, minds: bool) -> anyhow::Result<World> {
     }
     for k in 0..(area / 32.0).ceil() as usize {
         let anchor = DVec3::new(frac(k, 0.569_840) * side, frac(k, 0.362_547) * side, 0.0);
-        world.add_plant(PlantConfig { anchor, height: 1.0 + frac(k, 0.3), ..PlantConfig::default() });
+        world.add_plant(PlantConfig::at(anchor, 1.0 + frac(k, 0.3)));
     }
     world.model_mut().current = CurrentField {
         uniform: DVec3::new(0.02, 0.01, 0.0),
@@ -228,11 +228,9 @@ fn reef_world(n: usize, minds: bool) -> anyhow::Result<World> {
             })
             .collect(),
     };
-    world.set_food(FoodConfig {
-        count: n / 10,
-        respawn_per_minute: n as f64 / 20.0,
-        ..FoodConfig::default()
-    });
+    let mut food = FoodConfig::count(n / 10);
+    food.respawn_per_minute = n as f64 / 20.0;
+    world.set_food(food);
     for i in 0..n {
         let p =
             DVec3::new(frac(i, 0.618_034) * side, frac(i, 0.754_878) * side, 2.0 + frac(i, 0.569_840) * 7.0);

@@ -7,7 +7,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Two species from the built-in scene species: schooling prey and a predator.
     let prey = builtin_species("prey").ok_or("no built-in prey")?;
     let predator = builtin_species("predator").ok_or("no built-in predator")?;
-    let tank = Tank { size: DVec3::new(12.0, 12.0, 6.0), ..Tank::default() };
+    let tank = Tank::sized(DVec3::new(12.0, 12.0, 6.0));
     let mut world = World::with_tank(vec![prey, predator], tank, 7)?;
     for i in 0..8 {
         let at = DVec3::new(4.0 + 0.5 * (i % 4) as f64, 5.0 + 0.5 * (i / 4) as f64, 3.0);

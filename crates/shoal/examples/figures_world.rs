@@ -12,7 +12,7 @@ use shoal::world::{Species, World};
 fn tank() -> World {
     World::with_tank(
         vec![Species::default_species().with_length(0.3)],
-        Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() },
+        Tank::sized(DVec3::new(20.0, 20.0, 10.0)),
         7,
     )
     .unwrap()
@@ -21,11 +21,7 @@ fn tank() -> World {
 fn main() {
     // Plant.
     let mut w = tank();
-    let p = w.add_plant(PlantConfig {
-        anchor: DVec3::new(10.0, 10.0, 0.0),
-        height: 1.2,
-        ..PlantConfig::default()
-    });
+    let p = w.add_plant(PlantConfig::at(DVec3::new(10.0, 10.0, 0.0), 1.2));
     w.model_mut().current = CurrentField::uniform(DVec3::new(0.25, 0.0, 0.0));
     for _ in 0..1200 {
         w.step();
@@ -43,7 +39,7 @@ fn main() {
     );
     // Food.
     let mut w = tank();
-    w.set_food(FoodConfig { count: 10, respawn_per_minute: 0.0, sink_speed: 0.0, ..FoodConfig::default() });
+    w.set_food(FoodConfig::fixed(10));
     let u = DVec3::new(0.2, -0.1, 0.0);
     w.model_mut().current = CurrentField::uniform(u);
     for _ in 0..60 {

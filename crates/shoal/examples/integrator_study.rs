@@ -28,7 +28,8 @@ fn main() {
     );
     for steps_per_s in [30.0, 45.0, 60.0, 90.0, 120.0] {
         for (theta, iterations) in [(0.6, 2), (0.6, 3), (0.55, 2), (1.0, 2)] {
-            let cfg = IntegratorConfig { dt: 1.0 / steps_per_s, theta, iterations, ..base };
+            let mut cfg = base;
+            (cfg.dt, cfg.theta, cfg.iterations) = (1.0 / steps_per_s, theta, iterations);
             let sp = species(cfg);
             let f = calibrate::measure_swim(&sp, 1.0);
             let mut s = calibrate::cruising(&sp, 1.0);

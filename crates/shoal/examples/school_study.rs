@@ -21,7 +21,7 @@ fn main() {
     let n: u64 = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(12);
     let secs: f64 = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(60.0);
     for seed in 0..4u64 {
-        let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
+        let tank = Tank::sized(DVec3::new(20.0, 20.0, 10.0));
         let sp = Species {
             name: "prey".into(),
             mind: builtin_mind("prey"),

@@ -147,6 +147,7 @@ impl Default for SpeciesMind {
 
 /// How a species looks and senses (paper §3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct SpeciesTraits {
     /// Body colour, sRGB (what other fishes see).
     pub color: [u8; 3],

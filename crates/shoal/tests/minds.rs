@@ -16,10 +16,8 @@ const BL: f64 = 0.3;
 /// A world of one pacifist species (the built-in `default` mind), autonomous, no food.
 fn world(seed: u64) -> World {
     let sp = Species::default_species().with_length(BL);
-    let mut w =
-        World::with_tank(vec![sp], Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() }, seed)
-            .unwrap();
-    w.set_food(FoodConfig { count: 0, respawn_per_minute: 0.0, sink_speed: 0.0, ..FoodConfig::default() });
+    let mut w = World::with_tank(vec![sp], Tank::sized(DVec3::new(20.0, 20.0, 10.0)), seed).unwrap();
+    w.set_food(FoodConfig::fixed(0));
     w
 }
 
@@ -134,7 +132,7 @@ fn autonomous_fishes_step_identically_on_any_thread_count() {
     let build = || {
         let mut w = world(11);
         w.model_mut().rocks.push(Rock::Sphere { center: DVec3::new(10.0, 10.0, 5.0), radius: 1.0 });
-        w.set_food(FoodConfig { count: 10, ..FoodConfig::default() });
+        w.set_food(FoodConfig::count(10));
         for i in 0..12 {
             let a = i as f64 * 0.5;
             w.add_fish(
@@ -191,7 +189,7 @@ fn school_metrics(w: &World) -> (f64, f64) {
 
 /// Twelve schooling prey started 3 body lengths apart with scattered headings, over 60 s.
 fn school_of_twelve(seed: u64) -> World {
-    let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
+    let tank = Tank::sized(DVec3::new(20.0, 20.0, 10.0));
     let mut w = World::with_tank(vec![named("prey", 0.2)], tank, seed).unwrap();
     add_twelve(&mut w, DVec3::new(9.0, 9.0, 5.0), seed);
     w
@@ -238,7 +236,9 @@ fn thirty_fishes_among_five_rocks_stay_out_of_them_and_rarely_touch_each_other()
         w.model_mut().rocks.push(Rock::Sphere { center: DVec3::new(c.0, c.1, 3.0 + k as f64), radius: 1.2 });
     }
     // Plankton that floats (no settling), so that no meal lies on a rock or the seabed.
-    w.set_food(FoodConfig { count: 20, sink_speed: 0.0, ..FoodConfig::default() });
+    let mut food = FoodConfig::count(20);
+    food.sink_speed = 0.0;
+    w.set_food(food);
     let n = 30;
     for i in 0..n {
         let a = i as f64 * 1.3;
@@ -305,7 +305,7 @@ fn a_fish_that_likes_darkness_spends_more_than_the_chance_share_of_time_in_shade
     // The water under the rock, as a share of the water volume: the chance share.
     let chance = 16.0 * 3.15 / (100.0 * 4.0 - 16.0 * 0.5);
     for seed in 0..3u64 {
-        let tank = Tank { size: DVec3::new(10.0, 10.0, 4.0), ..Tank::default() };
+        let tank = Tank::sized(DVec3::new(10.0, 10.0, 4.0));
         let mut w = World::with_tank(vec![Species::default_species().with_length(BL)], tank, seed).unwrap();
         // A flat 4 × 4 m rock near the surface: the only dark water (light 0.3 × open water;
         // the open water is brighter than 0.73 everywhere in a 4 m tank).
@@ -409,9 +409,8 @@ fn a_hungry_fish_takes_the_bait_like_food_and_is_hooked() {
 #[ignore]
 fn measure_stage_costs() {
     let sp = Species::default_species().with_length(BL);
-    let mut w =
-        World::with_tank(vec![sp], Tank { size: DVec3::new(30.0, 30.0, 8.0), ..Tank::default() }, 3).unwrap();
-    w.set_food(FoodConfig { count: 300, ..FoodConfig::default() });
+    let mut w = World::with_tank(vec![sp], Tank::sized(DVec3::new(30.0, 30.0, 8.0)), 3).unwrap();
+    w.set_food(FoodConfig::count(300));
     for i in 0..2000 {
         let a = i as f64 * 0.77;
         let p =
@@ -481,7 +480,7 @@ fn clusters(w: &World, link: f64) -> Vec<usize> {
 fn a_school_meeting_a_rock_splits_around_it_and_rejoins() {
     let mut split_and_rejoined = 0;
     for seed in 0..6u64 {
-        let tank = Tank { size: DVec3::new(30.0, 30.0, 8.0), ..Tank::default() };
+        let tank = Tank::sized(DVec3::new(30.0, 30.0, 8.0));
         let mut w = World::with_tank(vec![named("prey", 0.2)], tank, seed).unwrap();
         for i in 0..16u64 {
             let p = DVec3::new(

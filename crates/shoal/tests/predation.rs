@@ -26,7 +26,7 @@ fn predator_of(w: &World) -> usize {
 /// its centre `gap` metres in front of the mouth (negative: behind the predator's tail). The
 /// time the prey is swallowed, within 3 s.
 fn suck_in(gap: f64) -> Option<f64> {
-    let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
+    let tank = Tank::sized(DVec3::new(20.0, 20.0, 10.0));
     let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, 0).unwrap();
     w.add_fish(1, DVec3::new(10.0, 10.0, 5.0), DVec3::X).unwrap();
     w.add_fish(0, DVec3::new(5.0, 5.0, 5.0), DVec3::Y).unwrap();
@@ -155,7 +155,7 @@ fn predation_steps_identically_on_any_thread_count() {
 /// positive to the left). None if the prey does not see it (the blind cone behind); else the
 /// distances between their centres when it does and 5 s later.
 fn escape_trial(seed: u64, bearing_deg: f64) -> Option<(f64, f64)> {
-    let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() };
+    let tank = Tank::sized(DVec3::new(20.0, 20.0, 10.0));
     let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, seed).unwrap();
     let a = seed as f64 * 0.63;
     let prey = w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::new(a.cos(), a.sin(), 0.0)).unwrap();
@@ -238,7 +238,7 @@ fn school_centre(w: &World) -> DVec3 {
 /// within 2 m of the school's centre (sampled every half second over the next 30 s), with
 /// the number of such samples.
 fn scatter_run(seed: u64) -> (f64, f64, usize) {
-    let tank = Tank { size: DVec3::new(30.0, 30.0, 10.0), ..Tank::default() };
+    let tank = Tank::sized(DVec3::new(30.0, 30.0, 10.0));
     let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, seed).unwrap();
     add_twelve(&mut w, DVec3::new(14.0, 14.0, 5.0), seed);
     let (mut before, mut n_before) = (0.0, 0);

@@ -22,8 +22,7 @@ fn species() -> Species {
 }
 
 fn tank_world() -> World {
-    World::with_tank(vec![species()], Tank { size: DVec3::new(20.0, 20.0, 10.0), ..Tank::default() }, 7)
-        .unwrap()
+    World::with_tank(vec![species()], Tank::sized(DVec3::new(20.0, 20.0, 10.0)), 7).unwrap()
 }
 
 /// A fish at `pos` heading +x, and whether a second fish placed at `angle_deg` from that
@@ -113,11 +112,7 @@ fn temperature_is_read_at_the_body_centre_and_light_is_lower_in_shade() {
 #[test]
 fn a_plant_in_the_world_bends_with_the_current_and_returns_upright() {
     let mut w = tank_world();
-    let p = w.add_plant(PlantConfig {
-        anchor: DVec3::new(10.0, 10.0, 0.0),
-        height: 1.2,
-        ..PlantConfig::default()
-    });
+    let p = w.add_plant(PlantConfig::at(DVec3::new(10.0, 10.0, 0.0), 1.2));
     w.model_mut().current = CurrentField::uniform(DVec3::new(0.25, 0.0, 0.0));
     for _ in 0..1200 {
         w.step();
@@ -136,7 +131,7 @@ fn a_plant_in_the_world_bends_with_the_current_and_returns_upright() {
 #[test]
 fn food_drifts_with_a_uniform_current() {
     let mut w = tank_world();
-    w.set_food(FoodConfig { count: 10, respawn_per_minute: 0.0, sink_speed: 0.0, ..FoodConfig::default() });
+    w.set_food(FoodConfig::fixed(10));
     let u = DVec3::new(0.2, -0.1, 0.0);
     w.model_mut().current = CurrentField::uniform(u);
     for _ in 0..60 {
@@ -158,7 +153,7 @@ fn food_drifts_with_a_uniform_current() {
 fn an_open_mouth_sucks_in_food_and_the_event_is_recorded() {
     let mut w = tank_world();
     let f = w.add_fish(0, DVec3::new(10.0, 10.0, 5.0), DVec3::X).unwrap();
-    w.set_food(FoodConfig { count: 0, ..FoodConfig::default() });
+    w.set_food(FoodConfig::count(0));
     let mouth = w.fish(f).unwrap().body().x[SNOUT];
     let food = w.add_food(mouth + DVec3::X * 0.1);
     let far = w.add_food(mouth + DVec3::X * 2.0);
@@ -333,11 +328,7 @@ fn plants_bend_around_rocks_not_into_them() {
     let mut w = tank_world();
     // A blade just upstream of a rock, in a strong current that would lay it across the rock.
     w.model_mut().rocks.push(Rock::Sphere { center: DVec3::new(10.6, 10.0, 0.5), radius: 0.45 });
-    let first = w.add_plant(PlantConfig {
-        anchor: DVec3::new(10.0, 10.0, 0.0),
-        height: 1.2,
-        ..PlantConfig::default()
-    });
+    let first = w.add_plant(PlantConfig::at(DVec3::new(10.0, 10.0, 0.0), 1.2));
     w.model_mut().current = CurrentField::uniform(DVec3::new(0.5, 0.0, 0.0));
     let mut touched = false;
     for _ in 0..1200 {
@@ -358,7 +349,8 @@ fn a_height_field_seabed_holds_fish_above_its_slope() {
     use shoal::world::water::Seabed;
     // A floor rising from 0 m at x = 0 to 3 m at x = 20.
     let heights: Vec<Vec<f64>> = (0..3).map(|_| vec![0.0, 1.5, 3.0]).collect();
-    let tank = Tank { size: DVec3::new(20.0, 20.0, 10.0), seabed: Seabed { heights }, ..Tank::default() };
+    let mut tank = Tank::sized(DVec3::new(20.0, 20.0, 10.0));
+    tank.seabed = Seabed { heights };
     let (z, n) = tank.seabed_at(10.0, 7.0);
     assert!((z - 1.5).abs() < 1e-12 && n.x < 0.0 && (n.length() - 1.0).abs() < 1e-12);
     let mut w = World::with_tank(vec![species()], tank, 3).unwrap();

@@ -8,6 +8,7 @@ use super::topology::{self, Side, SpringClass, NODES};
 
 /// Integrator settings: fixed per model, since the system matrix depends on them.
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+#[non_exhaustive]
 pub struct IntegratorConfig {
     /// Time step, seconds.
     pub dt: f64,

@@ -46,6 +46,7 @@ pub struct RingGeom {
 
 /// All constants of a fish body of one body length.
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct BodyParams {
     /// Node masses in the paper's units (footnote of §2.1), before the length³ scaling of
     /// [`BodyModel::new`](super::BodyModel::new).

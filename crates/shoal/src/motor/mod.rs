@@ -56,6 +56,7 @@ pub struct TurnParams {
 
 /// The calibrated motor parameters of a species.
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct MotorParams {
     /// Maximal gait {r̂1, ŝ1, r̂2, ŝ2}: the fastest swimming found by experiment.
     pub max_gait: Gait,

@@ -39,6 +39,7 @@ pub struct Particle {
 /// time and spawn layer are not in the file.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default = "FoodConfig::none", deny_unknown_fields)]
+#[non_exhaustive]
 pub struct FoodConfig {
     /// Particles at the start; eaten ones are replaced up to this many.
     pub count: usize,
@@ -80,6 +81,16 @@ impl Default for FoodConfig {
 }
 
 impl FoodConfig {
+    /// `count` particles with the default drift, sinking and respawn.
+    pub fn count(count: usize) -> Self {
+        FoodConfig { count, ..FoodConfig::default() }
+    }
+
+    /// `count` particles that neither sink nor respawn: a fixed meal where it is put.
+    pub fn fixed(count: usize) -> Self {
+        FoodConfig { count, respawn_per_minute: 0.0, sink_speed: 0.0, ..FoodConfig::default() }
+    }
+
     /// No food and no respawning, particles sinking at 1 cm/s: what a scene without a
     /// `[food]` table has, and the default of each key a `[food]` table leaves out.
     pub fn none() -> Self {

@@ -17,6 +17,7 @@ pub const PLANT_NODES: usize = STEM_NODES;
 
 /// What a scene says about a plant.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct PlantConfig {
     /// Anchor on the seabed, metres.
     pub anchor: DVec3,
@@ -32,6 +33,14 @@ pub struct PlantConfig {
     pub buoyancy: f64,
     /// Linear drag coefficient of each node against the water, N·s/m per kg.
     pub drag: f64,
+}
+
+impl PlantConfig {
+    /// A plant anchored at `anchor` (metres, on the seabed), `height` metres tall, with the
+    /// default blades, stiffness, buoyancy and drag.
+    pub fn at(anchor: DVec3, height: f64) -> Self {
+        PlantConfig { anchor, height, ..PlantConfig::default() }
+    }
 }
 
 impl Default for PlantConfig {

@@ -86,6 +86,7 @@ impl Region {
 /// The bounded water volume: x in [0, size.x], y in [0, size.y], seabed up to the surface at
 /// z = size.z.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct Tank {
     /// Extent, metres.
     pub size: DVec3,
@@ -102,6 +103,11 @@ impl Default for Tank {
 }
 
 impl Tank {
+    /// A tank of extent `size` (metres) with a flat seabed and the default friction.
+    pub fn sized(size: DVec3) -> Self {
+        Tank { size, ..Tank::default() }
+    }
+
     /// Height of the seabed under (x, y), metres, and its upward normal.
     pub fn seabed_at(&self, x: f64, y: f64) -> (f64, DVec3) {
         let Some((nx, ny)) = self.seabed.grid() else { return (0.0, DVec3::Z) };
