@@ -259,4 +259,15 @@ impl Species {
     pub fn with_length(&self, length: f64) -> Self {
         Self { body: BodyModel::new(self.body.params.clone(), length, self.body.integrator), ..self.clone() }
     }
+
+    /// How far a fish of this species sees in water of `visibility` metres, metres: its vision
+    /// radius in body lengths, capped by the water (§3).
+    pub fn sight(&self, visibility: f64) -> f64 {
+        (self.traits.vision_radius_bl * self.body.length).min(visibility)
+    }
+}
+
+/// The longest body length among `species`, metres (0 for none).
+pub fn max_body_length(species: &[Species]) -> f64 {
+    species.iter().map(|s| s.body.length).fold(0.0, f64::max)
 }

@@ -33,7 +33,7 @@ fn habits_json(h: &FishHabits) -> Value {
 fn view_json(world: &World, species: usize) -> Value {
     let sp = &world.species()[species];
     json!({
-        "range": (sp.traits.vision_radius_bl * sp.body.length).min(world.model().visibility),
+        "range": sp.sight(world.model().visibility),
         "angle_deg": 2.0 * VIEW_HALF_ANGLE_DEG,
     })
 }

@@ -380,7 +380,7 @@ pub fn behave_stage(
         .zip(motors.par_iter_mut())
         .zip(minds.par_iter_mut())
         .enumerate()
-        .filter(|(_, ((f, _), st))| f.alive && st.enabled && f.control == crate::fish::Control::Controllers)
+        .filter(|(_, ((f, _), st))| f.alive && st.enabled)
         .for_each(|(i, ((f, motor), st))| {
             let sp = &species[f.species];
             let body = &bodies[i];

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use super::{think, Intention, MindState, SelfView, Surroundings};
 use crate::body::topology::SNOUT;
 use crate::body::{frame::com_velocity, BodyFrame, BodyState};
-use crate::fish::{Control, Fish};
+use crate::fish::Fish;
 use crate::senses::Senses;
 use crate::species::Species;
 use crate::world::water::Tank;
@@ -23,8 +23,8 @@ pub struct IntentionChange {
     pub to: Intention,
 }
 
-/// Runs the mind of every live fish whose mind drives it (enabled, and not under the
-/// caller's direct control); returns the intention changes in slot order.
+/// Runs the mind of every live fish whose mind drives it ([`MindState::enabled`]: a fish the
+/// caller commands has it off); returns the intention changes in slot order.
 pub fn think_stage(
     minds: &mut [MindState],
     fish: &[Fish],
@@ -38,7 +38,7 @@ pub fn think_stage(
     let before: Vec<Intention> = minds.iter().map(|m| m.intention).collect();
     minds.par_iter_mut().enumerate().for_each(|(i, st)| {
         let f = &fish[i];
-        if !f.alive || !st.enabled || f.control != Control::Controllers {
+        if !f.alive || !st.enabled {
             return;
         }
         let sp = &species[f.species];

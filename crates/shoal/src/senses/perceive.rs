@@ -101,20 +101,10 @@ pub struct Surroundings<'a> {
     pub light: &'a LightField,
 }
 
-impl Surroundings<'_> {
-    fn max_body_length(&self) -> f64 {
-        self.species.iter().map(|s| s.body.length).fold(0.0, f64::max)
-    }
-}
-
 /// The perceive stage: rebuilds `index` and fills each live fish's `senses` (by slot).
 pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut [Senses]) {
     let coms: Vec<DVec3> = w.fish.iter().map(|f| f.last_com).collect();
-    let max_r = w
-        .species
-        .iter()
-        .map(|s| (s.traits.vision_radius_bl * s.body.length).min(w.visibility))
-        .fold(0.5, f64::max);
+    let max_r = w.species.iter().map(|s| s.sight(w.visibility)).fold(0.5, f64::max);
     index.fish = SpatialGrid::build(&coms, DVec3::ZERO, w.size, max_r);
     let food_pts: Vec<DVec3> = w.food.particles.iter().map(|p| p.pos).collect();
     index.food = SpatialGrid::build(&food_pts, DVec3::ZERO, w.size, max_r);
@@ -131,7 +121,7 @@ pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut [Senses]) {
     let sorted = &sorted;
     let (food_grid, rock_index) = (&index.food, &index.rocks);
     let depth = w.size.z;
-    let max_bl = w.max_body_length();
+    let max_bl = crate::species::max_body_length(w.species);
     let scratch = || (Vec::new(), Vec::new(), Vec::new());
     // Each fish's senses are taken out, filled and put back, keeping their allocations.
     let order: Vec<usize> = grid.slot_order().iter().map(|&i| i as usize).collect();
@@ -144,11 +134,7 @@ pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut [Senses]) {
             let me = &sorted[my_slot];
             let sp = &w.species[me.species];
             let bl = sp.body.length;
-            let eye = Eye {
-                pos: me.samples[0],
-                forward: me.forward,
-                radius: (sp.traits.vision_radius_bl * bl).min(w.visibility),
-            };
+            let eye = Eye { pos: me.samples[0], forward: me.forward, radius: sp.sight(w.visibility) };
             // Only the rocks whose footprint reaches within sight can hide, shade or be seen.
             rock_ids.clear();
             rock_index.near(eye.pos.x, eye.pos.y, eye.radius, rock_ids);

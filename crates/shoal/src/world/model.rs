@@ -95,13 +95,6 @@ impl WorldModel {
 
     /// The longest body length of any species, metres.
     pub fn max_body_length(&self) -> f64 {
-        self.species.iter().map(|s| s.body.length).fold(0.0, f64::max)
-    }
-
-    /// Each species' sight radius, metres: its vision radius in body lengths capped by the
-    /// water's visibility.
-    pub fn sight(&self, species: usize) -> f64 {
-        let s = &self.species[species];
-        (s.traits.vision_radius_bl * s.body.length).min(self.visibility)
+        crate::species::max_body_length(&self.species)
     }
 }
