@@ -9,13 +9,12 @@ use std::time::Instant;
 
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressStyle};
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use shoal::record::capture;
-use shoal::record::{
-    RecordingReader, RecordingWriter, SchoolingSpecies, Summary, SummaryBuilder, TrajectoryHasher,
-};
+use shoal::record::run::{schooling, Run, Snapshot};
+use shoal::record::{RecordingReader, RecordingWriter, Summary, SummaryBuilder, TrajectoryHasher};
 use shoal::scene::{self, Scene};
-use shoal::world::{World, WorldEvent, WorldState};
+use shoal::world::World;
 
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
@@ -89,34 +88,7 @@ pub struct MetricsArgs {
     json: bool,
 }
 
-/// The run summary (issue fields first; these names are read by other tools).
-#[derive(Debug, Serialize, Deserialize)]
-pub struct RunSummary {
-    pub steps: u64,
-    pub fish: usize,
-    pub seed: u64,
-    #[serde(flatten)]
-    pub summary: Summary,
-    pub trajectory_hash: String,
-    /// True if the run was stopped early (Ctrl-C).
-    pub interrupted: bool,
-}
-
-/// A snapshot: the scene and everything that changed, plus the hash so far.
-#[derive(Debug, Serialize, Deserialize)]
-struct Snapshot {
-    format: String,
-    version: u32,
-    scene: String,
-    seed: u64,
-    hash_state: u64,
-    state: WorldState,
-}
-
-const SNAPSHOT_FORMAT: &str = "shoal-snapshot";
-/// The snapshot layout's version: 2 since the world's state holds its fishes' bodies, motors,
-/// fins and forces as arrays by slot (version 1 kept them per fish, with the fields in it).
-const SNAPSHOT_VERSION: u32 = 2;
+use shoal::record::RunSummary;
 
 fn load_scene(path: Option<&Path>) -> anyhow::Result<Scene> {
     match path {
@@ -139,41 +111,6 @@ impl std::fmt::Display for Invalid {
 }
 
 impl std::error::Error for Invalid {}
-
-fn schooling(scene: &Scene, world: &World) -> Vec<SchoolingSpecies> {
-    world
-        .species()
-        .iter()
-        .enumerate()
-        .filter(|(_, sp)| {
-            scene
-                .species
-                .iter()
-                .chain(scene::species::builtin_species().iter())
-                .find(|d| d.name == sp.name)
-                .is_some_and(|d| d.habits.schools)
-        })
-        .map(|(i, sp)| SchoolingSpecies { species: i as u16, body_length: sp.body.length })
-        .collect()
-}
-
-/// Feeds one step into the trajectory hash: the step number, every live fish's nodes, then
-/// every plant node and live food particle, all as exact f64 bits (`docs/recording.md`).
-fn hash_step(h: &mut TrajectoryHasher, world: &World) {
-    h.begin_step(world.steps());
-    for f in world.fishes() {
-        for p in f.nodes() {
-            h.add_position(p.to_array());
-        }
-    }
-    let state = world.state();
-    for p in state.plants.iter().flat_map(|p| p.x.iter()) {
-        h.add_position(p.to_array());
-    }
-    for p in state.food.particles.iter().filter(|p| p.alive) {
-        h.add_position(p.pos.to_array());
-    }
-}
 
 fn progress(total: u64, quiet: bool) -> ProgressBar {
     if quiet || !std::io::stderr().is_terminal() {
@@ -198,12 +135,8 @@ fn stop_flag() -> Arc<AtomicBool> {
 }
 
 struct Loop<'a> {
-    world: World,
-    hasher: TrajectoryHasher,
-    summary: SummaryBuilder,
+    run: Run,
     writer: Option<RecordingWriter<std::io::BufWriter<std::fs::File>>>,
-    record_every: u64,
-    pending: Vec<WorldEvent>,
     snapshot: Option<(u64, &'a Path, String)>,
 }
 
@@ -219,25 +152,19 @@ impl Loop<'_> {
                 interrupted = true;
                 break;
             }
-            pool.install(|| self.world.step());
-            hash_step(&mut self.hasher, &self.world);
-            self.pending.extend_from_slice(self.world.events());
-            if (k + 1) % self.record_every == 0 || k + 1 == steps {
-                let frame = capture::frame(&self.world, &self.pending);
-                self.pending.clear();
-                self.summary.add_frame(&shoal::record::as_recorded(&frame));
-                if let Some(w) = self.writer.as_mut() {
-                    w.write_frame(&frame)?;
-                }
+            let frame = pool.install(|| self.run.step(k + 1 == steps));
+            if let (Some(frame), Some(w)) = (frame, self.writer.as_mut()) {
+                w.write_frame(&frame)?;
             }
+            let world = &self.run.world;
             if let Some((at, path, scene)) = &self.snapshot {
-                if self.world.steps() == *at {
-                    write_snapshot(path, scene, &self.world, self.hasher.finish())?;
+                if world.steps() == *at {
+                    write_snapshot(path, scene, world, self.run.hash_state())?;
                 }
             }
             if k % 16 == 0 {
                 pb.set_position(k + 1);
-                pb.set_message(format!("t = {:.1} s", self.world.time()));
+                pb.set_message(format!("t = {:.1} s", world.time()));
             }
         }
         pb.finish_and_clear();
@@ -249,8 +176,8 @@ impl Loop<'_> {
             eprintln!(
                 "{} {} steps ({:.1} s simulated) in {:.1} s{}",
                 if interrupted { "stopped after" } else { "ran" },
-                self.world.steps(),
-                self.world.time(),
+                self.run.world.steps(),
+                self.run.world.time(),
                 secs,
                 if interrupted { " (interrupted; the recording is complete up to here)" } else { "" }
             );
@@ -260,15 +187,7 @@ impl Loop<'_> {
 }
 
 fn write_snapshot(path: &Path, scene: &str, world: &World, hash_state: u64) -> anyhow::Result<()> {
-    let snap = Snapshot {
-        format: SNAPSHOT_FORMAT.into(),
-        version: SNAPSHOT_VERSION,
-        scene: scene.to_string(),
-        seed: world.seed(),
-        hash_state,
-        state: world.snapshot(),
-    };
-    let text = serde_json::to_string(&snap)?;
+    let text = serde_json::to_string(&Snapshot::of(scene.to_string(), world, hash_state))?;
     std::fs::write(path, text).with_context(|| format!("writing snapshot {}", path.display()))
 }
 
@@ -308,70 +227,27 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         ),
         None => None,
     };
-    let schooling = schooling(&scene, &world);
-    let fish = world.state().fish.len();
     let mut lp = Loop {
-        world,
-        hasher: TrajectoryHasher::new(),
-        summary: SummaryBuilder::new(&schooling),
+        run: Run::new(&scene, world, a.record_every),
         writer,
-        record_every: a.record_every,
-        pending: Vec::new(),
         snapshot: a.snapshot_at.zip(a.snapshot.as_deref()).map(|(n, p)| (n, p, scene_text.clone())),
     };
     let interrupted = lp.run(steps, a.threads, a.quiet)?;
-    let s = RunSummary {
-        steps: lp.world.steps(),
-        fish,
-        seed: scene.seed,
-        summary: lp.summary.finish(),
-        trajectory_hash: lp.hasher.hex(),
-        interrupted,
-    };
+    let s = lp.run.summary(interrupted);
     write_summary(a.summary_json.as_deref(), &s)
 }
 
 pub fn resume(a: ResumeArgs) -> anyhow::Result<()> {
     let text =
         std::fs::read_to_string(&a.snapshot).with_context(|| format!("reading {}", a.snapshot.display()))?;
-    let not_snapshot =
-        |e: serde_json::Error| Invalid(format!("{}: not a Shoal snapshot: {e}", a.snapshot.display()));
-    let value: serde_json::Value = serde_json::from_str(&text).map_err(not_snapshot)?;
-    // The format and version first, so that a snapshot of another version says so rather
-    // than failing on a field this version lacks.
-    let (format, version) = (value["format"].as_str().unwrap_or(""), value["version"].as_u64().unwrap_or(0));
-    if format != SNAPSHOT_FORMAT || version != u64::from(SNAPSHOT_VERSION) {
-        return Err(Invalid(format!(
-            "{}: unsupported snapshot {format} v{version} (this build reads v{SNAPSHOT_VERSION})",
-            a.snapshot.display(),
-        ))
-        .into());
-    }
-    let snap: Snapshot = serde_json::from_value(value).map_err(not_snapshot)?;
-    let scene = scene::parse(&snap.scene, &format!("{} (scene)", a.snapshot.display()))
-        .map_err(|e| Invalid(e.to_string()))?;
-    let mut world = scene::build_world(&scene);
-    world.restore(snap.state).map_err(|e| Invalid(format!("{}: {e}", a.snapshot.display())))?;
-    let schooling = schooling(&scene, &world);
-    let fish = world.state().fish.len();
-    let mut lp = Loop {
-        world,
-        hasher: TrajectoryHasher::from_state(snap.hash_state),
-        summary: SummaryBuilder::new(&schooling),
-        writer: None,
-        record_every: 1,
-        pending: Vec::new(),
-        snapshot: None,
-    };
+    let at = |e: String| Invalid(format!("{}: {e}", a.snapshot.display()));
+    let snap = Snapshot::from_json(&text).map_err(at)?;
+    let hash_state = snap.hash_state;
+    let (scene, world) = snap.world().map_err(at)?;
+    let run = Run::resume(&scene, world, 1, TrajectoryHasher::from_state(hash_state));
+    let mut lp = Loop { run, writer: None, snapshot: None };
     let interrupted = lp.run(a.steps, a.threads, a.quiet)?;
-    let s = RunSummary {
-        steps: lp.world.steps(),
-        fish,
-        seed: snap.seed,
-        summary: lp.summary.finish(),
-        trajectory_hash: lp.hasher.hex(),
-        interrupted,
-    };
+    let s = lp.run.summary(interrupted);
     write_summary(a.summary_json.as_deref(), &s)
 }
 

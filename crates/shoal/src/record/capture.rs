@@ -96,25 +96,25 @@ pub fn frame(world: &World, events: &[WorldEvent]) -> Frame {
         hook: f32x3(h.pos),
         hooked_fish: h.hooked.map(|f| f.index),
     });
-    let events = events
-        .iter()
-        .map(|e| match *e {
-            WorldEvent::FoodEaten { fish, food } => Event::FoodEaten { fish: fish.index, food: food.index },
-            WorldEvent::Hooked { fish } => Event::Hooked { fish: fish.index },
-            WorldEvent::PreyEaten { predator, prey } => {
-                Event::PreyEaten { predator: predator.index, prey: prey.index }
-            }
-            WorldEvent::IntentionChanged { fish, from, to } => {
-                Event::IntentionChanged { fish: fish.index, from, to }
-            }
-            WorldEvent::CourtshipStage { fish, stage } => Event::CourtshipStage { fish: fish.index, stage },
-            WorldEvent::Mated { male, female } => Event::Mated { male: male.index, female: female.index },
-            WorldEvent::NonFiniteReset { fish } => Event::NonfiniteReset { fish: fish.index },
-            WorldEvent::ObstaclePenetration { fish } => Event::ObstaclePenetration { fish: fish.index },
-            WorldEvent::FishInterpenetration { a, b } => {
-                Event::FishInterpenetration { a: a.index, b: b.index }
-            }
-        })
-        .collect();
+    let events = events.iter().map(|e| event(*e)).collect();
     Frame { step: world.steps(), time: world.time(), fishes, plants, food, hook, events }
+}
+
+/// A world event as a recording names it (fishes by slot).
+pub fn event(e: WorldEvent) -> Event {
+    match e {
+        WorldEvent::FoodEaten { fish, food } => Event::FoodEaten { fish: fish.index, food: food.index },
+        WorldEvent::Hooked { fish } => Event::Hooked { fish: fish.index },
+        WorldEvent::PreyEaten { predator, prey } => {
+            Event::PreyEaten { predator: predator.index, prey: prey.index }
+        }
+        WorldEvent::IntentionChanged { fish, from, to } => {
+            Event::IntentionChanged { fish: fish.index, from, to }
+        }
+        WorldEvent::CourtshipStage { fish, stage } => Event::CourtshipStage { fish: fish.index, stage },
+        WorldEvent::Mated { male, female } => Event::Mated { male: male.index, female: female.index },
+        WorldEvent::NonFiniteReset { fish } => Event::NonfiniteReset { fish: fish.index },
+        WorldEvent::ObstaclePenetration { fish } => Event::ObstaclePenetration { fish: fish.index },
+        WorldEvent::FishInterpenetration { a, b } => Event::FishInterpenetration { a: a.index, b: b.index },
+    }
 }

@@ -20,6 +20,7 @@ mod hash;
 mod info;
 mod metrics;
 mod reader;
+pub mod run;
 mod writer;
 
 use serde::{Deserialize, Serialize};
@@ -33,6 +34,7 @@ pub use metrics::{
     SchoolStats, SchoolingSpecies, Summary, SummaryBuilder,
 };
 pub use reader::{read_all, FrameEntry, FrameIndex, Frames, ReadSummary, Recording, RecordingReader};
+pub use run::RunSummary;
 pub use writer::RecordingWriter;
 
 /// The first eight bytes of every `.shoal` file. The leading non-ASCII byte and the CR LF
@@ -290,6 +292,40 @@ pub enum Event {
         /// The other fish's id.
         b: u32,
     },
+}
+
+impl Event {
+    /// The event's name in snake case, as scripts and the Python package name it
+    /// (`prey_eaten`, `intention_changed`, …).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Event::FoodEaten { .. } => "food_eaten",
+            Event::PreyEaten { .. } => "prey_eaten",
+            Event::Hooked { .. } => "hooked",
+            Event::IntentionChanged { .. } => "intention_changed",
+            Event::CourtshipStage { .. } => "courtship_stage",
+            Event::Mated { .. } => "mated",
+            Event::NonfiniteReset { .. } => "nonfinite_reset",
+            Event::ObstaclePenetration { .. } => "obstacle_penetration",
+            Event::FishInterpenetration { .. } => "fish_interpenetration",
+        }
+    }
+
+    /// The fish the event is about (the predator, the male, the first of two) and the other
+    /// party where there is one: a fish id, or a food particle's id for `food_eaten`.
+    pub fn parties(&self) -> (u32, Option<u32>) {
+        match *self {
+            Event::FoodEaten { fish, food } => (fish, Some(food)),
+            Event::PreyEaten { predator, prey } => (predator, Some(prey)),
+            Event::Mated { male, female } => (male, Some(female)),
+            Event::FishInterpenetration { a, b } => (a, Some(b)),
+            Event::Hooked { fish }
+            | Event::IntentionChanged { fish, .. }
+            | Event::CourtshipStage { fish, .. }
+            | Event::NonfiniteReset { fish }
+            | Event::ObstaclePenetration { fish } => (fish, None),
+        }
+    }
 }
 
 /// `frame` as a recording holds it: encoded and decoded again, so its fish and plant nodes
