@@ -10,7 +10,11 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 VIEWER_SRC := $(shell find viewer/src viewer/index.html viewer/vite.config.ts viewer/tsconfig.json viewer/package.json -type f 2>/dev/null)
 
-.PHONY: run test build page lint doc unit viewer-test e2e system-deps soak bench calibrate clean
+# The Python package's tests run in a virtual environment of their own.
+PYTHON ?= python3
+VENV ?= .venv
+
+.PHONY: run test build page lint doc unit python viewer-test e2e system-deps soak bench bench-python calibrate clean
 
 ## Build the page and the binary, then serve the built-in scene to a browser (the URL is
 ## printed; PORT=0 picks a free port).
@@ -35,8 +39,9 @@ page: viewer/dist/index.html
 
 ## Everything CI runs: the system packages the browser test needs, the page and its unit
 ## tests, formatting, lints, the API docs (no broken links), all Rust tests (optimized; see
-## [profile.test]; they include the layer check and the doc examples), the browser test.
-test: system-deps page viewer-test lint doc unit e2e
+## [profile.test]; they include the layer check and the doc examples), the Python package's
+## tests, the browser test.
+test: system-deps page viewer-test lint doc unit python e2e
 
 ## Chromium and ffmpeg from the distribution, when missing (apt's lists are refreshed only
 ## if the install fails without).
@@ -58,7 +63,17 @@ doc:
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps -p shoal
 
 unit:
-	$(CARGO) test --workspace
+	$(CARGO) test --workspace --exclude shoal-py
+
+## The Python package: built with maturin into $(VENV) (`pip install ./python`, with the
+## extras its tests use: Ray among them), then pytest. Its tests compare with the binary.
+$(VENV)/bin/python:
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install --quiet --upgrade pip
+
+python: $(VENV)/bin/python build
+	$(VENV)/bin/pip install --quiet "./python[test,ray]"
+	$(VENV)/bin/pytest -q python/tests
 
 viewer-test: viewer/node_modules/.package-lock.json
 	cd viewer && $(NPM) test
@@ -71,7 +86,7 @@ e2e: page build
 
 ## Long soaks, kept out of `make test`.
 soak:
-	$(CARGO) test --workspace -- --ignored
+	$(CARGO) test --workspace --exclude shoal-py -- --ignored
 
 ## Throughput figures (see benches/results/).
 bench: build
@@ -81,9 +96,15 @@ bench: build
 	./target/release/shoal bench --physics-only --fish 1000 --steps 1000 --threads 2 --json
 	$(CARGO) bench -p shoal --bench body_step
 
+## Python against the command line, and the swimming environments against Gymnasium's
+## MuJoCo Swimmer-v5 (installs gymnasium[mujoco] into $(VENV)); see benches/results/.
+bench-python: $(VENV)/bin/python build
+	$(VENV)/bin/pip install --quiet "./python" "gymnasium[mujoco]"
+	$(VENV)/bin/python python/benches/speed.py
+
 calibrate: build
 	./target/release/shoal calibrate
 
 clean:
 	$(CARGO) clean
-	rm -rf viewer/dist test-artifacts
+	rm -rf viewer/dist test-artifacts $(VENV)

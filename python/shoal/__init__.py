@@ -22,6 +22,7 @@ Errors: :class:`ShoalError`, and its subclasses :class:`SceneError` (with ``diag
 from shoal._shoal import (
     BEHAVIORS,
     INTENTIONS,
+    MUSCLE_TABLE,
     MUSCLES,
     NODES,
     VERSION,
@@ -42,6 +43,7 @@ __version__ = VERSION
 __all__ = [
     "BEHAVIORS",
     "INTENTIONS",
+    "MUSCLE_TABLE",
     "MUSCLES",
     "NODES",
     "RecordingError",

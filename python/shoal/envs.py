@@ -165,7 +165,7 @@ class SwimEnv(gym.Env):
     metadata = {"render_modes": []}
     _task = "forward"
 
-    def __init__(self, frame_skip: int = 4, energy_cost: float = 0.1, species: str = "prey") -> None:
+    def __init__(self, frame_skip: int = 4, energy_cost: float = 0.01, species: str = "prey") -> None:
         self._fish = _Fishes(
             1, task=self._task, frame_skip=frame_skip, energy_cost=energy_cost, species=species, threads=1
         )
@@ -210,7 +210,7 @@ class SwimVectorEnv(VectorEnv):
         self,
         num_envs: int = 8,
         frame_skip: int = 4,
-        energy_cost: float = 0.1,
+        energy_cost: float = 0.01,
         species: str = "prey",
         max_episode_steps: int = 300,
         threads: int = 1,

@@ -229,7 +229,7 @@ impl PyWorld {
                 events.extend(world.events().iter().map(|e| (t, n, capture::event(*e))));
                 if let Some(r) = recorder.as_mut() {
                     r.pending.extend_from_slice(world.events());
-                    if n % r.every == 0 {
+                    if n.is_multiple_of(r.every) {
                         let frame = capture::frame(world, &r.pending);
                         r.pending.clear();
                         r.writer.write_frame(&frame)?;
@@ -684,6 +684,17 @@ impl PyWorld {
         let text = std::str::from_utf8(data)
             .map_err(|e| ShoalError::new_err(format!("not a Shoal snapshot: {e}")))?;
         let snap = Snapshot::from_json(text).map_err(ShoalError::new_err)?;
+        // The state alone could fit another scene of the same species; the scene it came
+        // from (its seed aside: the state carries its own) must be this world's.
+        let mut theirs = scene::parse(&snap.scene, "(the snapshot's scene)")
+            .map_err(|e| ShoalError::new_err(e.to_string()))?;
+        theirs.seed = self.scene.seed;
+        if theirs.to_toml().ok() != self.scene.to_toml().ok() {
+            return Err(ShoalError::new_err(format!(
+                "the snapshot does not fit this world: it is of scene {:?}, this world of scene {:?} (or of another version of it)",
+                theirs.name, self.scene.name
+            )));
+        }
         self.world.restore(snap.state).map_err(world_error)?;
         self.events.clear();
         Ok(())
@@ -888,6 +899,12 @@ fn _shoal(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RecordingError", py.get_type::<RecordingError>())?;
     m.add("NODES", NODES)?;
     m.add("MUSCLES", MUSCLES)?;
+    // The muscles in index order (`set_muscles`): gap g joins ring g to ring g + 1; four
+    // lengthwise springs a gap, at the rings' corners 0–3 (0 and 3 on the left).
+    let table: Vec<(usize, &str)> = (0..MUSCLES)
+        .map(|i| (i / 4 + 1, if shoal::body::topology::is_left_corner(i % 4) { "left" } else { "right" }))
+        .collect();
+    m.add("MUSCLE_TABLE", table)?;
     m.add("INTENTIONS", shoal::mind::INTENTION_CODES.to_vec())?;
     m.add("BEHAVIORS", shoal::behavior::BEHAVIOR_CODES.to_vec())?;
     m.add("VERSION", env!("CARGO_PKG_VERSION"))?;

@@ -105,7 +105,7 @@ impl Run {
         self.world.step();
         hash_step(&mut self.hasher, &self.world);
         self.pending.extend_from_slice(self.world.events());
-        if !(self.world.steps() % self.record_every == 0 || last) {
+        if !(self.world.steps().is_multiple_of(self.record_every) || last) {
             return None;
         }
         let frame = capture::frame(&self.world, &self.pending);
