@@ -95,7 +95,7 @@ class _Fishes:
         yaw = rng.uniform(-math.pi, math.pi) if self.task == "target" else 0.0
         heading = [math.cos(yaw), math.sin(yaw), 0.0]
         self.ids[i] = self.world.add_fish(self.species, [0.0, 0.0, 0.0], heading)
-        com = self.world.com[self.ids[i]]
+        com = self.world.bodies([self.ids[i]])[2][0]
         if self.task == "forward":
             self.target[i] = com + np.asarray(heading) * _FAR * self.bl
         else:
@@ -114,31 +114,13 @@ class _Fishes:
             raise ValueError("actions must be finite (got NaN or infinity)")
         a = np.clip(a, -1.0, 1.0)
         c = (a[:, :MUSCLES] + 1.0) * 0.5
-        ids = [self.ids[i] for i in which]
-        self.world.set_muscles_many(ids, c)
         fins = math.pi / 2 + a[:, MUSCLES:] * (math.pi / 4)
-        for fid, (left, right) in zip(ids, fins):
-            self.world.set_fins(fid, float(left), float(right))
+        self.world.set_controls([self.ids[i] for i in which], c, fins)
         return c
 
     def observe(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Observations (n, 145), new distances to the targets (BL), and finiteness (n,)."""
-        w = self.world
-        ids = self.ids
-        nodes, vel = w.nodes[ids], w.velocities[ids]
-        com, vcom, axes = w.com[ids], w.com_velocity[ids], w.axes[ids]
-        bl = self.bl
-        rel = np.einsum("nij,nkj->nki", axes, nodes - com[:, None, :]) / bl
-        rvel = np.einsum("nij,nkj->nki", axes, vel - vcom[:, None, :]) / bl
-        v = np.einsum("nij,nj->ni", axes, vcom) / bl
-        to = self.target - com
-        dist = np.linalg.norm(to, axis=1) / bl
-        direction = np.einsum("nij,nj->ni", axes, to) / np.maximum(dist * bl, 1e-12)[:, None]
-        obs = np.concatenate(
-            [rel.reshape(self.n, -1), rvel.reshape(self.n, -1), v, direction, dist[:, None]], axis=1
-        )
-        ok = np.all(np.isfinite(obs), axis=1)
-        obs = np.where(ok[:, None], obs, 0.0).astype(np.float32)
+        obs, dist, ok = self.world.swim_observations(self.ids, self.target)
         return obs, np.where(ok, dist, self.dist), ok
 
     def rewards(self, dist: np.ndarray, ok: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -175,6 +157,11 @@ class SwimEnv(gym.Env):
     def world(self) -> World:
         """The world the fish swims in (read its state; do not step it)."""
         return self._fish.world
+
+    @property
+    def dt(self) -> float:
+        """Simulated seconds of one environment step (``frame_skip`` steps of the world)."""
+        return self._fish.dt
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
@@ -238,6 +225,11 @@ class SwimVectorEnv(VectorEnv):
     def world(self) -> World:
         """The world the fishes swim in (read its state; do not step it)."""
         return self._fish.world
+
+    @property
+    def dt(self) -> float:
+        """Simulated seconds of one environment step (``frame_skip`` steps of the world)."""
+        return self._fish.dt
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
         if seed is None:

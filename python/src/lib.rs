@@ -44,6 +44,27 @@ create_exception!(
     "A recording that cannot be written or read; the message says where it broke (byte offset, frame)."
 );
 
+thread_local! {
+    /// A pool of one thread that is the calling thread itself: `install` on it runs inline,
+    /// where a separate pool's worker would have to be woken for every call (tens of
+    /// microseconds: the whole cost of `step(1)` on a small world). Built per thread, as a
+    /// thread can belong to one such pool.
+    static INLINE: Option<rayon::ThreadPool> =
+        rayon::ThreadPoolBuilder::new().num_threads(1).use_current_thread().build().ok();
+}
+
+/// Runs `f` on `pool` (of `threads` threads), inline on the calling thread when one thread.
+fn install<R: Send>(pool: &rayon::ThreadPool, threads: usize, f: impl FnOnce() -> R + Send) -> R {
+    if threads == 1 {
+        INLINE.with(|inline| match inline {
+            Some(p) => p.install(f),
+            None => pool.install(f),
+        })
+    } else {
+        pool.install(f)
+    }
+}
+
 /// Steps taken between two checks for Ctrl-C (and GIL re-acquisitions) in `World.step(n)`.
 const SIGNAL_CHUNK: u64 = 64;
 
@@ -221,8 +242,8 @@ impl PyWorld {
     }
 
     fn advance(&mut self, steps: u64) -> Result<(), RecordError> {
-        let PyWorld { world, pool, events, recorder, .. } = self;
-        pool.install(|| {
+        let PyWorld { world, pool, events, recorder, threads, .. } = self;
+        install(pool, *threads, || {
             for _ in 0..steps {
                 world.step();
                 let (t, n) = (world.time(), world.steps());
@@ -439,6 +460,123 @@ impl PyWorld {
         Array1::from_vec(a).into_pyarray(py).into_any()
     }
 
+    /// The bodies of `fish` (ids; every slot when None) in one pass: a tuple of nodes
+    /// (k, 23, 3), node velocities (k, 23, 3), centres of mass (k, 3), their velocities
+    /// (k, 3) and the body frames' axes (k, 3, 3), as the properties of those names give
+    /// them. For loops that read the state every step (the swimming environments).
+    #[pyo3(signature = (fish=None))]
+    #[allow(clippy::type_complexity)]
+    fn bodies<'py>(
+        &self,
+        py: Python<'py>,
+        fish: Option<Vec<i64>>,
+    ) -> PyResult<(
+        Bound<'py, PyAny>,
+        Bound<'py, PyAny>,
+        Bound<'py, PyAny>,
+        Bound<'py, PyAny>,
+        Bound<'py, PyAny>,
+    )> {
+        let st = self.world.state();
+        let slots: Vec<usize> = match fish {
+            None => (0..st.fish.len()).collect(),
+            Some(ids) => ids
+                .iter()
+                .map(|&f| {
+                    usize::try_from(f).ok().filter(|&i| i < st.fish.len()).ok_or_else(|| {
+                        PyValueError::new_err(format!(
+                            "fish {f} is not a slot of this world (0..{})",
+                            st.fish.len()
+                        ))
+                    })
+                })
+                .collect::<PyResult<_>>()?,
+        };
+        let k = slots.len();
+        let (mut x, mut v) = (Vec::with_capacity(k * NODES * 3), Vec::with_capacity(k * NODES * 3));
+        let (mut c, mut cv, mut ax) =
+            (Vec::with_capacity(k * 3), Vec::with_capacity(k * 3), Vec::with_capacity(k * 9));
+        for &i in &slots {
+            let (b, model) = (&st.bodies[i], &self.world.species()[st.fish[i].species].body);
+            x.extend(b.x.iter().flat_map(|p| p.to_array()));
+            v.extend(b.v.iter().flat_map(|p| p.to_array()));
+            let f = BodyFrame::of(model, b);
+            c.extend(f.com.to_array());
+            cv.extend(com_velocity(model, b).to_array());
+            for a in [f.forward, f.left, f.up] {
+                ax.extend(a.to_array());
+            }
+        }
+        let shape3 = |d: Vec<f64>| Array3::from_shape_vec((k, NODES, 3), d).expect("23 × 3 a fish");
+        let shape2 = |d: Vec<f64>| Array2::from_shape_vec((k, 3), d).expect("3 a fish");
+        Ok((
+            shape3(x).into_pyarray(py).into_any(),
+            shape3(v).into_pyarray(py).into_any(),
+            shape2(c).into_pyarray(py).into_any(),
+            shape2(cv).into_pyarray(py).into_any(),
+            Array3::from_shape_vec((k, 3, 3), ax).expect("9 a fish").into_pyarray(py).into_any(),
+        ))
+    }
+
+    /// The swimming environments' observations of `fish` (ids) swimming to `targets` (k, 3)
+    /// metres: float32 (k, 145) rows of, in each fish's body frame (forward, left, up) and in
+    /// body lengths, its 23 node positions relative to its centre of mass (69 values, node by
+    /// node), its node velocities relative to the centre of mass's (69), the centre of
+    /// mass's velocity (3), the unit direction to the target (3) and the distance to it (1);
+    /// with the distances (k,) and whether each row is finite (k,) (a row that is not is
+    /// zeros). See `shoal.envs`.
+    #[allow(clippy::type_complexity)]
+    fn swim_observations<'py>(
+        &self,
+        py: Python<'py>,
+        fish: Vec<i64>,
+        targets: PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        const OBS: usize = NODES * 6 + 7;
+        let k = fish.len();
+        if targets.shape() != [k, 3] {
+            return Err(PyValueError::new_err(format!(
+                "targets must have shape ({k}, 3), got {:?}",
+                targets.shape()
+            )));
+        }
+        let t = targets.as_array();
+        let st = self.world.state();
+        let mut obs = vec![0f32; k * OBS];
+        let mut dist = vec![0f64; k];
+        let mut finite = vec![false; k];
+        for (row, &f) in fish.iter().enumerate() {
+            let i = usize::try_from(f).ok().filter(|&i| i < st.fish.len()).ok_or_else(|| {
+                PyValueError::new_err(format!("fish {f} is not a slot of this world (0..{})", st.fish.len()))
+            })?;
+            let (b, model) = (&st.bodies[i], &self.world.species()[st.fish[i].species].body);
+            let fr = BodyFrame::of(model, b);
+            let vc = com_velocity(model, b);
+            let bl = model.length;
+            let local = |d: DVec3| [d.dot(fr.forward), d.dot(fr.left), d.dot(fr.up)];
+            let to = DVec3::new(t[[row, 0]], t[[row, 1]], t[[row, 2]]) - fr.com;
+            let d = to.length();
+            let mut o = Vec::with_capacity(OBS);
+            o.extend(b.x.iter().flat_map(|&p| local(p - fr.com)).map(|c| c / bl));
+            o.extend(b.v.iter().flat_map(|&v| local(v - vc)).map(|c| c / bl));
+            o.extend(local(vc).map(|c| c / bl));
+            o.extend(local(to / d.max(1e-12)));
+            o.push(d / bl);
+            if o.iter().all(|c| c.is_finite()) {
+                for (dst, src) in obs[row * OBS..(row + 1) * OBS].iter_mut().zip(&o) {
+                    *dst = *src as f32;
+                }
+                dist[row] = d / bl;
+                finite[row] = true;
+            }
+        }
+        Ok((
+            Array2::from_shape_vec((k, OBS), obs).expect("145 a fish").into_pyarray(py).into_any(),
+            Array1::from_vec(dist).into_pyarray(py).into_any(),
+            Array1::from_vec(finite).into_pyarray(py).into_any(),
+        ))
+    }
+
     /// The per-fish table, one row per slot, as a dict of equal-length numpy arrays (ready for
     /// `pandas.DataFrame`): id, generation, species (name), sex ("male"/"female"), alive,
     /// intention and behavior (names), hunger, libido, fear (in [0, 1]; 0 while the world's
@@ -572,6 +710,37 @@ impl PyWorld {
                 *v = a[[row, j]];
             }
             self.world.command(id, Command::Muscles(m)).map_err(world_error)?;
+        }
+        Ok(())
+    }
+
+    /// Sets the muscles and fin angles of several fishes at once: `fish` ids (k,),
+    /// `contractions` (k, 12) in [0, 1] and `fins` (k, 2): each fish's left and right fin
+    /// angles γ in [π/4, π] (yaw and brake 0). The same as `set_muscles` and `set_fins` for
+    /// each, in one call.
+    fn set_controls(
+        &mut self,
+        fish: Vec<i64>,
+        contractions: PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+        fins: PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+    ) -> PyResult<()> {
+        let k = fish.len();
+        if fins.shape() != [k, 2] {
+            return Err(PyValueError::new_err(format!(
+                "fins must have shape ({k}, 2), got {:?}",
+                fins.shape()
+            )));
+        }
+        let (lo, hi) = (std::f64::consts::FRAC_PI_4, std::f64::consts::PI);
+        let f = fins.as_array();
+        if let Some(x) = f.iter().find(|x| !(lo..=hi).contains(*x)) {
+            return Err(PyValueError::new_err(format!("fin angle {x}: each must be finite and in [π/4, π]")));
+        }
+        self.set_muscles_many(fish.clone(), contractions)?;
+        for (row, &fid) in fish.iter().enumerate() {
+            let id = self.id(fid)?;
+            let cmd = FinCommand { left: f[[row, 0]], right: f[[row, 1]], ..FinCommand::default() };
+            self.world.command(id, Command::Fins(cmd)).map_err(world_error)?;
         }
         Ok(())
     }
@@ -792,7 +961,7 @@ fn run<'py>(
     while done < steps {
         let chunk = (steps - done).min(SIGNAL_CHUNK * 4);
         let result: Result<(), RecordError> = py.detach(|| {
-            pool.install(|| {
+            install(&pool, threads, || {
                 for k in done..done + chunk {
                     if let (Some(frame), Some(w)) = (r.step(k + 1 == steps), writer.as_mut()) {
                         w.write_frame(&frame)?;

@@ -24,6 +24,10 @@ pub struct Args {
     /// (the world and senses alone).
     #[arg(long, conflicts_with = "physics_only")]
     no_minds: bool,
+    /// Bench the world of this scene file instead (its own fishes; `--fish` is ignored):
+    /// the steps alone, as a program embedding the library or the Python package steps it.
+    #[arg(long, conflicts_with_all = ["physics_only", "no_minds"])]
+    scene: Option<std::path::PathBuf>,
     /// Number of fishes.
     #[arg(long, default_value_t = 1000)]
     fish: usize,
@@ -53,6 +57,8 @@ struct Report {
     stage_us_per_fish_step: Stages,
     /// Fishes alive at the end (predators eat prey during the bench).
     fish_alive: usize,
+    /// Wall-clock seconds of the timed steps.
+    seconds: f64,
     /// Mean number of things each fish perceived in the last step (0 with --physics-only).
     percepts_per_fish: f64,
 }
@@ -62,7 +68,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         bail!("--fish, --steps and --threads must be at least 1");
     }
     let minds = !a.physics_only && !a.no_minds;
-    let mut world = if a.physics_only { physics_world(a.fish)? } else { reef_world(a.fish, minds)? };
+    let mut world = match &a.scene {
+        Some(p) => shoal::scene::build_world(&shoal::scene::load(p)?),
+        None if a.physics_only => physics_world(a.fish)?,
+        None => reef_world(a.fish, minds)?,
+    };
+    let fish = if a.scene.is_some() { world.state().live_count() } else { a.fish };
+    let minds = minds && world.autonomous();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
     let turn_every = (2.0 / world.dt()) as usize;
     let run = |world: &mut World, n: usize| {
@@ -89,11 +101,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     run(&mut world, a.steps);
     let secs = t.elapsed().as_secs_f64();
     let percepts: usize = world.state().senses.iter().map(|s| s.percepts.len()).sum();
-    let fsps = (a.fish * a.steps) as f64 / secs;
-    let per = |t: f64| t / (a.fish * a.steps) as f64 * 1e6;
+    let fsps = (fish * a.steps) as f64 / secs;
+    let per = |t: f64| t / (fish * a.steps) as f64 * 1e6;
     let st = Stages::of(world.stage_times());
     let r = Report {
-        fish: a.fish,
+        fish,
         steps: a.steps,
         threads: a.threads,
         dt: world.dt(),
@@ -103,7 +115,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         stage_seconds: st,
         stage_us_per_fish_step: st.map(per),
         fish_alive: world.state().live_count(),
-        percepts_per_fish: percepts as f64 / a.fish as f64,
+        seconds: secs,
+        percepts_per_fish: percepts as f64 / fish.max(1) as f64,
     };
     if a.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
