@@ -8,7 +8,7 @@ gait's speed is the distance its centre of mass covers over the last `--measure`
 of a `--settle` + `--measure` second trial, in body lengths per second, whatever the
 direction. Every candidate of a generation swims at once, one fish each in one world.
 
-    python python/examples/learn_swim.py [--generations 300] [--out gait.json]
+    python python/examples/learn_swim.py [--generations 400] [--out gait.json]
         [--plot curve.png] [--record learned.shoal]
     python python/examples/learn_swim.py --play gait.json --record learned.shoal
     shoal view --replay learned.shoal
@@ -81,6 +81,16 @@ def speeds(points: np.ndarray, settle: float, measure: float, threads: int) -> n
     return np.where(np.isfinite(v), v, 0.0)
 
 
+def swim_mc_speed(settle: float, measure: float) -> float:
+    """The hand-tuned swim-MC at full speed (§2.3), measured as the gaits are."""
+    w, ids = world_for(1, 1)
+    w.command(ids[0], swim=1.0)
+    w.step(round(settle / w.dt))
+    start = w.com[ids[0]].copy()
+    w.step(round(measure / w.dt))
+    return float(np.linalg.norm(w.com[ids[0]] - start) / measure / w.body_length[ids[0]])
+
+
 def play(gait: dict, record: str, duration: float) -> float:
     """Swims one fish with `gait` for `duration` s, recording it; returns its speed."""
     w, ids = world_for(1, 1)
@@ -142,11 +152,11 @@ def learn(
 
 def main() -> int:
     ap = argparse.ArgumentParser(description="Learn a periodic muscle gait with CMA-ES.")
-    ap.add_argument("--generations", type=int, default=300)
+    ap.add_argument("--generations", type=int, default=400)
     ap.add_argument("--popsize", type=int, default=16)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--settle", type=float, default=2.0, help="seconds before measuring")
-    ap.add_argument("--measure", type=float, default=4.0, help="seconds measured")
+    ap.add_argument("--settle", type=float, default=5.0, help="seconds before measuring")
+    ap.add_argument("--measure", type=float, default=15.0, help="seconds measured")
     ap.add_argument("--random", type=int, default=50, help="random gaits for the baseline")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--budget", type=float, default=600.0, help="stop learning after this many wall seconds")
@@ -170,17 +180,24 @@ def main() -> int:
     random_v = speeds(rng.uniform(0, 1, (a.random, PARAMS)), a.settle, a.measure, a.threads)
     best_random = float(random_v.max())
     print(f"best of {a.random} random gaits: {best_random:.3f} BL/s (median {np.median(random_v):.3f})", flush=True)
+    tuned = swim_mc_speed(a.settle, a.measure)
+    print(f"the hand-tuned swim-MC at full speed: {tuned:.3f} BL/s", flush=True)
 
     best_x, best_v, curve = learn(a.generations, a.popsize, a.seed, a.settle, a.measure, a.threads, a.budget, t0)
     wall = time.perf_counter() - t0
     gait = gait_json(best_x, best_v)
     gait["best_random_bl_s"] = best_random
+    gait["median_random_bl_s"] = float(np.median(random_v))
+    gait["swim_mc_bl_s"] = tuned
     gait["wall_s"] = wall
     Path(a.out).write_text(json.dumps(gait, indent=2))
     ratio = best_v / best_random if best_random > 0 else float("inf")
-    print(f"learned {best_v:.3f} BL/s = {ratio:.1f}x the best random gait, in {wall:.0f} s; saved {a.out}")
+    print(
+        f"learned {best_v:.3f} BL/s = {ratio:.1f}x the best random gait, {best_v / np.median(random_v):.1f}x the median, "
+        f"{best_v / tuned:.2f}x the swim-MC, in {wall:.0f} s; saved {a.out}"
+    )
     if a.curve:
-        Path(a.curve).write_text(json.dumps({"best_random": best_random, "curve": curve}, indent=2))
+        Path(a.curve).write_text(json.dumps({"best_random": best_random, "swim_mc": tuned, "curve": curve}, indent=2))
     if a.plot:
         import matplotlib
 
@@ -192,6 +209,8 @@ def main() -> int:
         ax.plot(gens, [c["best"] for c in curve], label="best of generation")
         ax.plot(gens, [c["mean"] for c in curve], label="mean of generation")
         ax.axhline(best_random, color="grey", ls="--", label=f"best of {a.random} random gaits")
+        ax.axhline(float(np.median(random_v)), color="grey", ls=":", label=f"median of {a.random} random gaits")
+        ax.axhline(tuned, color="black", ls="-.", lw=1, label="hand-tuned swim-MC, full speed")
         ax.set_xlabel("generation")
         ax.set_ylabel("speed (body lengths / s)")
         ax.set_title(f"Learning to swim: CMA-ES, {a.popsize} gaits a generation, {wall:.0f} s")
