@@ -148,7 +148,8 @@ class World:
     def remove_fish(self, fish: int) -> None: ...
     def set_physics_only(self, on: bool) -> None:
         """Runs the bodies alone (no environment, senses, minds or contacts)."""
-    def health(self) -> dict[str, int]: ...
+    def health(self) -> dict[str, Any]:
+        """nonfinite_resets, obstacle_penetrations, fish_interpenetrations, rock_contacts, energy_bound."""
     def snapshot(self) -> bytes:
         """The state as bytes (the snapshot format ``shoal resume`` reads)."""
     def restore(self, data: bytes) -> None:

@@ -825,15 +825,12 @@ impl PyWorld {
     }
 
     /// Health counters over the run: nonfinite_resets, obstacle_penetrations,
-    /// fish_interpenetrations, rock_contacts.
+    /// fish_interpenetrations, rock_contacts, and energy_bound (the integrator's energy
+    /// bound: clamps, clamps_per_s, removed_j, muscle_work_j, removed_fraction, seconds).
     fn health<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let h = self.world.health();
-        let d = PyDict::new(py);
-        d.set_item("nonfinite_resets", h.nonfinite_resets)?;
-        d.set_item("obstacle_penetrations", h.obstacle_penetrations)?;
-        d.set_item("fish_interpenetrations", h.fish_interpenetrations)?;
-        d.set_item("rock_contacts", h.rock_contacts)?;
-        Ok(d.into_any())
+        let mut h = self.world.health();
+        h.rock_contacts = self.world.state().health.rock_contacts;
+        json_to_py(py, &h)
     }
 
     /// The world's state as bytes (the JSON snapshot `shoal run --snapshot` writes, which

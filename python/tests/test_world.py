@@ -64,6 +64,9 @@ def test_time_and_state_arrays(scenes):
     assert set(t["intention"]) <= set(shoal.INTENTIONS)
     assert set(t["sex"]) <= {"male", "female"}
     assert np.all((t["fear"] >= 0) & (t["fear"] <= 1))
+    h = w.health()
+    assert h["nonfinite_resets"] == 0 and h["energy_bound"]["muscle_work_j"] > 0
+    assert 0 <= h["energy_bound"]["removed_fraction"] < 0.01
 
 
 def test_same_seed_same_trajectory_for_any_thread_count(scenes):

@@ -76,4 +76,10 @@ fn print_table(r: &CalibrationReport) {
         r.brake.coast_distance_bl, r.brake.brake_distance_bl
     );
     println!("balance     max roll during a 90° turn {:.1}°", r.balance.max_roll_deg_during_90_turn);
+    let e = &r.energy_bound;
+    println!(
+        "energy      the bound clamped {:.2} times a second and removed {:.3}% of the muscles' work",
+        e.clamps_per_s,
+        100.0 * e.removed_fraction
+    );
 }

@@ -106,9 +106,16 @@ fn metrics_from_the_recording_agree_with_the_run_summary() {
     let m = shoal(&["metrics", &rec, "--json"]);
     assert!(m.status.success(), "{}", String::from_utf8_lossy(&m.stderr));
     let m: serde_json::Value = serde_json::from_slice(&m.stdout).unwrap();
-    for k in ["events", "school", "health"] {
+    for k in ["events", "school"] {
         assert_eq!(m[k], s[k], "{k} differs between the recording and the run");
     }
+    // The health counters the events carry agree; the run adds what only the world keeps.
+    let mut health = s["health"].clone();
+    let bound =
+        health.as_object_mut().unwrap().remove("energy_bound").expect("the run reports the energy bound");
+    health.as_object_mut().unwrap().remove("rock_contacts");
+    assert_eq!(m["health"], health, "health differs between the recording and the run");
+    assert!(bound["muscle_work_j"].as_f64().unwrap() > 0.0, "{bound}");
     assert_eq!(m["frames"], 240);
     // The school was measured (the scene's fishes school).
     assert!(s["school"]["frames"].as_u64().unwrap() > 0);

@@ -54,6 +54,8 @@ struct Run {
     /// entry into ascending to her entry into nuzzling (the peak, where she hovers), the
     /// male's from his entry into ascending to his first touch of her, below her.
     rise: [f64; 2],
+    /// Height of each (female, male) where the ascent began, metres.
+    ascent_z: [f64; 2],
     /// Δt_L of both just after mating, seconds.
     since_mating: [f64; 2],
     /// Times the pair's bodies came to overlap: in all, and while nuzzling.
@@ -110,6 +112,7 @@ fn court(seed: u64) -> Run {
                     let k = if i == f { 0 } else { 1 };
                     if stage == Stage::Ascending.code() {
                         z_at_ascent[k] = com(&w, i).z;
+                        run.ascent_z[k] = z_at_ascent[k];
                     }
                     if i == f && stage == Stage::Nuzzling.code() {
                         run.rise[k] = com(&w, i).z - z_at_ascent[k];
@@ -187,9 +190,19 @@ fn a_pair_loops_circles_ascends_nuzzles_and_mates() {
         let reach = (courtship::TOUCH_BL + 0.05) * 0.3;
         assert!(run.touches.iter().all(|&d| d < reach), "seed {seed}: touches at {:.3?} m", run.touches);
         assert!(run.since_mating.iter().all(|&s| s < 1e-9), "seed {seed}: Δt_L {:?}", run.since_mating);
-        // The spawning ascent: she rises (her fins pitched up), and he after her.
-        assert!(run.rise[0] > 0.3 * 0.3, "seed {seed}: she rose {:.2} m", run.rise[0]);
-        assert!(run.rise[1] > 0.3 * 0.3, "seed {seed}: he rose {:.2} m", run.rise[1]);
+        // The spawning ascent: she rises (her fins pitched up), and he after her; unless the
+        // ascent began within the headroom she keeps under the surface, where she hovers at
+        // once (§6.3 leaves the height to us: docs/minds.md).
+        let depth = w.model().tank.depth();
+        let near_surface = |z: f64| z >= depth - (courtship::ASCENT_HEADROOM_BL + 0.3) * 0.3;
+        for (k, who) in [(0, "she"), (1, "he")] {
+            assert!(
+                run.rise[k] > 0.3 * 0.3 || near_surface(run.ascent_z[k]),
+                "seed {seed}: {who} rose {:.2} m from {:.2} m (surface at {depth} m)",
+                run.rise[k],
+                run.ascent_z[k]
+            );
+        }
         eprintln!(
             "seed {seed}: looping {:.1} s, circling {:.1} s, ascending {:.1} s, nuzzling {:.1} s, \
              mated {t:.1} s; {} loops (bearing wound {:.2} turns), touches at {:.3?} m; rise F {:.2} m, M {:.2} m; \

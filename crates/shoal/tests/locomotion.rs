@@ -59,8 +59,55 @@ fn energy_decays_monotonically_without_muscles() {
         }
         // Round-off alone: 1e-12 of the starting energy.
         assert!(worst_rise <= 1e-12 * e0, "seed {seed}: energy rose by {worst_rise:e} (start {e0:e})");
+        // And the decay is the water's doing, not the bound's: over the 200 s it clamped
+        // 216–1256 steps but removed at most 1.9e-4 of the starting energy (measured; the
+        // threshold is twice that).
+        let e = s.body.energy;
+        eprintln!(
+            "seed {seed}: the bound clamped {} steps, removing {:.3e} of the start",
+            e.clamps,
+            e.removed / e0
+        );
+        assert!(e.removed <= 4e-4 * e0, "seed {seed}: the bound removed {:.3e} of the start", e.removed / e0);
         // The last of it is the body coasting, which the water slows by e every ~8 s.
         assert!(prev < 1e-9 * e0, "seed {seed}: energy after 200 s is {prev:e}, start {e0:e}: not at rest");
+    }
+}
+
+#[test]
+fn energy_decays_without_muscles_with_the_bound_off() {
+    // The same perturbed bodies with the energy bound off: what the integrator does alone.
+    for (seed, amp) in [(0.0, 0.01), (1.0, 0.03), (2.5, 0.02), (4.0, 0.03)] {
+        let mut sp = default_species();
+        sp.body.integrator.energy_bound = false;
+        let mut s = Swimmer::new(sp);
+        s.motor.balance = false;
+        for i in 0..NODES {
+            let k = i as f64 + 7.3 * seed;
+            s.body.x[i] += DVec3::new((1.3 * k).sin(), (2.1 * k).cos(), (0.7 * k).sin()) * amp;
+        }
+        let energy =
+            |s: &Swimmer| kinetic_energy(&s.species.body, &s.body) + spring_energy(&s.species.body, &s.body);
+        let e0 = energy(&s);
+        let (mut prev, mut worst_rise, mut rises) = (e0, 0.0f64, 0);
+        for _ in 0..12_000 {
+            s.step();
+            let e = energy(&s);
+            if e > prev {
+                rises += 1;
+                worst_rise = worst_rise.max((e - prev) / e0);
+            }
+            prev = e;
+        }
+        eprintln!(
+            "seed {seed}: {rises} steps gained energy, the most {worst_rise:.3e} of the start; end {:.3e}",
+            prev / e0
+        );
+        assert_eq!(s.body.energy.clamps, 0);
+        // Measured: at most 10 of the 12,000 steps gain anything, at most 7.8e-6 of the
+        // start; thresholds twice that.
+        assert!(rises <= 20 && worst_rise <= 1.6e-5, "seed {seed}: {rises} rises, the most {worst_rise:.3e}");
+        assert!(prev < 1e-9 * e0, "seed {seed}: energy after 200 s is {:.3e} of the start", prev / e0);
     }
 }
 
@@ -188,17 +235,20 @@ fn tail_beat_makes_forward_thrust() {
             w[1].param
         );
     }
+    // Thresholds at about twice the spread of what is measured (docs/physics.md): top speed
+    // 1.053 BL/s, Strouhal 0.35–0.36 at every speed, the tail at the gait's own frequency.
     let top = figs.last().unwrap();
-    assert!((0.5..=3.0).contains(&top.speed_bl_per_s), "top speed {:.3} BL/s", top.speed_bl_per_s);
+    assert!((0.95..=1.15).contains(&top.speed_bl_per_s), "top speed {:.3} BL/s", top.speed_bl_per_s);
     for f in &figs {
+        let gait = sp.motor.swim_mc(f.param).s2;
         assert!(
-            (0.5..=4.0).contains(&f.tail_freq_hz),
-            "tail beats at {:.2} Hz at {}",
+            (f.tail_freq_hz - gait).abs() <= 0.05,
+            "tail beats at {:.2} Hz at {}, the gait at {gait:.2} Hz",
             f.tail_freq_hz,
             f.param
         );
-        assert!((0.1..=1.5).contains(&f.strouhal), "Strouhal {:.2} at {}", f.strouhal, f.param);
-        assert!(f.drift_bl_per_s < 0.1 * f.speed_bl_per_s, "drift {:.4} at {}", f.drift_bl_per_s, f.param);
+        assert!((0.33..=0.39).contains(&f.strouhal), "Strouhal {:.3} at {}", f.strouhal, f.param);
+        assert!(f.drift_bl_per_s < 0.01 * f.speed_bl_per_s, "drift {:.4} at {}", f.drift_bl_per_s, f.param);
     }
 }
 
@@ -228,7 +278,13 @@ fn turns_reach_the_requested_angle_and_hold() {
     for angle in calibrate::TURN_ANGLES {
         let l = calibrate::measure_turn(&sp, Side::Left, angle);
         let r = calibrate::measure_turn(&sp, Side::Right, angle);
-        let tol = if angle <= 90.0 { (0.15 * angle).max(7.0) } else { 0.20 * angle };
+        // Measured (docs/physics.md): within 0.8° up to 90°, 3.9° short at 135° and 8.0° at
+        // 180° (composed of two turns); the thresholds are about twice that.
+        let tol = match angle as u32 {
+            0..=90 => 2.0,
+            91..=135 => 8.0,
+            _ => 16.0,
+        };
         for t in [&l, &r] {
             assert!(
                 (t.achieved_deg - angle).abs() <= tol,
@@ -237,14 +293,14 @@ fn turns_reach_the_requested_angle_and_hold() {
                 t.achieved_deg
             );
             assert!(
-                t.springback_deg.abs() <= 10.0,
+                t.springback_deg.abs() <= 7.5,
                 "{} {angle}° turn drifted {:.1}° after",
                 t.side,
                 t.springback_deg
             );
         }
         assert!(
-            (l.achieved_deg - r.achieved_deg).abs() <= 5.0,
+            (l.achieved_deg - r.achieved_deg).abs() <= 2.0,
             "{angle}°: left {:.1} right {:.1}",
             l.achieved_deg,
             r.achieved_deg
@@ -267,7 +323,8 @@ fn pitch_brake_and_balance_controllers_work() {
     let mut balanced: f64 = 0.0;
     for side in [Side::Left, Side::Right] {
         let t = calibrate::measure_turn(&sp, side, 90.0);
-        assert!(t.max_roll_deg <= 10.0, "roll reached {:.1}° in a 90° turn", t.max_roll_deg);
+        // Measured 0.4°: twice that and a little.
+        assert!(t.max_roll_deg <= 1.0, "roll reached {:.1}° in a 90° turn", t.max_roll_deg);
         balanced = balanced.max(t.max_roll_deg);
     }
     // Without the balance controller the same turn rolls more: the controller does the work.

@@ -538,11 +538,13 @@ fn a_school_meeting_a_rock_splits_around_it_and_rejoins() {
 /// like food, is hooked, and is dragged up to the surface as the line rises.
 #[test]
 fn go_fish_a_fish_bites_the_bait_and_is_dragged_to_the_surface() {
-    use shoal::body::topology::SNOUT;
+    use shoal::body::topology::{SNOUT, TAIL_BOTTOM, TAIL_TOP};
     for seed in [8u64, 9, 10] {
         let mut w = scene_world("go-fish.toml", seed);
         let mut hooked_at = None;
         let mut worst_gap: f64 = 0.0;
+        // The tail tip's sideways offset in the fish's own frame while it is on the line.
+        let mut tail = Vec::new();
         while w.time() < 150.0 && !w.state().hook.as_ref().unwrap().finished(w.model().hook().unwrap()) {
             w.step();
             if hooked_at.is_none() && w.events().iter().any(|e| matches!(e, WorldEvent::Hooked { .. })) {
@@ -550,7 +552,11 @@ fn go_fish_a_fish_bites_the_bait_and_is_dragged_to_the_surface() {
             }
             let h = w.state().hook.as_ref().unwrap();
             if let Some(id) = h.hooked {
-                worst_gap = worst_gap.max(w.fish(id).unwrap().nodes()[SNOUT].distance(h.pos));
+                let f = w.fish(id).unwrap();
+                worst_gap = worst_gap.max(f.nodes()[SNOUT].distance(h.pos));
+                let fr = f.frame();
+                let tip = (f.nodes()[TAIL_TOP] + f.nodes()[TAIL_BOTTOM]) * 0.5;
+                tail.push((tip - fr.com).dot(fr.left) / f.length());
             }
         }
         let h = w.state().hook.as_ref().unwrap();
@@ -571,5 +577,20 @@ fn go_fish_a_fish_bites_the_bait_and_is_dragged_to_the_surface() {
         );
         assert!(below < 1.5 * bl, "seed {seed}: the catch is {below:.2} m below the surface");
         assert!(worst_gap < 0.5 * bl, "seed {seed}: the mouth strayed {worst_gap:.3} m from the hook");
+        // It fights the line: the tail keeps beating while it is reeled in (its muscles, not
+        // the line, swing it: a towed body would trail straight).
+        let seconds = tail.len() as f64 * w.dt();
+        let mean = tail.iter().sum::<f64>() / tail.len() as f64;
+        let crossings = tail.windows(2).filter(|p| (p[0] - mean) * (p[1] - mean) < 0.0).count();
+        let swing =
+            tail.iter().fold(f64::MIN, |a, &b| a.max(b)) - tail.iter().fold(f64::MAX, |a, &b| a.min(b));
+        let beats_hz = crossings as f64 / 2.0 / seconds;
+        eprintln!("seed {seed}: on the line {seconds:.1} s, tail beating at {beats_hz:.2} Hz, swinging {swing:.3} BL");
+        // Measured on seeds 8–10: 0.51–0.94 Hz, swinging 0.92–0.93 BL side to side; the
+        // thresholds are half that.
+        assert!(
+            beats_hz > 0.25 && swing > 0.45,
+            "seed {seed}: the tail beat at {beats_hz:.2} Hz, swing {swing:.3} BL"
+        );
     }
 }

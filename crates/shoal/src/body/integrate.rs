@@ -121,6 +121,8 @@ pub fn step(model: &BodyModel, st: &mut BodyState, ext: &External, scratch: &mut
     let theta = cfg.theta;
     let tau = theta * h;
     let tau2 = tau * tau;
+    st.energy.muscle_work += muscle_work(model, st);
+    st.energy.last_contraction = st.contraction;
     let mut f = ext.force;
     add_damping_forces(model, &st.x, &st.v, &mut f);
     // Energy at the start of the step with this step's muscle rest lengths: what the body
@@ -181,7 +183,12 @@ pub fn step(model: &BodyModel, st: &mut BodyState, ext: &External, scratch: &mut
 /// the work the fins did, plus the (never positive) work of the water. Two local/global
 /// iterations leave the implicit stage unconverged, and an unconverged stage can gain a
 /// little energy; where it did, the velocities relative to the centre of mass are scaled
-/// down to the bound, which keeps the momentum and every position.
+/// down to the bound, which keeps the momentum and every position. Each clamp and the
+/// energy it removes are counted in the body's [`super::EnergyLedger`].
+///
+/// Known approximations (`docs/physics.md`, "Energy"): the allowance is in the ground frame
+/// and drops the water's positive work, so a current's push is not allowed for; the hook's
+/// pull is in `force` and counted as water; the fin tips' implicit drag is left out.
 fn bound_energy(model: &BodyModel, st: &mut BodyState, ext: &External, x0: &[DVec3; NODES], e_start: f64) {
     let mut w_water = 0.0;
     let mut w_fins = 0.0;
@@ -206,6 +213,25 @@ fn bound_energy(model: &BodyModel, st: &mut BodyState, ext: &External, x0: &[DVe
     for v in st.v.iter_mut() {
         *v = vcm + (*v - vcm) * s;
     }
+    st.energy.clamps += 1;
+    st.energy.removed += ke_int * (1.0 - s * s);
+}
+
+/// The muscles' positive work as this step's contractions replace the last step's: the rise
+/// of the muscle springs' elastic energy at the current positions.
+fn muscle_work(model: &BodyModel, st: &BodyState) -> f64 {
+    if st.contraction == st.energy.last_contraction {
+        return 0.0;
+    }
+    let mut rise = 0.0;
+    for m in &model.muscles {
+        let s = &model.springs[m.spring];
+        let len = st.x[s.a].distance(st.x[s.b]);
+        let now = len - model.rest_length(s, &st.contraction);
+        let before = len - model.rest_length(s, &st.energy.last_contraction);
+        rise += (0.5 * s.c * (now * now - before * before)).max(0.0);
+    }
+    rise
 }
 
 /// One local/global iteration of a spring system of `N` nodes (Liu et al. 2013): project

@@ -9,5 +9,5 @@ pub mod topology;
 
 pub use frame::BodyFrame;
 pub use integrate::{step, step_reference, StepScratch};
-pub use model::{BodyModel, BodyState, IntegratorConfig};
+pub use model::{BodyModel, BodyState, EnergyBound, EnergyLedger, IntegratorConfig};
 pub use params::{BodyParams, Preset};

@@ -254,7 +254,12 @@ impl BodyModel {
             let r = self.rest[i];
             x[i] = pos + fwd * r.x + left * r.y + DVec3::Z * r.z;
         }
-        BodyState { x, v: [DVec3::ZERO; NODES], contraction: [0.0; topology::MUSCLES] }
+        BodyState {
+            x,
+            v: [DVec3::ZERO; NODES],
+            contraction: [0.0; topology::MUSCLES],
+            energy: EnergyLedger::default(),
+        }
     }
 }
 
@@ -267,4 +272,84 @@ pub struct BodyState {
     pub v: [DVec3; NODES],
     /// Muscle contraction factors in [0, 1] (§2.2), one per muscle. Written by the motor stage.
     pub contraction: [f64; topology::MUSCLES],
+    /// What the muscles put into the body and what the energy bound took out, since the fish
+    /// was made. Written by the integrate stage.
+    #[serde(default)]
+    pub energy: EnergyLedger,
+}
+
+/// The energy accounts of one body: the muscles' work and the energy bound's clamps
+/// (`docs/physics.md`, "Energy").
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EnergyLedger {
+    /// Steps at whose end the energy bound scaled the internal velocities down.
+    pub clamps: u64,
+    /// Kinetic energy those clamps removed, joules.
+    pub removed: f64,
+    /// The muscles' positive work, joules: at each step, the rise of the muscle springs'
+    /// energy when their rest lengths change to the step's contractions, at the step's
+    /// starting positions (a fall, when a muscle relaxes, is not counted).
+    pub muscle_work: f64,
+    /// The contractions of the previous step (what `muscle_work` compares against).
+    pub last_contraction: [f64; topology::MUSCLES],
+}
+
+impl EnergyLedger {
+    /// The sum of `ledgers` (`last_contraction` left at zero).
+    pub fn total<'a>(ledgers: impl IntoIterator<Item = &'a EnergyLedger>) -> EnergyLedger {
+        ledgers.into_iter().fold(EnergyLedger::default(), |mut t, l| {
+            t.clamps += l.clamps;
+            t.removed += l.removed;
+            t.muscle_work += l.muscle_work;
+            t
+        })
+    }
+}
+
+/// How much the energy bound (`docs/physics.md`, "Energy") had to take out.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EnergyBound {
+    /// Body-steps the bound clamped.
+    pub clamps: u64,
+    /// Simulated seconds of fish-time measured (each fish's seconds, summed).
+    pub seconds: f64,
+    /// Clamps per simulated second of one fish (over all fishes' seconds).
+    pub clamps_per_s: f64,
+    /// Energy removed, joules.
+    pub removed_j: f64,
+    /// The muscles' positive work, joules.
+    pub muscle_work_j: f64,
+    /// Energy removed as a fraction of the muscles' work (0 when they did none).
+    pub removed_fraction: f64,
+}
+
+impl EnergyBound {
+    /// The figures of `ledger` over `fish_seconds` of simulated fish-time.
+    pub fn of(ledger: &EnergyLedger, fish_seconds: f64) -> Self {
+        EnergyBound {
+            clamps: ledger.clamps,
+            seconds: fish_seconds,
+            clamps_per_s: if fish_seconds > 0.0 { ledger.clamps as f64 / fish_seconds } else { 0.0 },
+            removed_j: ledger.removed,
+            muscle_work_j: ledger.muscle_work,
+            removed_fraction: if ledger.muscle_work > 0.0 {
+                ledger.removed / ledger.muscle_work
+            } else {
+                0.0
+            },
+        }
+    }
+
+    /// The figures of several trials together (their clamps and energies summed, the rate
+    /// over their summed seconds).
+    pub fn sum<'a>(parts: impl IntoIterator<Item = &'a EnergyBound>) -> Self {
+        let (mut ledger, mut seconds) = (EnergyLedger::default(), 0.0);
+        for p in parts {
+            ledger.clamps += p.clamps;
+            ledger.removed += p.removed_j;
+            ledger.muscle_work += p.muscle_work_j;
+            seconds += p.seconds;
+        }
+        EnergyBound::of(&ledger, seconds)
+    }
 }

@@ -14,7 +14,7 @@ pub use super::motor_params;
 use super::{MotorState, TurnParams, TURN_KEYS_DEG};
 use crate::body::integrate::External;
 use crate::body::topology::{Side, NODES, TAIL_BOTTOM, TAIL_TOP};
-use crate::body::{self, BodyFrame, BodyState, Preset, StepScratch};
+use crate::body::{self, BodyFrame, BodyState, EnergyBound, Preset, StepScratch};
 use crate::hydro::fish_forces;
 use crate::species::Species;
 
@@ -75,7 +75,7 @@ impl Swimmer {
                 let contraction = self.body.contraction;
                 let mut ext = External::default();
                 body::step_reference(&sp.body, &mut self.body, n, |x, v, f| {
-                    let st = BodyState { x: *x, v: *v, contraction };
+                    let st = BodyState { x: *x, v: *v, contraction, energy: Default::default() };
                     fish_forces(&sp.body, &st, &fins, DVec3::ZERO, None, &mut ext);
                     for i in 0..NODES {
                         f[i] = ext.force[i] + ext.fins[i];
@@ -106,6 +106,11 @@ impl Swimmer {
         };
         let (r4, r5) = (ring_c(3), ring_c(4));
         (r5 - r4).angle_between(self.tail_tip() - r5)
+    }
+
+    /// The energy bound's clamps since the fish was made.
+    pub fn energy_bound(&self) -> EnergyBound {
+        EnergyBound::of(&self.body.energy, self.time)
     }
 
     /// True if every node position and velocity is finite.
@@ -141,6 +146,8 @@ pub struct SwimFigures {
     /// Largest angle between the caudal fin (R5 to the fin tips' midpoint) and the
     /// peduncle (R4 to R5), degrees: how far the fin bends back under the water's load.
     pub fin_bend_max_deg: f64,
+    /// The energy bound's clamps over the trial (from rest to the end of the measurement).
+    pub energy_bound: EnergyBound,
 }
 
 /// Turn figures (field names are part of the CLI's JSON).
@@ -162,6 +169,8 @@ pub struct TurnFigures {
     /// Path of the centre of mass in the horizontal plane during and after the turn, body lengths.
     #[serde(skip)]
     pub path: Vec<(f64, f64)>,
+    /// The energy bound's clamps over the trial (the cruise before it included).
+    pub energy_bound: EnergyBound,
 }
 
 /// Pitch figures: the depth rate under a full ascend or descend command (field names are part
@@ -211,6 +220,8 @@ pub struct CalibrationReport {
     pub brake: BrakeFigures,
     /// Roll under the balance controller.
     pub balance: BalanceFigures,
+    /// The energy bound over every swim and turn trial together.
+    pub energy_bound: EnergyBound,
 }
 
 /// Swim parameters reported by calibration.
@@ -277,6 +288,7 @@ pub fn measure_swim_with(species: &Species, param: f64, reference_substeps: Opti
         tail_freq_hz: freq,
         strouhal: if speed > 0.0 { freq * amp / speed } else { f64::INFINITY },
         fin_bend_max_deg: fin_bend.to_degrees(),
+        energy_bound: s.energy_bound(),
     }
 }
 
@@ -386,6 +398,7 @@ pub fn measure_turn(species: &Species, side: Side, requested_deg: f64) -> TurnFi
         springback_deg: springback,
         max_roll_deg: max_roll.to_degrees(),
         path,
+        energy_bound: s.energy_bound(),
     }
 }
 
@@ -478,11 +491,14 @@ pub fn calibrate(species: &Species, preset: Preset) -> CalibrationReport {
         preset,
         body_length: species.body.length,
         dt: species.body.integrator.dt,
-        swim,
-        turns,
         pitch,
         brake: BrakeFigures { coast_distance_bl: coast, brake_distance_bl: brake },
         balance: BalanceFigures { max_roll_deg_during_90_turn: max_roll },
+        energy_bound: EnergyBound::sum(
+            swim.iter().map(|f| &f.energy_bound).chain(turns.iter().map(|t| &t.energy_bound)),
+        ),
+        swim,
+        turns,
     }
 }
 

@@ -121,13 +121,18 @@ impl Run {
         }
     }
 
-    /// The summary of the steps run so far.
+    /// The summary of the steps run so far: the recorded frames' figures, with the
+    /// counters only the world keeps (rock contacts, the energy bound) added to its health.
     pub fn summary(&self, interrupted: bool) -> RunSummary {
+        let mut summary = self.summary.finish();
+        let world = self.world.health();
+        summary.health.rock_contacts = world.rock_contacts;
+        summary.health.energy_bound = world.energy_bound;
         RunSummary {
             steps: self.world.steps(),
             fish: self.fish,
             seed: self.seed,
-            summary: self.summary.finish(),
+            summary,
             trajectory_hash: self.hasher.hex(),
             interrupted,
         }

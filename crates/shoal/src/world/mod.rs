@@ -23,6 +23,7 @@ use glam::DVec3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+pub use crate::body::EnergyBound;
 pub use crate::fish::{Control, Fish, FishId};
 pub use crate::species::{Species, SpeciesTraits};
 pub use model::WorldModel;
@@ -33,7 +34,7 @@ pub use view::{Command, FishView};
 
 use crate::behavior::{self, courtship::Notice};
 use crate::body::integrate::{integrate_all, External};
-use crate::body::BodyFrame;
+use crate::body::{BodyFrame, EnergyLedger};
 use crate::hydro::{self, FinCommand, Tie};
 use crate::mind::{self, FishHabits, MindState};
 use crate::motor::{self, Drive, MotorState};
@@ -123,6 +124,8 @@ impl World {
             rng: ChaCha8Rng::seed_from_u64(seed),
             fish_touching: Default::default(),
             autonomous: true,
+            fish_seconds: 0.0,
+            energy_retired: Default::default(),
         };
         Ok(World {
             model,
@@ -191,7 +194,9 @@ impl World {
 
     /// Counters of things that should not happen, over the whole run.
     pub fn health(&self) -> Health {
-        self.state.health
+        let s = &self.state;
+        let ledger = EnergyLedger::total(s.bodies.iter().map(|b| &b.energy).chain([&s.energy_retired]));
+        Health { energy_bound: Some(EnergyBound::of(&ledger, s.fish_seconds)), ..s.health }
     }
 
     /// Wall-clock seconds spent in each stage since the world was made or
@@ -262,6 +267,8 @@ impl World {
             s.senses.push(Senses::default());
             s.minds.push(mind);
         } else {
+            let old = s.bodies[slot].energy;
+            s.energy_retired = EnergyLedger::total([&s.energy_retired, &old]);
             s.fish[slot] = fish;
             s.bodies[slot] = body;
             s.motors[slot] = MotorState::default();
@@ -526,6 +533,7 @@ impl World {
 
         s.steps += 1;
         s.time = s.steps as f64 * m.dt;
+        s.fish_seconds += s.live_count() as f64 * m.dt;
     }
 
     /// A copy of the state: a snapshot, which [`World::restore`] puts back.

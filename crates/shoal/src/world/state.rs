@@ -93,7 +93,7 @@ pub enum WorldEvent {
 /// Counters of things that should not happen (or that the world had to correct), over the
 /// whole run: kept by the world, and counted again from a recording's events by its summary
 /// ([`crate::record::summary`]), with the same meaning.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Health {
     /// Fishes reset after their state went non-finite (`NonFiniteReset` events).
     pub nonfinite_resets: u64,
@@ -107,6 +107,10 @@ pub struct Health {
     /// only: no event records it, so a summary of a recording has none (and omits it).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub rock_contacts: u64,
+    /// The energy bound's clamps and the muscles' work over the run. Kept by the world
+    /// only (a summary of a recording has none, and omits it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy_bound: Option<crate::body::EnergyBound>,
 }
 
 fn is_zero(n: &u64) -> bool {
@@ -166,6 +170,12 @@ pub struct WorldState {
     pub fish_touching: BTreeSet<(u32, u32)>,
     /// Whether the mind and behavior stages run (the fishes are autonomous).
     pub autonomous: bool,
+    /// Simulated seconds lived by all fishes together (each step adds the live fishes × dt).
+    #[serde(default)]
+    pub fish_seconds: f64,
+    /// The energy accounts of fishes whose slots were taken by new fishes.
+    #[serde(default)]
+    pub energy_retired: crate::body::EnergyLedger,
 }
 
 impl WorldState {
