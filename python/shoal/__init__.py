@@ -12,6 +12,7 @@ behavior routines) steers it through motor controllers.
 - :func:`read_recording` — a ``.shoal`` recording as arrays.
 - :func:`sweep` — runs over a grid of scene parameters and seeds, each in its own process,
   locally or on Ray.
+- :mod:`shoal.scenarios` — randomized scenarios for judging behaviors on unseen scenes.
 - :mod:`shoal.envs` — Gymnasium environments for learning to swim (``shoal/Swim-v0``,
   ``shoal/SwimToTarget-v0``).
 
@@ -34,6 +35,7 @@ from shoal._shoal import (
     read_recording,
     run,
 )
+from shoal import scenarios
 from shoal.metrics import polarization, nearest_neighbour_bl
 from shoal.scenes import scene_with
 from shoal.sweep import sweep
@@ -55,6 +57,7 @@ __all__ = [
     "polarization",
     "read_recording",
     "run",
+    "scenarios",
     "scene_with",
     "sweep",
 ]
