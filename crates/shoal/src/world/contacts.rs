@@ -90,9 +90,10 @@ pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index) {
             }
             let finite = body.x.iter().chain(body.v.iter()).all(|p| p.is_finite());
             if !finite {
-                let contraction = body.contraction;
+                let (contraction, energy) = (body.contraction, body.energy);
                 *body = sp.body.spawn(f.last_com, DVec3::X);
                 body.contraction = contraction;
+                body.energy = energy;
                 return (0, 0, true, Look::of(sp, f, body));
             }
             let bl = sp.body.length;
