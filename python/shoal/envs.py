@@ -141,7 +141,23 @@ def _spaces() -> tuple[spaces.Box, spaces.Box]:
     return obs, act
 
 
-class SwimEnv(gym.Env):
+class _OneWorld:
+    """What both forms expose of the world they run."""
+
+    _fish: _Fishes
+
+    @property
+    def world(self) -> World:
+        """The world the fishes swim in (read its state; do not step it)."""
+        return self._fish.world
+
+    @property
+    def dt(self) -> float:
+        """Simulated seconds of one environment step (``frame_skip`` steps of the world)."""
+        return self._fish.dt
+
+
+class SwimEnv(_OneWorld, gym.Env):
     """``shoal/Swim-v0``: one fish learns to swim forward (see the module docs)."""
 
     metadata = {"render_modes": []}
@@ -152,16 +168,6 @@ class SwimEnv(gym.Env):
             1, task=self._task, frame_skip=frame_skip, energy_cost=energy_cost, species=species, threads=1
         )
         self.observation_space, self.action_space = _spaces()
-
-    @property
-    def world(self) -> World:
-        """The world the fish swims in (read its state; do not step it)."""
-        return self._fish.world
-
-    @property
-    def dt(self) -> float:
-        """Simulated seconds of one environment step (``frame_skip`` steps of the world)."""
-        return self._fish.dt
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
@@ -186,7 +192,7 @@ class SwimToTargetEnv(SwimEnv):
     _task = "target"
 
 
-class SwimVectorEnv(VectorEnv):
+class SwimVectorEnv(_OneWorld, VectorEnv):
     """``N`` swimming fishes of one world stepped in one call (Gymnasium's vector API, with
     next-step autoreset). ``max_episode_steps`` truncates each fish's episode."""
 
@@ -220,16 +226,6 @@ class SwimVectorEnv(VectorEnv):
         self._elapsed = np.zeros(num_envs, dtype=np.int64)
         self._done = np.zeros(num_envs, dtype=bool)
         self._rngs: list[np.random.Generator] = []
-
-    @property
-    def world(self) -> World:
-        """The world the fishes swim in (read its state; do not step it)."""
-        return self._fish.world
-
-    @property
-    def dt(self) -> float:
-        """Simulated seconds of one environment step (``frame_skip`` steps of the world)."""
-        return self._fish.dt
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
         if seed is None:

@@ -17,7 +17,7 @@ use pyo3::types::{PyBytes, PyDict, PyList};
 
 use shoal::body::frame::com_velocity;
 use shoal::body::topology::{MUSCLES, NODES};
-use shoal::body::BodyFrame;
+use shoal::body::{BodyFrame, BodyState};
 use shoal::hydro::FinCommand;
 use shoal::record::capture;
 use shoal::record::run::{Run, Snapshot};
@@ -265,6 +265,31 @@ impl PyWorld {
         (0..self.world.state().fish.len()).flat_map(f).collect()
     }
 
+    /// A (slots, 23, 3) array of each body's `nodes` (positions or velocities).
+    fn node_array<'py>(
+        &self,
+        py: Python<'py>,
+        nodes: impl Fn(&BodyState) -> &[DVec3; NODES],
+    ) -> Bound<'py, PyAny> {
+        let bodies = &self.world.state().bodies;
+        let flat: Vec<f64> = bodies.iter().flat_map(|b| nodes(b).iter().flat_map(|p| p.to_array())).collect();
+        Array3::from_shape_vec((bodies.len(), NODES, 3), flat)
+            .expect("23 nodes of 3")
+            .into_pyarray(py)
+            .into_any()
+    }
+
+    /// A (slots, 3) array of one vector per slot.
+    fn vec3_array<'py>(&self, py: Python<'py>, f: impl Fn(usize) -> DVec3) -> Bound<'py, PyAny> {
+        let flat = self.per_fish(|i| f(i).to_array());
+        Array2::from_shape_vec((flat.len() / 3, 3), flat).expect("3 per fish").into_pyarray(py).into_any()
+    }
+
+    fn com_velocity_of(&self, slot: usize) -> DVec3 {
+        let st = self.world.state();
+        com_velocity(&self.world.species()[st.fish[slot].species].body, &st.bodies[slot])
+    }
+
     fn frame_of(&self, slot: usize) -> BodyFrame {
         let st = self.world.state();
         BodyFrame::of(&self.world.species()[st.fish[slot].species].body, &st.bodies[slot])
@@ -371,19 +396,13 @@ impl PyWorld {
     /// Node positions, metres: float64 array (slots, 23, 3), a copy.
     #[getter]
     fn nodes<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let st = self.world.state();
-        let flat: Vec<f64> = st.bodies.iter().flat_map(|b| b.x.iter().flat_map(|p| p.to_array())).collect();
-        let a = Array3::from_shape_vec((st.bodies.len(), NODES, 3), flat).expect("23 nodes of 3");
-        a.into_pyarray(py).into_any()
+        self.node_array(py, |b| &b.x)
     }
 
     /// Node velocities, metres per second: float64 array (slots, 23, 3), a copy.
     #[getter]
     fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let st = self.world.state();
-        let flat: Vec<f64> = st.bodies.iter().flat_map(|b| b.v.iter().flat_map(|p| p.to_array())).collect();
-        let a = Array3::from_shape_vec((st.bodies.len(), NODES, 3), flat).expect("23 nodes of 3");
-        a.into_pyarray(py).into_any()
+        self.node_array(py, |b| &b.v)
     }
 
     /// Muscle contraction factors in [0, 1]: float64 array (slots, 12), a copy.
@@ -398,15 +417,13 @@ impl PyWorld {
     /// Centres of mass, metres: float64 array (slots, 3).
     #[getter]
     fn com<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let flat = self.per_fish(|i| self.frame_of(i).com.to_array());
-        Array2::from_shape_vec((flat.len() / 3, 3), flat).expect("3 per fish").into_pyarray(py).into_any()
+        self.vec3_array(py, |i| self.frame_of(i).com)
     }
 
     /// Unit forward axes of the body frames (snout direction): float64 array (slots, 3).
     #[getter]
     fn heading<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let flat = self.per_fish(|i| self.frame_of(i).forward.to_array());
-        Array2::from_shape_vec((flat.len() / 3, 3), flat).expect("3 per fish").into_pyarray(py).into_any()
+        self.vec3_array(py, |i| self.frame_of(i).forward)
     }
 
     /// The body frames' axes: float64 array (slots, 3, 3) whose rows are each fish's unit
@@ -428,20 +445,13 @@ impl PyWorld {
     /// Velocities of the centres of mass, metres per second: float64 array (slots, 3).
     #[getter]
     fn com_velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let st = self.world.state();
-        let flat = self.per_fish(|i| {
-            com_velocity(&self.world.species()[st.fish[i].species].body, &st.bodies[i]).to_array()
-        });
-        Array2::from_shape_vec((flat.len() / 3, 3), flat).expect("3 per fish").into_pyarray(py).into_any()
+        self.vec3_array(py, |i| self.com_velocity_of(i))
     }
 
     /// Speeds of the centres of mass, metres per second: float64 array (slots,).
     #[getter]
     fn speed<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        let st = self.world.state();
-        let flat = self.per_fish(|i| {
-            [com_velocity(&self.world.species()[st.fish[i].species].body, &st.bodies[i]).length()]
-        });
+        let flat = self.per_fish(|i| [self.com_velocity_of(i).length()]);
         Array1::from_vec(flat).into_pyarray(py).into_any()
     }
 
@@ -828,9 +838,7 @@ impl PyWorld {
     /// fish_interpenetrations, rock_contacts, and energy_bound (the integrator's energy
     /// bound: clamps, clamps_per_s, removed_j, muscle_work_j, removed_fraction, seconds).
     fn health<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let mut h = self.world.health();
-        h.rock_contacts = self.world.state().health.rock_contacts;
-        json_to_py(py, &h)
+        json_to_py(py, &self.world.health())
     }
 
     /// The world's state as bytes (the JSON snapshot `shoal run --snapshot` writes, which

@@ -35,28 +35,46 @@ fn relaxed_body_in_still_water_stays_at_rest() {
     assert!(moved < 1e-6, "a relaxed body drifted {moved:e} body lengths in 1000 steps");
 }
 
+/// Deterministic perturbations (seed, amplitude) of every node by 1–3% of a body length (the
+/// peduncle is only 7% wide: much more can invert a ring into another equilibrium of the
+/// springs).
+const PERTURBATIONS: [(f64, f64); 4] = [(0.0, 0.01), (1.0, 0.03), (2.5, 0.02), (4.0, 0.03)];
+
+/// A fish of `sp` at rest with its nodes perturbed, muscles and balance off.
+fn perturbed(sp: Species, seed: f64, amp: f64) -> Swimmer {
+    let mut s = Swimmer::new(sp);
+    s.motor.balance = false;
+    for i in 0..NODES {
+        let k = i as f64 + 7.3 * seed;
+        s.body.x[i] += DVec3::new((1.3 * k).sin(), (2.1 * k).cos(), (0.7 * k).sin()) * amp;
+    }
+    s
+}
+
+/// Lets the body coast 200 s: its starting and final kinetic + spring energy, the steps that
+/// gained energy and the largest gain.
+fn coast(s: &mut Swimmer) -> (f64, f64, u32, f64) {
+    let energy =
+        |s: &Swimmer| kinetic_energy(&s.species.body, &s.body) + spring_energy(&s.species.body, &s.body);
+    let e0 = energy(s);
+    let (mut prev, mut rises, mut worst_rise) = (e0, 0, 0.0f64);
+    for _ in 0..12_000 {
+        s.step();
+        let e = energy(s);
+        if e > prev {
+            rises += 1;
+            worst_rise = worst_rise.max(e - prev);
+        }
+        prev = e;
+    }
+    (e0, prev, rises, worst_rise)
+}
+
 #[test]
 fn energy_decays_monotonically_without_muscles() {
-    // Deterministic perturbations of every node by 1–3% of a body length (the peduncle is
-    // only 7% wide: much more can invert a ring into another equilibrium of the springs).
-    for (seed, amp) in [(0.0, 0.01), (1.0, 0.03), (2.5, 0.02), (4.0, 0.03)] {
-        let mut s = Swimmer::new(default_species());
-        s.motor.balance = false;
-        for i in 0..NODES {
-            let k = i as f64 + 7.3 * seed;
-            s.body.x[i] += DVec3::new((1.3 * k).sin(), (2.1 * k).cos(), (0.7 * k).sin()) * amp;
-        }
-        let energy =
-            |s: &Swimmer| kinetic_energy(&s.species.body, &s.body) + spring_energy(&s.species.body, &s.body);
-        let e0 = energy(&s);
-        let mut prev = e0;
-        let mut worst_rise: f64 = 0.0;
-        for _ in 0..12_000 {
-            s.step();
-            let e = energy(&s);
-            worst_rise = worst_rise.max(e - prev);
-            prev = e;
-        }
+    for (seed, amp) in PERTURBATIONS {
+        let mut s = perturbed(default_species(), seed, amp);
+        let (e0, end, _, worst_rise) = coast(&mut s);
         // Round-off alone: 1e-12 of the starting energy.
         assert!(worst_rise <= 1e-12 * e0, "seed {seed}: energy rose by {worst_rise:e} (start {e0:e})");
         // And the decay is the water's doing, not the bound's: over the 200 s it clamped
@@ -70,44 +88,28 @@ fn energy_decays_monotonically_without_muscles() {
         );
         assert!(e.removed <= 4e-4 * e0, "seed {seed}: the bound removed {:.3e} of the start", e.removed / e0);
         // The last of it is the body coasting, which the water slows by e every ~8 s.
-        assert!(prev < 1e-9 * e0, "seed {seed}: energy after 200 s is {prev:e}, start {e0:e}: not at rest");
+        assert!(end < 1e-9 * e0, "seed {seed}: energy after 200 s is {end:e}, start {e0:e}: not at rest");
     }
 }
 
 #[test]
 fn energy_decays_without_muscles_with_the_bound_off() {
     // The same perturbed bodies with the energy bound off: what the integrator does alone.
-    for (seed, amp) in [(0.0, 0.01), (1.0, 0.03), (2.5, 0.02), (4.0, 0.03)] {
+    for (seed, amp) in PERTURBATIONS {
         let mut sp = default_species();
         sp.body.integrator.energy_bound = false;
-        let mut s = Swimmer::new(sp);
-        s.motor.balance = false;
-        for i in 0..NODES {
-            let k = i as f64 + 7.3 * seed;
-            s.body.x[i] += DVec3::new((1.3 * k).sin(), (2.1 * k).cos(), (0.7 * k).sin()) * amp;
-        }
-        let energy =
-            |s: &Swimmer| kinetic_energy(&s.species.body, &s.body) + spring_energy(&s.species.body, &s.body);
-        let e0 = energy(&s);
-        let (mut prev, mut worst_rise, mut rises) = (e0, 0.0f64, 0);
-        for _ in 0..12_000 {
-            s.step();
-            let e = energy(&s);
-            if e > prev {
-                rises += 1;
-                worst_rise = worst_rise.max((e - prev) / e0);
-            }
-            prev = e;
-        }
+        let mut s = perturbed(sp, seed, amp);
+        let (e0, end, rises, worst) = coast(&mut s);
+        let worst_rise = worst / e0;
         eprintln!(
             "seed {seed}: {rises} steps gained energy, the most {worst_rise:.3e} of the start; end {:.3e}",
-            prev / e0
+            end / e0
         );
         assert_eq!(s.body.energy.clamps, 0);
         // Measured: at most 10 of the 12,000 steps gain anything, at most 7.8e-6 of the
         // start; thresholds twice that.
         assert!(rises <= 20 && worst_rise <= 1.6e-5, "seed {seed}: {rises} rises, the most {worst_rise:.3e}");
-        assert!(prev < 1e-9 * e0, "seed {seed}: energy after 200 s is {:.3e} of the start", prev / e0);
+        assert!(end < 1e-9 * e0, "seed {seed}: energy after 200 s is {:.3e} of the start", end / e0);
     }
 }
 

@@ -114,13 +114,6 @@ impl Run {
         Some(frame)
     }
 
-    /// Runs `steps` steps with no recording.
-    pub fn steps(&mut self, steps: u64) {
-        for k in 0..steps {
-            self.step(k + 1 == steps);
-        }
-    }
-
     /// The summary of the steps run so far: the recorded frames' figures, with the
     /// counters only the world keeps (rock contacts, the energy bound) added to its health.
     pub fn summary(&self, interrupted: bool) -> RunSummary {
