@@ -14,7 +14,7 @@ VIEWER_SRC := $(shell find viewer/src viewer/index.html viewer/vite.config.ts vi
 PYTHON ?= python3
 VENV ?= .venv
 
-.PHONY: run test build page lint doc unit python viewer-test e2e system-deps soak bench bench-python calibrate clean
+.PHONY: run test build page lint doc unit python viewer-test e2e system-deps soak bench bench-python bench-peers bench-scale calibrate clean
 
 ## Build the page and the binary, then serve the built-in scene to a browser (the URL is
 ## printed; PORT=0 picks a free port).
@@ -101,6 +101,16 @@ bench: build
 bench-python: $(VENV)/bin/python build
 	$(VENV)/bin/pip install --quiet "./python" "gymnasium[mujoco]"
 	$(VENV)/bin/python python/benches/speed.py
+
+## Shoal against its peers in one run: Mesa's BoidFlockers and a MuJoCo swimmer (installed
+## into $(VENV) from benches/peers/requirements.txt); see benches/results/peers.md.
+bench-peers: $(VENV)/bin/python build
+	$(VENV)/bin/pip install --quiet -r benches/peers/requirements.txt
+	$(VENV)/bin/python benches/peers/run.py --shoal target/release/shoal
+
+## The scale curve: the reef from 1,000 to 100,000 fishes (see benches/results/).
+bench-scale: build
+	./target/release/shoal bench --scale --threads 2
 
 calibrate: build
 	./target/release/shoal calibrate

@@ -40,9 +40,18 @@ pub struct Args {
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    /// Print the scale curve instead: the reef (full model, or `--no-minds`) at each of
+    /// `--sizes` fishes, each size in a process of its own so that its peak memory is its
+    /// own: real-time fishes, µs per fish-step per stage, peak memory and bytes per fish.
+    /// Each size runs `--steps` steps or fewer: at most 2,000,000 fish-steps, at least 10.
+    #[arg(long, conflicts_with_all = ["scene", "physics_only"])]
+    scale: bool,
+    /// The fish counts of `--scale`.
+    #[arg(long, value_delimiter = ',', default_value = "1000,4000,16000,64000,100000")]
+    sizes: Vec<usize>,
 }
 
-#[derive(Debug, Serialize)]
+#[derive(Debug, Serialize, serde::Deserialize)]
 struct Report {
     fish: usize,
     steps: usize,
@@ -61,11 +70,18 @@ struct Report {
     seconds: f64,
     /// Mean number of things each fish perceived in the last step (0 with --physics-only).
     percepts_per_fish: f64,
+    /// The process's peak resident memory, bytes (Linux; 0 where it cannot be read).
+    peak_rss_bytes: u64,
+    /// Peak resident memory per fish, bytes (the program's own few MiB included).
+    rss_bytes_per_fish: f64,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     if a.fish == 0 || a.steps == 0 || a.threads == 0 {
         bail!("--fish, --steps and --threads must be at least 1");
+    }
+    if a.scale {
+        return scale(&a);
     }
     let minds = !a.physics_only && !a.no_minds;
     let mut world = match &a.scene {
@@ -117,6 +133,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         fish_alive: world.state().live_count(),
         seconds: secs,
         percepts_per_fish: percepts as f64 / fish.max(1) as f64,
+        peak_rss_bytes: peak_rss(),
+        rss_bytes_per_fish: peak_rss() as f64 / fish.max(1) as f64,
     };
     if a.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
@@ -134,8 +152,133 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The process's peak resident set (`VmHWM` of `/proc/self/status`), bytes; 0 where there
+/// is no such file.
+fn peak_rss() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+            line.split_whitespace().nth(1)?.parse::<u64>().ok()
+        })
+        .map_or(0, |kb| kb * 1024)
+}
+
+/// One row of the scale curve.
+#[derive(Debug, Serialize)]
+struct ScaleRow {
+    #[serde(flatten)]
+    report: Report,
+    /// µs per fish-step, all stages.
+    us_per_fish_step: f64,
+    /// This size's cost per fish-step over the smallest size's.
+    cost_vs_smallest: f64,
+    /// Extra peak memory per extra fish from the smallest size, bytes.
+    marginal_bytes_per_fish: f64,
+}
+
+/// `--scale`: each size benched by a child process (this binary), its JSON collected.
+fn scale(a: &Args) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let exe = std::env::current_exe().context("finding the shoal binary to run each size")?;
+    let mut rows: Vec<ScaleRow> = Vec::new();
+    let bar = indicatif::ProgressBar::new(a.sizes.len() as u64).with_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} sizes {msg}")
+            .expect("a valid template"),
+    );
+    for &n in &a.sizes {
+        if n == 0 {
+            bail!("--sizes must all be at least 1");
+        }
+        let steps = a.steps.min(2_000_000 / n).max(10);
+        bar.set_message(format!("{n} fishes × {steps} steps"));
+        let mut cmd = std::process::Command::new(&exe);
+        cmd.args(["bench", "--json", "--fish", &n.to_string(), "--steps", &steps.to_string()]);
+        cmd.args(["--threads", &a.threads.to_string()]);
+        if a.no_minds {
+            cmd.arg("--no-minds");
+        }
+        let out = cmd.output().with_context(|| format!("running the bench at {n} fishes"))?;
+        if !out.status.success() {
+            bail!("the bench at {n} fishes failed: {}", String::from_utf8_lossy(&out.stderr).trim());
+        }
+        let report: Report = serde_json::from_slice(&out.stdout)
+            .with_context(|| format!("reading the bench's report at {n} fishes"))?;
+        let s = report.stage_us_per_fish_step;
+        let total =
+            s.environment + s.perceive + s.mind + s.behave + s.motor + s.forces + s.integrate + s.resolve;
+        let (cost_vs_smallest, marginal) = match rows.first() {
+            None => (1.0, 0.0),
+            Some(f) => (
+                total / f.us_per_fish_step,
+                (report.peak_rss_bytes as f64 - f.report.peak_rss_bytes as f64)
+                    / (n as f64 - f.report.fish as f64),
+            ),
+        };
+        rows.push(ScaleRow {
+            report,
+            us_per_fish_step: total,
+            cost_vs_smallest,
+            marginal_bytes_per_fish: marginal,
+        });
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+        return Ok(());
+    }
+    println!(
+        "reef at fixed density, {}, {} thread(s); µs per fish-step by stage",
+        if a.no_minds { "no minds" } else { "full model" },
+        a.threads
+    );
+    println!(
+        "{:>7} {:>6} {:>9} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>5} {:>8} {:>8} {:>9}",
+        "fishes",
+        "steps",
+        "realtime",
+        "env",
+        "perc",
+        "mind",
+        "behave",
+        "motor",
+        "forces",
+        "integr",
+        "resolv",
+        "total",
+        "×1st",
+        "peak MiB",
+        "B/fish",
+        "marg B/f"
+    );
+    for r in &rows {
+        let (p, s) = (&r.report, r.report.stage_us_per_fish_step);
+        println!(
+            "{:>7} {:>6} {:>9.0} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>5.2} {:>8.1} {:>8.0} {:>9.0}",
+            p.fish,
+            p.steps,
+            p.realtime_fish,
+            s.environment,
+            s.perceive,
+            s.mind,
+            s.behave,
+            s.motor,
+            s.forces,
+            s.integrate,
+            s.resolve,
+            r.us_per_fish_step,
+            r.cost_vs_smallest,
+            p.peak_rss_bytes as f64 / (1 << 20) as f64,
+            p.rss_bytes_per_fish,
+            r.marginal_bytes_per_fish
+        );
+    }
+    Ok(())
+}
+
 /// Seconds spent in each stage of the step, in stage order.
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Copy, Serialize, serde::Deserialize)]
 struct Stages {
     environment: f64,
     perceive: f64,

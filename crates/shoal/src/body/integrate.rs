@@ -198,8 +198,18 @@ fn bound_energy(model: &BodyModel, st: &mut BodyState, ext: &External, x0: &[DVe
         w_fins += ext.fins[i].dot(dx);
     }
     let allowed = e_start + w_fins + w_water.min(0.0);
-    let potential = spring_energy(model, st);
-    let kinetic = kinetic_energy(model, st);
+    finish_energy_bound(model, st, allowed, spring_energy(model, st), kinetic_energy(model, st));
+}
+
+/// The energy bound's decision and rescaling, given the step's allowance and the body's
+/// spring and kinetic energies at the step's end (shared with the batched step).
+pub(crate) fn finish_energy_bound(
+    model: &BodyModel,
+    st: &mut BodyState,
+    allowed: f64,
+    potential: f64,
+    kinetic: f64,
+) {
     if potential + kinetic <= allowed {
         return;
     }
@@ -219,7 +229,7 @@ fn bound_energy(model: &BodyModel, st: &mut BodyState, ext: &External, x0: &[DVe
 
 /// The muscles' positive work as this step's contractions replace the last step's: the rise
 /// of the muscle springs' elastic energy at the current positions.
-fn muscle_work(model: &BodyModel, st: &BodyState) -> f64 {
+pub(crate) fn muscle_work(model: &BodyModel, st: &BodyState) -> f64 {
     if st.contraction == st.energy.last_contraction {
         return 0.0;
     }
@@ -336,23 +346,28 @@ fn local_newton(
 }
 
 /// The integrate stage (§2.1): [`step`] of every body whose model `model_of(slot)` gives
-/// (`None`: an empty slot, left alone), under its forces of this step. Parallel over bodies;
-/// each body's step reads only its own state, so the result does not depend on the thread
-/// count.
+/// (`None`: an empty slot, left alone), under its forces of this step.
+///
+/// The bodies of each model are stepped [`LANES`](super::lanes::LANES) at a time by the
+/// batched kernel ([`super::lanes`]), in slot order, batches in parallel. Each body's step
+/// reads only its own state and is bit for bit the scalar [`step`], so the result depends
+/// neither on the thread count nor on which bodies share a batch.
 pub fn integrate_all<'m>(
     bodies: &mut [BodyState],
     forces: &[External],
     model_of: impl Fn(usize) -> Option<&'m BodyModel> + Sync,
 ) {
+    use super::lanes::{step_lanes, take_slots, Groups, LaneScratch, LANES};
     use rayon::prelude::*;
-    bodies.par_iter_mut().zip(forces.par_iter()).enumerate().for_each_init(
-        StepScratch::default,
-        |scratch, (i, (st, ext))| {
-            if let Some(model) = model_of(i) {
-                step(model, st, ext, scratch);
-            }
-        },
-    );
+    let groups = Groups::of(bodies.len(), model_of);
+    let mut b = take_slots(bodies, &groups.order);
+    let e: Vec<&External> = groups.order.iter().map(|&i| &forces[i]).collect();
+    for (m, r) in &groups.ranges {
+        b[r.clone()]
+            .par_chunks_mut(LANES)
+            .zip(e[r.clone()].par_chunks(LANES))
+            .for_each_init(LaneScratch::default, |sc, (b, e)| step_lanes(m, b, e, sc));
+    }
 }
 
 /// The reference integrator: symplectic Euler with `substeps` sub-steps per `dt`, all forces

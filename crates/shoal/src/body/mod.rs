@@ -3,6 +3,7 @@
 
 pub mod frame;
 pub mod integrate;
+pub mod lanes;
 pub mod model;
 pub mod params;
 pub mod topology;

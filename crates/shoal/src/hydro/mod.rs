@@ -9,6 +9,7 @@
 //! midsection nodes (1–12) on its side where the fin sits (its lift on ring R1, its braking
 //! drag on all six), so that the fins pitch the fish and unequal angles roll it.
 
+pub mod lanes;
 pub mod suction;
 
 use glam::DVec3;
@@ -198,17 +199,32 @@ pub fn forces_stage<'m>(
     tie: Option<&Tie>,
     model_of: impl Fn(usize) -> Option<&'m BodyModel> + Sync,
 ) {
-    forces.par_iter_mut().enumerate().for_each(|(i, out)| {
-        let Some(model) = model_of(i) else { return };
-        let st = &bodies[i];
-        let com = BodyFrame::of(model, st).com;
-        fish_forces(model, st, &fins[i], current(com), Some(model.integrator.dt), out);
-        let from = pulls.partition_point(|p| (p.prey as usize) < i);
-        for p in pulls[from..].iter().take_while(|p| p.prey as usize == i) {
-            suction::apply(p, model, st, out);
-        }
-        if let Some(t) = tie.filter(|t| t.slot == i) {
-            add_tie_force(model, st, t, out);
-        }
-    });
+    use crate::body::lanes::{take_slots, Groups, LANES};
+    let groups = Groups::of(forces.len(), &model_of);
+    let mut outs = take_slots(forces, &groups.order);
+    for (model, r) in &groups.ranges {
+        let slots = &groups.order[r.clone()];
+        outs[r.clone()].par_chunks_mut(LANES).zip(slots.par_chunks(LANES)).for_each(|(outs, slots)| {
+            let n = slots.len();
+            let sts: [&BodyState; LANES] = std::array::from_fn(|k| &bodies[slots[k.min(n - 1)]]);
+            let frames: [BodyFrame; LANES] = std::array::from_fn(|k| BodyFrame::of(model, sts[k]));
+            let currents: [DVec3; LANES] = std::array::from_fn(|k| current(frames[k].com));
+            for out in outs.iter_mut() {
+                **out = External::default();
+            }
+            lanes::add_face_forces_lanes(model, &sts[..n], &currents, model.integrator.dt, outs);
+            for (k, (out, &i)) in outs.iter_mut().zip(slots).enumerate() {
+                let st = sts[k];
+                let vrel = crate::body::frame::com_velocity(model, st) - currents[k];
+                add_fin_forces(model, &frames[k], vrel, &fins[i], &mut out.fins);
+                let from = pulls.partition_point(|p| (p.prey as usize) < i);
+                for p in pulls[from..].iter().take_while(|p| p.prey as usize == i) {
+                    suction::apply(p, model, st, out);
+                }
+                if let Some(t) = tie.filter(|t| t.slot == i) {
+                    add_tie_force(model, st, t, out);
+                }
+            }
+        });
+    }
 }

@@ -1,0 +1,456 @@
+//! The batched body step: [`step`](super::integrate::step) of up to [`LANES`] bodies of one
+//! species at once, each body in one lane of a SIMD vector (`wide::f64x4`: one AVX register,
+//! or two SSE2 registers where AVX is not enabled at compile time).
+//!
+//! Batching runs across bodies, never within one: every lane performs exactly the scalar
+//! step's operations in exactly its order (the same sums in the same order, the same
+//! `sqrt` and divisions, no fused multiply-add), so a body's trajectory is bit for bit the
+//! one [`step`](super::integrate::step) gives, whatever the batch it falls in, and the
+//! world's result still does not depend on the thread count. The species' prefactored
+//! matrix is shared by the lanes: the global solve, a dense 23 × 23 product, is a broadcast
+//! of each matrix entry against four bodies' right-hand sides. The work that branches per
+//! body (the energy bound's rescaling, the muscles' work) is finished per lane by the scalar
+//! code, from lane sums computed here in the scalar order.
+//!
+//! Written by hand rather than with a linear-algebra crate because the point is the layout:
+//! a crate's 3-vectors of `f64x4` would not promise the scalar code's evaluation order,
+//! which the bitwise equality (and so the pinned trajectories) rests on.
+
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
+
+use glam::DVec3;
+use wide::{f64x4, CmpGt, CmpLe};
+
+use super::integrate::{finish_energy_bound, muscle_work, External};
+use super::model::{BodyModel, BodyState, TIPS};
+use super::topology::{NODES, SPRINGS};
+
+/// Bodies per batch.
+pub const LANES: usize = 4;
+
+pub(crate) type L = f64x4;
+
+#[inline(always)]
+pub(crate) fn splat(v: f64) -> L {
+    L::splat(v)
+}
+
+/// A 3-vector of lanes: component-wise arithmetic in glam's `DVec3` order.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct V {
+    pub(crate) x: L,
+    pub(crate) y: L,
+    pub(crate) z: L,
+}
+
+impl V {
+    pub(crate) const ZERO: V = V { x: L::ZERO, y: L::ZERO, z: L::ZERO };
+
+    #[inline(always)]
+    pub(crate) fn dot(self, o: V) -> L {
+        (self.x * o.x) + (self.y * o.y) + (self.z * o.z)
+    }
+    #[inline(always)]
+    pub(crate) fn length(self) -> L {
+        self.dot(self).sqrt()
+    }
+    #[inline(always)]
+    pub(crate) fn blend_zero(self, keep: L) -> V {
+        V { x: keep.blend(self.x, L::ZERO), y: keep.blend(self.y, L::ZERO), z: keep.blend(self.z, L::ZERO) }
+    }
+    #[inline(always)]
+    pub(crate) fn cross(self, o: V) -> V {
+        V { x: self.y * o.z - o.y * self.z, y: self.z * o.x - o.z * self.x, z: self.x * o.y - o.x * self.y }
+    }
+    #[inline(always)]
+    pub(crate) fn load(src: [DVec3; LANES]) -> V {
+        V {
+            x: L::new([src[0].x, src[1].x, src[2].x, src[3].x]),
+            y: L::new([src[0].y, src[1].y, src[2].y, src[3].y]),
+            z: L::new([src[0].z, src[1].z, src[2].z, src[3].z]),
+        }
+    }
+    #[inline(always)]
+    pub(crate) fn lane(self, k: usize) -> DVec3 {
+        DVec3::new(self.x.as_array_ref()[k], self.y.as_array_ref()[k], self.z.as_array_ref()[k])
+    }
+}
+
+impl Add for V {
+    type Output = V;
+    #[inline(always)]
+    fn add(self, o: V) -> V {
+        V { x: self.x + o.x, y: self.y + o.y, z: self.z + o.z }
+    }
+}
+impl Sub for V {
+    type Output = V;
+    #[inline(always)]
+    fn sub(self, o: V) -> V {
+        V { x: self.x - o.x, y: self.y - o.y, z: self.z - o.z }
+    }
+}
+impl Neg for V {
+    type Output = V;
+    #[inline(always)]
+    fn neg(self) -> V {
+        V { x: -self.x, y: -self.y, z: -self.z }
+    }
+}
+impl Mul<L> for V {
+    type Output = V;
+    #[inline(always)]
+    fn mul(self, s: L) -> V {
+        V { x: self.x * s, y: self.y * s, z: self.z * s }
+    }
+}
+impl Div<L> for V {
+    type Output = V;
+    #[inline(always)]
+    fn div(self, s: L) -> V {
+        V { x: self.x / s, y: self.y / s, z: self.z / s }
+    }
+}
+impl AddAssign for V {
+    #[inline(always)]
+    fn add_assign(&mut self, o: V) {
+        *self = *self + o;
+    }
+}
+impl SubAssign for V {
+    #[inline(always)]
+    fn sub_assign(&mut self, o: V) {
+        *self = *self - o;
+    }
+}
+
+/// A 3 × 3 matrix of lanes, by columns (glam's `DMat3` order).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct M {
+    pub(crate) c: [V; 3],
+}
+
+impl M {
+    #[inline(always)]
+    pub(crate) fn diagonal(d: L) -> M {
+        let z = L::ZERO;
+        M { c: [V { x: d, y: z, z }, V { x: z, y: d, z }, V { x: z, y: z, z: d }] }
+    }
+    #[inline(always)]
+    pub(crate) fn identity() -> M {
+        M::diagonal(splat(1.0))
+    }
+    #[inline(always)]
+    pub(crate) fn from_cols(a: V, b: V, c: V) -> M {
+        M { c: [a, b, c] }
+    }
+    #[inline(always)]
+    pub(crate) fn scale(self, s: L) -> M {
+        M { c: [self.c[0] * s, self.c[1] * s, self.c[2] * s] }
+    }
+    #[inline(always)]
+    pub(crate) fn add(self, o: M) -> M {
+        M { c: [self.c[0] + o.c[0], self.c[1] + o.c[1], self.c[2] + o.c[2]] }
+    }
+    #[inline(always)]
+    pub(crate) fn sub(self, o: M) -> M {
+        M { c: [self.c[0] - o.c[0], self.c[1] - o.c[1], self.c[2] - o.c[2]] }
+    }
+    #[inline(always)]
+    pub(crate) fn mul_vec(self, v: V) -> V {
+        let mut r = self.c[0] * v.x;
+        r += self.c[1] * v.y;
+        r + self.c[2] * v.z
+    }
+    #[inline(always)]
+    pub(crate) fn transpose(self) -> M {
+        let [a, b, c] = self.c;
+        M { c: [V { x: a.x, y: b.x, z: c.x }, V { x: a.y, y: b.y, z: c.y }, V { x: a.z, y: b.z, z: c.z }] }
+    }
+    /// glam's `DMat3::inverse`, lane by lane.
+    #[inline(always)]
+    pub(crate) fn inverse(self) -> M {
+        let [x, y, z] = self.c;
+        let t0 = y.cross(z);
+        let t1 = z.cross(x);
+        let t2 = x.cross(y);
+        let det = z.dot(t2);
+        let inv = splat(1.0) / det;
+        M::from_cols(t0 * inv, t1 * inv, t2 * inv).transpose()
+    }
+    #[inline(always)]
+    pub(crate) fn blend(keep: L, t: M, f: M) -> M {
+        let b = |a: V, o: V| V { x: keep.blend(a.x, o.x), y: keep.blend(a.y, o.y), z: keep.blend(a.z, o.z) };
+        M { c: [b(t.c[0], f.c[0]), b(t.c[1], f.c[1]), b(t.c[2], f.c[2])] }
+    }
+    pub(crate) fn load(src: [glam::DMat3; LANES]) -> M {
+        let col = |k: usize| V::load([src[0].col(k), src[1].col(k), src[2].col(k), src[3].col(k)]);
+        M { c: [col(0), col(1), col(2)] }
+    }
+}
+
+/// The bodies of a stage grouped for batching: the slots of each model together, models in
+/// order of first appearance, slots ascending within each.
+#[derive(Debug)]
+pub struct Groups<'m> {
+    /// Every occupied slot, grouped by model.
+    pub order: Vec<usize>,
+    /// Each model (compared by address: one per species) and its range of `order`.
+    pub ranges: Vec<(&'m BodyModel, std::ops::Range<usize>)>,
+}
+
+impl<'m> Groups<'m> {
+    /// Groups slots `0..n` by `model_of(slot)` (`None`: an empty slot, left out).
+    pub fn of(n: usize, model_of: impl Fn(usize) -> Option<&'m BodyModel>) -> Self {
+        let mut models: Vec<(&BodyModel, Vec<usize>)> = Vec::new();
+        for i in 0..n {
+            if let Some(m) = model_of(i) {
+                match models.iter_mut().find(|(p, _)| std::ptr::eq(*p, m)) {
+                    Some((_, list)) => list.push(i),
+                    None => models.push((m, vec![i])),
+                }
+            }
+        }
+        let mut g = Groups { order: Vec::with_capacity(n), ranges: Vec::with_capacity(models.len()) };
+        for (m, list) in models {
+            let start = g.order.len();
+            g.order.extend(list);
+            g.ranges.push((m, start..g.order.len()));
+        }
+        g
+    }
+}
+
+/// Mutable references to `items[slot]` for each of `slots` (distinct), in that order.
+pub fn take_slots<'a, T>(items: &'a mut [T], slots: &[usize]) -> Vec<&'a mut T> {
+    let mut all: Vec<Option<&mut T>> = items.iter_mut().map(Some).collect();
+    slots.iter().map(|&i| all[i].take().expect("each slot once")).collect()
+}
+
+/// One batch's working arrays, kept per worker to avoid allocation.
+#[derive(Debug, Clone)]
+pub struct LaneScratch {
+    x: [V; NODES],
+    v: [V; NODES],
+    y: [V; NODES],
+    xk: [V; NODES],
+    rhs: [V; NODES],
+    f: [V; NODES],
+    rest: [L; SPRINGS],
+}
+
+impl Default for LaneScratch {
+    fn default() -> Self {
+        Self {
+            x: [V::ZERO; NODES],
+            v: [V::ZERO; NODES],
+            y: [V::ZERO; NODES],
+            xk: [V::ZERO; NODES],
+            rhs: [V::ZERO; NODES],
+            f: [V::ZERO; NODES],
+            rest: [L::ZERO; SPRINGS],
+        }
+    }
+}
+
+/// Kinetic + spring energy of the lanes at `x`, `v` (the scalar `kinetic_energy` and
+/// `spring_energy`, each summed in node / spring order).
+fn energies(model: &BodyModel, x: &[V; NODES], v: &[V; NODES], rest: &[L; SPRINGS]) -> (L, L) {
+    let mut ke = L::ZERO;
+    for i in 0..NODES {
+        ke += splat(0.5 * model.mass[i]) * v[i].dot(v[i]);
+    }
+    let mut pe = L::ZERO;
+    for (s, l) in model.springs.iter().zip(rest) {
+        let e = (x[s.a] - x[s.b]).length() - *l;
+        pe += splat(0.5 * s.c) * e * e;
+    }
+    (ke, pe)
+}
+
+/// [`step`](super::integrate::step) of `bodies` (one to [`LANES`] bodies, all of `model`)
+/// under `exts`, bit for bit. Lanes beyond `bodies.len()` compute a copy of the first body
+/// and are discarded.
+pub fn step_lanes(
+    model: &BodyModel,
+    bodies: &mut [&mut BodyState],
+    exts: &[&External],
+    sc: &mut LaneScratch,
+) {
+    let n = bodies.len();
+    assert!((1..=LANES).contains(&n) && exts.len() == n, "a batch holds one to four bodies");
+    let lane = |k: usize| if k < n { k } else { 0 };
+    let cfg = model.integrator;
+    let h = cfg.dt;
+    let theta = cfg.theta;
+    let tau = theta * h;
+    let tau2 = tau * tau;
+    for b in bodies.iter_mut() {
+        b.energy.muscle_work += muscle_work(model, b);
+        b.energy.last_contraction = b.contraction;
+    }
+    for i in 0..NODES {
+        sc.x[i] = V::load(std::array::from_fn(|k| bodies[lane(k)].x[i]));
+        sc.v[i] = V::load(std::array::from_fn(|k| bodies[lane(k)].v[i]));
+        sc.f[i] = V::load(std::array::from_fn(|k| exts[lane(k)].force[i]));
+    }
+    for (r, s) in sc.rest.iter_mut().zip(&model.springs) {
+        *r = if s.muscle == usize::MAX {
+            splat(s.rest)
+        } else {
+            L::new(std::array::from_fn(|k| model.rest_length(s, &bodies[lane(k)].contraction)))
+        };
+    }
+    let (x, v, f) = (&sc.x, &sc.v, &mut sc.f);
+    // Damping (the scalar add_damping_forces).
+    if model.spring_damping > 0.0 {
+        let sd = splat(model.spring_damping);
+        for s in &model.springs {
+            let r = x[s.b] - x[s.a];
+            let len2 = r.dot(r);
+            let rate = (v[s.b] - v[s.a]).dot(r);
+            let fd = (r * (sd * rate / len2)).blend_zero(!len2.cmp_le(L::ZERO));
+            f[s.a] += fd;
+            f[s.b] -= fd;
+        }
+    }
+    if model.node_damping > 0.0 {
+        let nd = splat(model.node_damping);
+        for i in 0..NODES {
+            f[i] -= v[i] * nd;
+        }
+    }
+    let e_start = if cfg.energy_bound {
+        let (ke, pe) = energies(model, x, v, &sc.rest);
+        ke + pe
+    } else {
+        L::ZERO
+    };
+    for i in 0..NODES {
+        f[i] += V::load(std::array::from_fn(|k| exts[lane(k)].fins[i]));
+    }
+    let (stau, stau2) = (splat(tau), splat(tau2));
+    for i in 0..NODES {
+        sc.y[i] = x[i] + v[i] * stau + f[i] * splat(tau2 * model.inv_mass[i]);
+    }
+    sc.xk = sc.y;
+    let tip_drag: [M; 2] =
+        std::array::from_fn(|t| M::load(std::array::from_fn(|k| exts[lane(k)].tip_drag[t])));
+    for _ in 0..cfg.iterations.max(1) {
+        local_global(model, &sc.rest, &sc.y, &mut sc.xk, &mut sc.rhs, tau2);
+        if cfg.local_newton {
+            local_newton(model, &sc.rest, &tip_drag, &sc.x, &sc.v, &sc.y, &mut sc.xk, tau);
+        }
+    }
+    let (x, v, y, xk) = (&mut sc.x, &mut sc.v, &sc.y, &mut sc.xk);
+    if cfg.local_newton {
+        let mut r = V::ZERO;
+        for i in 0..NODES {
+            r += (xk[i] - y[i]) * splat(model.mass[i]);
+        }
+        for (t, &i) in TIPS.iter().enumerate() {
+            r += tip_drag[t].mul_vec((xk[i] - x[i]) / stau - v[i]) * stau2;
+        }
+        let shift = r / splat(model.total_mass);
+        for p in xk.iter_mut() {
+            *p -= shift;
+        }
+    }
+    let inv_theta = splat(1.0 / theta);
+    let sh = splat(h);
+    let x0 = *x;
+    for i in 0..NODES {
+        let a = (xk[i] - x[i] - v[i] * stau) / stau2;
+        x[i] += (xk[i] - x[i]) * inv_theta;
+        v[i] += a * sh;
+    }
+    for (k, b) in bodies.iter_mut().enumerate() {
+        for i in 0..NODES {
+            b.x[i] = x[i].lane(k);
+            b.v[i] = v[i].lane(k);
+        }
+    }
+    if cfg.energy_bound {
+        let (mut w_water, mut w_fins) = (L::ZERO, L::ZERO);
+        for i in 0..NODES {
+            let dx = x[i] - x0[i];
+            w_water += V::load(std::array::from_fn(|k| exts[lane(k)].force[i])).dot(dx);
+            w_fins += V::load(std::array::from_fn(|k| exts[lane(k)].fins[i])).dot(dx);
+        }
+        let (kinetic, potential) = energies(model, x, v, &sc.rest);
+        for (k, b) in bodies.iter_mut().enumerate() {
+            let at = |l: L| l.as_array_ref()[k];
+            let allowed = at(e_start) + at(w_fins) + at(w_water).min(0.0);
+            finish_energy_bound(model, b, allowed, at(potential), at(kinetic));
+        }
+    }
+}
+
+/// The scalar `local_global_iteration` of a fish body, across lanes.
+fn local_global(
+    model: &BodyModel,
+    rest: &[L; SPRINGS],
+    y: &[V; NODES],
+    xk: &mut [V; NODES],
+    rhs: &mut [V; NODES],
+    tau2: f64,
+) {
+    for i in 0..NODES {
+        rhs[i] = y[i] * splat(model.mass[i]);
+    }
+    for (s, l) in model.springs.iter().zip(rest) {
+        let r = xk[s.b] - xk[s.a];
+        let len = r.length();
+        let d = (r * (splat(tau2 * s.c) * *l / len)).blend_zero(len.cmp_gt(L::ZERO));
+        rhs[s.a] -= d;
+        rhs[s.b] += d;
+    }
+    let inv = &model.system_inv;
+    for i in 0..NODES {
+        let row = &inv[i * NODES..(i + 1) * NODES];
+        let mut acc = V::ZERO;
+        for j in 0..NODES {
+            acc += rhs[j] * splat(row[j]);
+        }
+        xk[i] = acc;
+    }
+}
+
+/// The scalar `local_newton` sweep over the two caudal-fin tips, across lanes.
+#[allow(clippy::too_many_arguments)]
+fn local_newton(
+    model: &BodyModel,
+    rest: &[L; SPRINGS],
+    tip_drag: &[M; 2],
+    x: &[V; NODES],
+    v: &[V; NODES],
+    y: &[V; NODES],
+    xk: &mut [V; NODES],
+    tau: f64,
+) {
+    let tau2 = tau * tau;
+    let stau = splat(tau);
+    for (t, &i) in TIPS.iter().enumerate() {
+        let m = splat(model.mass[i] / tau2);
+        let d = tip_drag[t];
+        let mut g = (xk[i] - y[i]) * m + d.mul_vec((xk[i] - x[i]) / stau - v[i]);
+        let mut jac = M::diagonal(m).add(d.scale(splat(1.0 / tau)));
+        for &k in &model.tip_springs[t] {
+            let s = &model.springs[k];
+            let j = if s.a == i { s.b } else { s.a };
+            let r = xk[i] - xk[j];
+            let len = r.length();
+            let skip = len.cmp_le(L::ZERO);
+            let u = r / len;
+            let l = rest[k];
+            let c = splat(s.c);
+            let g2 = g + u * (c * (len - l));
+            let uu = M::from_cols(u * u.x, u * u.y, u * u.z);
+            let geo = (splat(1.0) - l / len).max(L::ZERO);
+            let jac2 = jac.add(uu.add(M::identity().sub(uu).scale(geo)).scale(c));
+            g = V { x: skip.blend(g.x, g2.x), y: skip.blend(g.y, g2.y), z: skip.blend(g.z, g2.z) };
+            jac = M::blend(skip, jac, jac2);
+        }
+        xk[i] -= jac.inverse().mul_vec(g);
+    }
+}
