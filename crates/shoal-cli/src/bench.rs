@@ -70,8 +70,11 @@ struct Report {
     seconds: f64,
     /// Mean number of things each fish perceived in the last step (0 with --physics-only).
     percepts_per_fish: f64,
-    /// The process's peak resident memory, bytes (Linux; 0 where it cannot be read).
+    /// The process's peak resident memory while stepping, bytes (Linux; 0 where it cannot be
+    /// read; the peak of the whole process where the peak cannot be reset).
     peak_rss_bytes: u64,
+    /// The peak while the world was built and warmed up, bytes.
+    setup_peak_rss_bytes: u64,
     /// Peak resident memory per fish, bytes (the program's own few MiB included).
     rss_bytes_per_fish: f64,
 }
@@ -113,6 +116,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     run(&mut world, (a.steps / 10).max(1));
     world.reset_stage_times();
+    // The memory figure is the peak while stepping: building the bench's world copies its
+    // state once (the fishes' starting speeds go in through a snapshot), which a program
+    // building its own world need not do.
+    let setup_peak = peak_rss();
+    reset_peak_rss();
     let t = Instant::now();
     run(&mut world, a.steps);
     let secs = t.elapsed().as_secs_f64();
@@ -134,6 +142,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         seconds: secs,
         percepts_per_fish: percepts as f64 / fish.max(1) as f64,
         peak_rss_bytes: peak_rss(),
+        setup_peak_rss_bytes: setup_peak,
         rss_bytes_per_fish: peak_rss() as f64 / fish.max(1) as f64,
     };
     if a.json {
@@ -162,6 +171,12 @@ fn peak_rss() -> u64 {
             line.split_whitespace().nth(1)?.parse::<u64>().ok()
         })
         .map_or(0, |kb| kb * 1024)
+}
+
+/// Resets the peak resident set to the current one (Linux's `clear_refs`, value 5); where it
+/// cannot, the peak stays the whole process's.
+fn reset_peak_rss() {
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
 }
 
 /// One row of the scale curve.

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use super::fields::CurrentField;
 use super::food::{Food, FoodConfig};
 use super::hook::{Hook, HookState};
-use super::obstacles::Rock;
+use super::obstacles::{Rock, RockIndex};
 use super::plants::{PlantModel, PlantState, PLANT_NODES};
 use super::water::{self, Tank};
 use crate::body::topology::SNOUT;
@@ -69,9 +69,18 @@ pub fn food_stage(
         food_grid.query(body.x[SNOUT], radius, &mut near);
         food.suck(&near, body.x[SNOUT], frame.forward, radius, sp.traits.suction_speed_bl * bl, dt);
     }
+    // Each particle is kept out of the rocks near it only (a reef has a rock per 160 m²):
+    // those whose footprint reaches within half a metre, in the rocks' order, which is all
+    // the rocks that can touch it unless one step drives it half a metre into a rock.
+    let rock_index = RockIndex::build(rocks, tank.size.x, tank.size.y, 2.0);
+    let (mut ids, mut near_rocks) = (Vec::new(), Vec::new());
     for p in food.particles.iter_mut().filter(|p| p.alive && !p.bait) {
+        ids.clear();
+        rock_index.near(p.pos.x, p.pos.y, 0.5, &mut ids);
+        near_rocks.clear();
+        near_rocks.extend(ids.iter().map(|&r| rocks[r as usize]));
         let mut v = p.vel;
-        water::resolve_point(tank, rocks, 0.005, &mut p.pos, &mut v);
+        water::resolve_point(tank, &near_rocks, 0.005, &mut p.pos, &mut v);
         p.vel = v;
     }
     food.respawn(config, dt, tank.size, rng);
@@ -95,6 +104,7 @@ pub fn plants_stage(
         tank.size,
         1.0,
     );
+    let rock_index = RockIndex::build(rocks, tank.size.x, tank.size.y, 2.0);
     plants.par_iter_mut().zip(models.par_iter()).for_each(|(st, m)| {
         let mut push = [DVec3::ZERO; PLANT_NODES];
         let reach = m.config.height;
@@ -118,8 +128,12 @@ pub fn plants_stage(
             }
         }
         m.step(st, |p| current.at(p, time), &push);
-        let near: Vec<Rock> = rocks
+        // The index's candidates are a superset of the rocks within reach, in rock order.
+        let mut ids = Vec::new();
+        rock_index.near(m.config.anchor.x, m.config.anchor.y, m.config.height, &mut ids);
+        let near: Vec<Rock> = ids
             .iter()
+            .map(|&r| &rocks[r as usize])
             .filter(|r| {
                 let (c, rad) = r.bounding_sphere();
                 c.distance(m.config.anchor) < rad + m.config.height
