@@ -37,6 +37,10 @@ pub struct Args {
     /// Worker threads.
     #[arg(long, default_value_t = 1)]
     threads: usize,
+    /// Each fish perceives, thinks and chooses once every K steps, staggered (the scene
+    /// setting `world.think_every`; with `--scene`, replaces the scene's).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=60))]
+    think_every: Option<u32>,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -61,6 +65,9 @@ struct Report {
     realtime_fish: f64,
     /// Whether the minds and behavior routines ran.
     minds: bool,
+    /// Each fish perceived and thought once every this many steps.
+    #[serde(default)]
+    think_every: u32,
     stage_seconds: Stages,
     /// Each stage's cost per fish per step, microseconds.
     stage_us_per_fish_step: Stages,
@@ -92,6 +99,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         None if a.physics_only => physics_world(a.fish)?,
         None => reef_world(a.fish, minds)?,
     };
+    if let Some(k) = a.think_every {
+        world.model_mut().think_every = k;
+    }
     let fish = if a.scene.is_some() { world.state().live_count() } else { a.fish };
     let minds = minds && world.autonomous();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
@@ -136,6 +146,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         fish_steps_per_s: fsps,
         realtime_fish: fsps * world.dt(),
         minds,
+        think_every: world.model().think_every,
         stage_seconds: st,
         stage_us_per_fish_step: st.map(per),
         fish_alive: world.state().live_count(),
@@ -212,6 +223,9 @@ fn scale(a: &Args) -> anyhow::Result<()> {
         cmd.args(["--threads", &a.threads.to_string()]);
         if a.no_minds {
             cmd.arg("--no-minds");
+        }
+        if let Some(k) = a.think_every {
+            cmd.args(["--think-every", &k.to_string()]);
         }
         let out = cmd.output().with_context(|| format!("running the bench at {n} fishes"))?;
         if !out.status.success() {

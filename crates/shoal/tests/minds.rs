@@ -594,3 +594,45 @@ fn go_fish_a_fish_bites_the_bait_and_is_dragged_to_the_surface() {
         );
     }
 }
+
+/// `world.think_every = k`: a fish perceives, thinks and chooses only on every k-th step,
+/// the fishes staggered (slot i on the steps s with (s + i) mod k = 0), and the school still
+/// forms when its fishes think four times as seldom (15 times a second).
+#[test]
+fn fishes_think_every_kth_step_staggered_and_a_school_still_forms_at_a_quarter_rate() {
+    let mut w = scene_world("school.toml", 1);
+    w.model_mut().think_every = 3;
+    let n = w.state().fish.len();
+    let perceived =
+        |w: &World| -> Vec<bool> { w.state().senses.iter().map(|s| !s.percepts.is_empty()).collect() };
+    w.step();
+    let want: Vec<bool> = (0..n).map(|i| i % 3 == 0).collect();
+    assert_eq!(perceived(&w), want, "after step 0 only the slots 0, 3, 6, … have perceived");
+    w.step();
+    let want: Vec<bool> = (0..n).map(|i| i % 3 != 1).collect();
+    assert_eq!(perceived(&w), want, "after step 1 the slots 2, 5, 8, … have too");
+
+    // Polarization (length of the mean unit heading) over the second half of a minute.
+    let mut means = Vec::new();
+    for seed in 1..=3 {
+        let mut w = scene_world("school.toml", seed);
+        w.model_mut().think_every = 4;
+        let (mut sum, mut samples) = (0.0, 0);
+        for k in 0..3600 {
+            w.step();
+            if k >= 1800 && k % 30 == 0 {
+                let live: Vec<usize> =
+                    (0..w.state().fish.len()).filter(|&i| w.state().fish[i].alive).collect();
+                let h: DVec3 = live.iter().map(|&i| heading_of(&w, i)).sum();
+                sum += h.length() / live.len() as f64;
+                samples += 1;
+            }
+        }
+        means.push(sum / samples as f64);
+    }
+    let mean = means.iter().sum::<f64>() / means.len() as f64;
+    eprintln!("think_every 4: school polarization over the second minute-half, seeds 1–3: {means:.3?}, mean {mean:.3}");
+    // Thinking every step the same seeds give 0.70–0.84 over the whole minute; 16 fishes
+    // heading at random give about 0.25.
+    assert!(mean > 0.65, "the school did not form at a quarter of the thinking rate: {means:.3?}");
+}

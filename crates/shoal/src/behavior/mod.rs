@@ -358,7 +358,9 @@ pub fn roaming(st: &mut MindState, a: &mut Actuators, speed: f64, period: f64, m
 /// The behave stage (§5.1, §6): the courtship signal between partners (§6.3, serially in
 /// slot order), then, in parallel over fishes, each live fish's routine commands its motor
 /// controllers and mouth ([`behave`]), then the courtship notices of the step in slot order
-/// ([`courtship::settle`]). Fishes whose minds do not drive them are left alone.
+/// ([`courtship::settle`]). Fishes whose minds do not drive them, and those whose
+/// `thinking[slot]` is not set this step, are left alone (`dt`: the seconds since a
+/// thinking fish last chose).
 #[allow(clippy::too_many_arguments)]
 pub fn behave_stage(
     minds: &mut [MindState],
@@ -366,6 +368,7 @@ pub fn behave_stage(
     motors: &mut [MotorState],
     bodies: &[crate::body::BodyState],
     species: &[crate::species::Species],
+    thinking: &[bool],
     dt: f64,
     notices: &mut Vec<courtship::Notice>,
 ) {
@@ -380,7 +383,7 @@ pub fn behave_stage(
         .zip(motors.par_iter_mut())
         .zip(minds.par_iter_mut())
         .enumerate()
-        .filter(|(_, ((f, _), st))| f.alive && st.enabled)
+        .filter(|(i, ((f, _), st))| f.alive && st.enabled && thinking[*i])
         .for_each(|(i, ((f, motor), st))| {
             let sp = &species[f.species];
             let body = &bodies[i];

@@ -24,7 +24,9 @@ pub struct IntentionChange {
 }
 
 /// Runs the mind of every live fish whose mind drives it ([`MindState::enabled`]: a fish the
-/// caller commands has it off); returns the intention changes in slot order.
+/// caller commands has it off) and whose `thinking[slot]` is set, over `dt` seconds since
+/// it last thought; returns the intention changes in slot order.
+#[allow(clippy::too_many_arguments)]
 pub fn think_stage(
     minds: &mut [MindState],
     fish: &[Fish],
@@ -32,13 +34,14 @@ pub fn think_stage(
     senses: &[Senses],
     species: &[Species],
     tank: &Tank,
+    thinking: &[bool],
     dt: f64,
 ) -> Vec<IntentionChange> {
     let males: Vec<bool> = fish.iter().map(|f| f.male).collect();
     let before: Vec<Intention> = minds.iter().map(|m| m.intention).collect();
     minds.par_iter_mut().enumerate().for_each(|(i, st)| {
         let f = &fish[i];
-        if !f.alive || !st.enabled {
+        if !f.alive || !st.enabled || !thinking[i] {
             return;
         }
         let sp = &species[f.species];

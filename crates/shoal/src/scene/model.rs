@@ -86,6 +86,9 @@ pub struct WorldDef {
     /// Factor on the water coefficient of the face and fin forces (1 = the calibrated water).
     /// Default 1.
     pub viscosity: f64,
+    /// Each fish perceives, thinks and chooses its behavior once every this many steps,
+    /// staggered across the fishes (1–60; 1 = every step, as in the paper). Default 1.
+    pub think_every: u32,
     /// The `[world.current]` table: the water's flow.
     pub current: CurrentField,
     /// The `[world.temperature]` table: the temperature field, °C.
@@ -101,6 +104,7 @@ impl Default for WorldDef {
             seabed: Seabed::default(),
             visibility: 8.0,
             viscosity: 1.0,
+            think_every: 1,
             current: CurrentField::default(),
             temperature: TemperatureField::default(),
             light: LightField::default(),

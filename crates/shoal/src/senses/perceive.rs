@@ -101,8 +101,9 @@ pub struct Surroundings<'a> {
     pub light: &'a LightField,
 }
 
-/// The perceive stage: rebuilds `index` and fills each live fish's `senses` (by slot).
-pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut [Senses]) {
+/// The perceive stage: rebuilds `index` and fills the `senses` of each live fish whose
+/// `thinking[slot]` is set (by slot; the others keep what they last perceived).
+pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut [Senses], thinking: &[bool]) {
     let coms: Vec<DVec3> = w.fish.iter().map(|f| f.last_com).collect();
     let max_r = w.species.iter().map(|s| s.sight(w.visibility)).fold(0.5, f64::max);
     index.fish = SpatialGrid::build(&coms, DVec3::ZERO, w.size, max_r);
@@ -127,9 +128,11 @@ pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut [Senses]) {
     let order: Vec<usize> = grid.slot_order().iter().map(|&i| i as usize).collect();
     let mut taken: Vec<(usize, Senses)> =
         order.iter().map(|&i| (i, std::mem::take(&mut senses[i]))).collect();
-    taken.par_iter_mut().enumerate().filter(|(slot, _)| sorted[*slot].alive).for_each_init(
-        scratch,
-        |(near, rock_ids, rocks), (my_slot, (i, senses))| {
+    taken
+        .par_iter_mut()
+        .enumerate()
+        .filter(|(slot, (i, _))| sorted[*slot].alive && thinking[*i])
+        .for_each_init(scratch, |(near, rock_ids, rocks), (my_slot, (i, senses))| {
             let i = *i;
             let me = &sorted[my_slot];
             let sp = &w.species[me.species];
@@ -214,8 +217,7 @@ pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut [Senses]) {
             rock_index.near(eye.pos.x, eye.pos.y, 0.0, rock_ids);
             let above: Vec<Rock> = rock_ids.iter().map(|&r| w.rocks[r as usize]).collect();
             senses.light = light_at(w.light, &above, eye.pos, depth);
-        },
-    );
+        });
     for (i, s) in taken {
         senses[i] = s;
     }

@@ -407,6 +407,11 @@ impl World {
         let minds_on = s.autonomous && full;
         s.events.clear();
         let mut clock = Clock::start();
+        // Who perceives, thinks and chooses this step: every fish when `think_every` is 1, a
+        // staggered 1/k share of them otherwise, each over the k steps since it last did.
+        let k = u64::from(m.think_every.max(1));
+        let thinking: Vec<bool> = (0..s.fish.len() as u64).map(|i| (s.steps + i) % k == 0).collect();
+        let think_dt = m.dt * k as f64;
 
         if full {
             environment::hook_stage(m.hook.as_ref(), s.hook.as_mut(), &mut s.food, m.dt, m.tank.depth());
@@ -446,13 +451,21 @@ impl World {
                 temperature: &m.temperature,
                 light: &m.light,
             };
-            perceive::perceive(&mut self.index, &around, &mut s.senses);
+            perceive::perceive(&mut self.index, &around, &mut s.senses, &thinking);
         }
         self.stage_times.perceive += clock.lap();
 
         if minds_on {
-            let changes =
-                mind::think_stage(&mut s.minds, &s.fish, &s.bodies, &s.senses, &m.species, &m.tank, m.dt);
+            let changes = mind::think_stage(
+                &mut s.minds,
+                &s.fish,
+                &s.bodies,
+                &s.senses,
+                &m.species,
+                &m.tank,
+                &thinking,
+                think_dt,
+            );
             for c in changes {
                 let fish = s.fish[c.slot].id(c.slot);
                 s.events.push(WorldEvent::IntentionChanged { fish, from: c.from.code(), to: c.to.code() });
@@ -468,7 +481,8 @@ impl World {
                 &mut s.motors,
                 &s.bodies,
                 &m.species,
-                m.dt,
+                &thinking,
+                think_dt,
                 &mut notices,
             );
             for n in notices {

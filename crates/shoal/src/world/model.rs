@@ -39,6 +39,11 @@ pub struct WorldModel {
     pub light: LightField,
     /// How far one can see in this water, metres.
     pub visibility: f64,
+    /// Each fish perceives, thinks and chooses its behavior once every this many steps (1:
+    /// every step, as the paper's fishes do), the fishes staggered so that a 1/k share of
+    /// them thinks at each step; between, its motor controllers carry on with the last
+    /// commands (DESIGN §7; `docs/scenes.md`, `world.think_every`).
+    pub think_every: u32,
     /// The time step, seconds, shared by every species' integrator.
     pub(crate) dt: f64,
     /// The food supply's settings (set with [`crate::world::World::set_food`]).
@@ -62,6 +67,7 @@ impl WorldModel {
             temperature: TemperatureField::default(),
             light: LightField::default(),
             visibility: 30.0,
+            think_every: 1,
             dt,
             food: FoodConfig { count: 0, ..FoodConfig::default() },
             hook: None,
