@@ -3,6 +3,8 @@
 mod bench;
 mod calibrate;
 mod check;
+mod export;
+mod film;
 mod plot;
 mod run;
 mod view;
@@ -33,6 +35,12 @@ enum Command {
     Metrics(run::MetricsArgs),
     /// Watch a scene live (or replay a recording) in the browser.
     View(view::Args),
+    /// Export a recording as a glTF 2.0 binary (skinned fishes, plants, seabed, rocks, hook,
+    /// the scene's camera) for Blender and other animation tools.
+    Export(export::Args),
+    /// Film a scene or a recording with the viewer's page in headless Chromium: an MP4
+    /// (ffmpeg, H.264), or one still (PNG).
+    Render(film::Args),
     /// Validate scene files: `ok: …` or each error with file:line:column; exit 2 if invalid.
     Check(check::Args),
 }
@@ -48,6 +56,8 @@ fn main() -> std::process::ExitCode {
         Command::Info(a) => run::info(a),
         Command::Metrics(a) => run::metrics(a),
         Command::View(a) => view::run(a),
+        Command::Export(a) => export::run(a),
+        Command::Render(a) => film::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

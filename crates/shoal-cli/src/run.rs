@@ -251,7 +251,9 @@ pub fn resume(a: ResumeArgs) -> anyhow::Result<()> {
     write_summary(a.summary_json.as_deref(), &s)
 }
 
-fn open(path: &Path) -> anyhow::Result<RecordingReader<std::io::BufReader<std::fs::File>>> {
+/// Opens a recording: an unreadable file is an I/O error naming it, a damaged or foreign one
+/// [`Invalid`] (exit code 2) naming it and what is wrong.
+pub fn open_recording(path: &Path) -> anyhow::Result<RecordingReader<std::io::BufReader<std::fs::File>>> {
     RecordingReader::open(path).map_err(|e| match e {
         shoal::record::RecordError::Io { .. } => {
             anyhow::Error::new(e).context(format!("reading {}", path.display()))
@@ -261,7 +263,7 @@ fn open(path: &Path) -> anyhow::Result<RecordingReader<std::io::BufReader<std::f
 }
 
 pub fn info(a: InfoArgs) -> anyhow::Result<()> {
-    let mut r = open(&a.recording)?;
+    let mut r = open_recording(&a.recording)?;
     let info = r.info().map_err(|e| Invalid(format!("{}: {e}", a.recording.display())))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&info)?);
@@ -286,7 +288,7 @@ pub fn info(a: InfoArgs) -> anyhow::Result<()> {
 }
 
 pub fn metrics(a: MetricsArgs) -> anyhow::Result<()> {
-    let mut r = open(&a.recording)?;
+    let mut r = open_recording(&a.recording)?;
     let header = r.header().clone();
     let scene = scene::parse(&header.scene, &format!("{} (scene)", a.recording.display()))
         .map_err(|e| Invalid(e.to_string()))?;
