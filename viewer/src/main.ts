@@ -11,6 +11,7 @@ import { createCapture } from "./capture";
 import { connect, type MessageHandlers } from "./connection";
 import { findUi, shortcutFor, type Shortcut } from "./dom";
 import { createHud } from "./hud";
+import { filmApi, isFilm, type FilmApi } from "./film";
 import { createInspector } from "./inspector";
 import type { Frame, Header } from "./protocol";
 import { readScene } from "./scene";
@@ -149,9 +150,23 @@ const api = {
 declare global {
   interface Window {
     shoal: typeof api;
+    shoalFilm?: FilmApi;
   }
 }
 window.shoal = api;
 
-connect(state, handlers, hud);
-loop();
+if (isFilm(location.search)) {
+  // `shoal render`: no server and no loop; each frame is drawn when the film asks (film.ts).
+  window.shoalFilm = filmApi({
+    header: onHeader,
+    draw: (f, time) => {
+      applyFrame(f);
+      cameras.drive();
+      world.render(cameras.distanceToTarget(), time);
+    },
+    banner: () => (ui.banner.hidden ? null : ui.banner.textContent),
+  });
+} else {
+  connect(state, handlers, hud);
+  loop();
+}

@@ -105,9 +105,12 @@ export function createWorld(state: PageState, ui: Ui, showBanner: (text: string,
     if (state.frame) fishes.update(state.frame, state.header);
   }
 
-  /** Draws the scene, the fog measured `cameraToTarget` from the eye; the caustics move with the clock. */
-  function render(cameraToTarget: number): void {
-    caustics.time.value = performance.now() / 1000;
+  /**
+   * Draws the scene, the fog measured `cameraToTarget` from the eye; the caustics move with
+   * the clock, or with `time` (seconds) where given (film mode: the simulated time).
+   */
+  function render(cameraToTarget: number, time?: number): void {
+    caustics.time.value = time ?? performance.now() / 1000;
     updateFog(scene, cameraToTarget, state.scene.info.visibility);
     renderer?.render(scene, camera);
   }
