@@ -14,7 +14,7 @@ VIEWER_SRC := $(shell find viewer/src viewer/index.html viewer/vite.config.ts vi
 PYTHON ?= python3
 VENV ?= .venv
 
-.PHONY: run test build page lint doc unit python viewer-test e2e system-deps soak bench bench-python calibrate clean
+.PHONY: run test build page lint doc unit python viewer-test e2e film-test test-blender films stills system-deps soak bench bench-python calibrate clean
 
 ## Build the page and the binary, then serve the built-in scene to a browser (the URL is
 ## printed; PORT=0 picks a free port).
@@ -40,8 +40,11 @@ page: viewer/dist/index.html
 ## Everything CI runs: the system packages the browser test needs, the page and its unit
 ## tests, formatting, lints, the API docs (no broken links), all Rust tests (optimized; see
 ## [profile.test]; they include the layer check and the doc examples), the Python package's
-## tests, the browser test.
-test: system-deps page viewer-test lint doc unit python e2e
+## tests, the browser test, the film outputs (glTF validator, a rendered MP4), and the
+## Blender import check where Debian's `blender` is installed (CI does not install it).
+BLENDER ?= blender
+HAVE_BLENDER := $(shell command -v $(BLENDER) >/dev/null 2>&1 && echo yes)
+test: system-deps page viewer-test lint doc unit python e2e film-test $(if $(HAVE_BLENDER),test-blender)
 
 ## Chromium and ffmpeg from the distribution, when missing (apt's lists are refreshed only
 ## if the install fails without).
@@ -83,6 +86,34 @@ viewer-test: viewer/node_modules/.package-lock.json
 e2e: page build
 	@[ -x $(CHROMIUM) ] || $(MAKE) system-deps
 	CHROMIUM=$(CHROMIUM) node --test viewer/e2e/view.test.mjs
+
+## The film outputs (docs/film.md): exported glTF files through the Khronos validator, a 3 s
+## film and stills rendered by the page in headless Chromium, checked with ffprobe.
+film-test: page build
+	@[ -x $(CHROMIUM) ] || $(MAKE) system-deps
+	CHROMIUM=$(CHROMIUM) node --test viewer/e2e/film.test.mjs
+
+## Blender (Debian's, with python3-numpy: `apt-get install blender python3-numpy`) imports an
+## exported go-fish and checks armatures, frame range and every joint's position.
+FILM_TMP := test-artifacts/film
+test-blender: build
+	@command -v $(BLENDER) >/dev/null || { echo "test-blender needs Blender: apt-get install blender python3-numpy"; exit 1; }
+	mkdir -p $(FILM_TMP)
+	./target/release/shoal run scenes/go-fish.toml --duration 4 --out $(FILM_TMP)/blender.shoal --quiet
+	./target/release/shoal export $(FILM_TMP)/blender.shoal --gltf $(FILM_TMP)/blender.glb --nodes-json $(FILM_TMP)/blender-nodes.json --quiet
+	$(BLENDER) -b --factory-startup --python-exit-code 1 --python viewer/film/blender_check.py -- $(FILM_TMP)/blender.glb $(FILM_TMP)/blender-nodes.json \
+	  > $(FILM_TMP)/blender.log 2>&1; s=$$?; grep -E "FIGURE|Error|blender check" $(FILM_TMP)/blender.log; exit $$s
+
+## The paper's plates (scenes/plates/) as films, 1280 × 720 at 30 frames/s, in films/ (not
+## part of `make test`: minutes each on a software GPU).
+PLATES := plate1-go-fish plate2-predator plate3-school plate4-courtship
+films: page build
+	mkdir -p films
+	for p in $(PLATES); do ./target/release/shoal render scenes/plates/$$p.toml --out films/$$p.mp4 || exit 1; done
+
+## The gallery's stills (docs/gallery.md): each plate at the time its scene names.
+stills: page build
+	for p in $(PLATES); do ./target/release/shoal render scenes/plates/$$p.toml --still $$(sed -n 's/^# still: *//p' scenes/plates/$$p.toml) --size 960x540 --out docs/figures/$$p.png || exit 1; done
 
 ## Long soaks, kept out of `make test`.
 soak:

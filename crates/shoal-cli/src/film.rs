@@ -39,8 +39,9 @@ pub struct Args {
     /// First simulated second of the film (default: the start).
     #[arg(long)]
     from: Option<f64>,
-    /// Last simulated second (default: a recording's end; for a scene, its camera script's last
-    /// keyframe, or 10 s after --from when it has none).
+    /// Where the film ends, simulated seconds (default: a recording's end; for a scene, its
+    /// camera script's last keyframe, or 10 s after --from when it has none). The film holds
+    /// (to − from)·fps frames, the first at --from.
     #[arg(long)]
     to: Option<f64>,
     /// Draw one picture, at this simulated second, instead of a film.
@@ -196,7 +197,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             if end < start {
                 bail!("the film would end ({end:.2} s) before it starts ({start:.2} s)");
             }
-            let n = ((end - start) * a.fps as f64 + 1e-9).floor() as usize + 1;
+            // Frames at start + i/fps for i < (end − start)·fps: a 3 s film is 90 frames at 30 fps.
+            let n = (((end - start) * a.fps as f64).round() as usize).max(1);
             (0..n).map(|i| start + i as f64 / a.fps as f64).collect()
         }
     };

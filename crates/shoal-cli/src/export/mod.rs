@@ -478,12 +478,8 @@ pub fn build(
         let wa = doc.floats(&ws.concat(), 4, false, Some(ARRAY_BUFFER));
         attr_sets.push((ja, wa));
     }
-    let species_mat: Vec<usize> = header
-        .species
-        .iter()
-        .map(|s| material(&mut doc, &format!("{} skin", s.name), [1.0, 1.0, 1.0, 1.0], 0.45, 0.1, true))
-        .collect();
-    let mut default_mat = None;
+    // A material per species that has a fish in the file (the colors are the vertices').
+    let mut species_mat: BTreeMap<u16, usize> = BTreeMap::new();
     for (&(id, generation), tr) in &t.fishes {
         pb.inc(1);
         let Some((nodes, present)) = filled(&tr.nodes) else { continue };
@@ -495,12 +491,10 @@ pub fn build(
         let colors =
             skin::fish_colors(sp.map_or(&[][..], |s| &s.colors), sp.map_or("plain", |s| &s.pattern), id);
         let (pos, nrm) = skin::fish_skin(bind);
-        let mat = match species_mat.get(tr.species as usize) {
-            Some(&m) => m,
-            None => *default_mat.get_or_insert_with(|| {
-                material(&mut doc, "fish skin", [1.0, 1.0, 1.0, 1.0], 0.45, 0.1, true)
-            }),
-        };
+        let mat = *species_mat.entry(tr.species).or_insert_with(|| {
+            let name = sp.map_or("fish".to_string(), |s| s.name.clone());
+            material(&mut doc, &format!("{name} skin"), [1.0, 1.0, 1.0, 1.0], 0.45, 0.1, true)
+        });
         let mut prim = primitive(&mut doc, &pos, &nrm, Some(&colors), fish_idx, mat);
         for (k, (ja, wa)) in attr_sets.iter().enumerate() {
             prim["attributes"][format!("JOINTS_{k}")] = json!(ja);
