@@ -104,16 +104,23 @@ test-blender: build
 	$(BLENDER) -b --factory-startup --python-exit-code 1 --python viewer/film/blender_check.py -- $(FILM_TMP)/blender.glb $(FILM_TMP)/blender-nodes.json \
 	  > $(FILM_TMP)/blender.log 2>&1; s=$$?; grep -E "FIGURE|Error|blender check" $(FILM_TMP)/blender.log; exit $$s
 
-## The paper's plates (scenes/plates/) as films, 1280 × 720 at 30 frames/s, in films/ (not
-## part of `make test`: minutes each on a software GPU).
+## The paper's plates (scenes/plates/) as films, 1280 × 720 at 30 frames/s, in films/, each
+## over the span its scene's `# film: FROM TO` line names (not part of `make test`: many
+## minutes each on a software GPU).
 PLATES := plate1-go-fish plate2-predator plate3-school plate4-courtship
 films: page build
 	mkdir -p films
-	for p in $(PLATES); do ./target/release/shoal render scenes/plates/$$p.toml --out films/$$p.mp4 || exit 1; done
+	for p in $(PLATES); do \
+	  set -- $$(sed -n 's/^# film: *//p' scenes/plates/$$p.toml); \
+	  ./target/release/shoal render scenes/plates/$$p.toml --from $$1 --to $$2 --out films/$$p.mp4 || exit 1; \
+	done
 
-## The gallery's stills (docs/gallery.md): each plate at the time its scene names.
+## The gallery's stills (docs/gallery.md): each plate at its scene's `# still: T` line.
 stills: page build
-	for p in $(PLATES); do ./target/release/shoal render scenes/plates/$$p.toml --still $$(sed -n 's/^# still: *//p' scenes/plates/$$p.toml) --size 960x540 --out docs/figures/$$p.png || exit 1; done
+	for p in $(PLATES); do \
+	  ./target/release/shoal render scenes/plates/$$p.toml --still $$(sed -n 's/^# still: *//p' scenes/plates/$$p.toml) \
+	    --size 960x540 --out docs/figures/$$p.png || exit 1; \
+	done
 
 ## Long soaks, kept out of `make test`.
 soak:
