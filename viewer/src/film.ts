@@ -27,8 +27,9 @@ function bytes(b64: string): Uint8Array {
   return out;
 }
 
-export function filmApi(hooks: FilmHooks) {
-  document.body.classList.add("film");
+/** The film API; `body` (the page's) gets the `film` class that hides the panels. */
+export function filmApi(hooks: FilmHooks, body: Pick<HTMLElement, "classList"> = document.body) {
+  body.classList.add("film");
   let drawn = 0;
   return {
     /** A base64 message of the server's protocol: type 1 (header) or 2 (frame, drawn at once). */

@@ -36,6 +36,10 @@ fn every_shipped_scene_passes_in_one_call() {
         "courtship-rival",
         "go-fish",
         "reef",
+        "plates/plate1-go-fish",
+        "plates/plate2-predator",
+        "plates/plate3-school",
+        "plates/plate4-courtship",
     ]
     .iter()
     .map(|s| repo(&format!("scenes/{s}.toml")))
@@ -43,7 +47,7 @@ fn every_shipped_scene_passes_in_one_call() {
     let args: Vec<&str> = scenes.iter().map(String::as_str).collect();
     let out = check(&args);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
-    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().filter(|l| l.starts_with("ok: ")).count(), 9);
+    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().filter(|l| l.starts_with("ok: ")).count(), 13);
 }
 
 #[test]

@@ -594,6 +594,15 @@ pub fn build(
         "software": header.software, "seed": header.seed, "start_time": t0,
         "frames": n, "first_step": t.steps[0], "last_step": t.steps[n - 1],
         "frames_per_second": if n > 1 { (n - 1) as f64 / (t.times[n - 1] - t0) } else { 0.0 },
+        // What glTF cannot carry, for a film-maker to rebuild (docs/film.md): the page's
+        // water color (linear RGB), the distance it fades things out over, metres, and the
+        // light's attenuation with depth (1/m).
+        "water": {
+            "color": [skin::linear(0x0f), skin::linear(0x4f), skin::linear(0x66)],
+            "visibility": scene.map_or(8.0, |s| s.world.visibility),
+            "light_attenuation": scene.map_or(0.08, |s| s.world.light.attenuation),
+            "surface_height": scene.map_or(6.0, |s| s.world.size[2]),
+        },
     }});
     let generator = format!("shoal {} (shoal export)", env!("CARGO_PKG_VERSION"));
     Ok(doc.finish(&generator, "film", extras))
