@@ -103,6 +103,7 @@ try {
   // Messages in, PNGs out, one at a time.
   let buf = Buffer.alloc(0);
   let header = false;
+  let said = null;
   const out = process.stdout;
   const write = (b) => new Promise((ok) => (out.write(b) ? ok() : out.once("drain", ok)));
   for await (const chunk of process.stdin) {
@@ -119,7 +120,9 @@ try {
         continue;
       }
       if (!header) throw new Error("a frame came before the header");
-      if (r.banner) throw new Error(`the page says: ${r.banner}`);
+      // The page draws on when it has something to say (a scene it cannot read: the fishes
+      // without the seabed and rocks); say it once.
+      if (r.banner && r.banner !== said) console.error(`warning: the page says: ${(said = r.banner)}`);
       const png = await page.screenshot({ type: "png", animations: "disabled", caret: "hide" });
       const len = Buffer.alloc(4);
       len.writeUInt32LE(png.length, 0);

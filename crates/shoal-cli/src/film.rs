@@ -221,7 +221,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let node_stderr = node.stderr.take().context("node's stderr")?;
     let stderr_thread = std::thread::spawn(move || {
         for line in BufReader::new(node_stderr).lines().map_while(Result::ok) {
-            if line != "ready" {
+            if line.starts_with("warning:") {
+                eprintln!("{line}");
+            } else if line != "ready" {
                 let mut e = err_text.lock().unwrap_or_else(|p| p.into_inner());
                 e.push_str(&line);
                 e.push('\n');

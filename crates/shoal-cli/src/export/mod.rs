@@ -544,7 +544,10 @@ pub fn build(
         .filter_map(|(&id, tr)| {
             let (f, _) = filled(tr)?;
             let f: Vec<Vec<DVec3>> = f.iter().map(|nodes| nodes.iter().map(|&p| gl(p)).collect()).collect();
-            (f[0].len() >= 2).then_some((id, f))
+            // A blade is a fixed chain; one whose node count changes is left out rather than
+            // rigged wrongly.
+            let n = f[0].len();
+            (n >= 2 && f.iter().all(|x| x.len() == n)).then_some((id, f))
         })
         .collect();
     if !plant_tracks.is_empty() {
