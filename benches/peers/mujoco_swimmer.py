@@ -90,10 +90,12 @@ def largest_swimming_dt(seconds: float):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per run")
+    ap.add_argument("--dt", type=float, help="skip the sweep: time this step (the sweep's answer)")
+    ap.add_argument("--runs", type=int, default=3, help="the best of this many timed runs is reported")
     a = ap.parse_args()
-    dt, speeds = largest_swimming_dt(a.seconds)
+    dt, speeds = (a.dt, {}) if a.dt else largest_swimming_dt(a.seconds)
     best = None
-    for _ in range(3):
+    for _ in range(a.runs):
         speed, wall = run(dt, a.seconds)
         steps_per_s = a.seconds / dt / wall
         if best is None or steps_per_s > best["steps_per_s"]:

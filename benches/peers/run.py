@@ -7,7 +7,8 @@
   step that still swims: real-time swimmers per core against Shoal's bodies alone
   (`shoal bench --physics-only`) on one thread.
 
-Prints a table with the ratios; `--json FILE` also writes every figure.
+Each figure is the best of `--rounds` rounds in which the peers and Shoal take turns. Prints
+a table with the ratios; `--json FILE` also writes every figure.
 """
 
 import argparse
@@ -32,17 +33,26 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--shoal", default="target/release/shoal", help="the shoal binary")
     ap.add_argument("--json", help="write every figure to this file")
+    ap.add_argument("--rounds", type=int, default=3, help="rounds of every measurement; the best is kept")
     a = ap.parse_args()
     py = sys.executable
     shoal = lambda *args: run_json([a.shoal, "bench", "--json", *args])
-    print("running Mesa's BoidFlockers, 1,000 agents …", file=sys.stderr)
-    mesa = run_json([py, os.path.join(HERE, "mesa_boids.py"), "--agents", "1000"])
-    print("running Shoal's full model, 1,000 fishes …", file=sys.stderr)
-    full = {t: shoal("--fish", "1000", "--steps", "300", "--threads", str(t)) for t in (1, 2)}
-    print("running the MuJoCo swimmer (time-step sweep, then speed) …", file=sys.stderr)
-    swimmer = run_json([py, os.path.join(HERE, "mujoco_swimmer.py")])
-    print("running Shoal's bodies alone, 1,000 fishes, one thread …", file=sys.stderr)
-    bodies = shoal("--physics-only", "--fish", "1000", "--steps", "1000", "--threads", "1")
+    print("MuJoCo swimmer: the largest time step that still swims …", file=sys.stderr)
+    swimmer = run_json([py, os.path.join(HERE, "mujoco_swimmer.py"), "--runs", "1"])
+    # Each figure the best of three rounds, the peers and Shoal taking turns within each, so
+    # that a machine whose speed drifts does not favour either.
+    mesa, full, bodies = None, {1: None, 2: None}, None
+    best = lambda old, new, key: new if old is None or new[key] > old[key] else old
+    for round in range(a.rounds):
+        print(f"round {round + 1} of {a.rounds} …", file=sys.stderr)
+        m = run_json([py, os.path.join(HERE, "mesa_boids.py"), "--agents", "1000", "--runs", "1"])
+        mesa = best(mesa, m, "agent_steps_per_s")
+        for t in (1, 2):
+            full[t] = best(full[t], shoal("--fish", "1000", "--steps", "300", "--threads", str(t)), "fish_steps_per_s")
+        s = run_json([py, os.path.join(HERE, "mujoco_swimmer.py"), "--dt", str(swimmer["dt"]), "--runs", "1"])
+        if s["steps_per_s"] > swimmer["steps_per_s"]:
+            swimmer.update(steps_per_s=s["steps_per_s"], realtime_swimmers_per_core=s["realtime_swimmers_per_core"])
+        bodies = best(bodies, shoal("--physics-only", "--fish", "1000", "--steps", "1000", "--threads", "1"), "realtime_fish")
     r_mesa = {t: full[t]["fish_steps_per_s"] / mesa["agent_steps_per_s"] for t in (1, 2)}
     r_mujoco = bodies["realtime_fish"] / swimmer["realtime_swimmers_per_core"]
     rows = [

@@ -345,13 +345,19 @@ fn local_newton(
     }
 }
 
+/// Batches of at most this many bodies take the scalar [`step`] instead of the lanes: a
+/// batch costs about what four lanes cost however few it holds, about two scalar steps on
+/// the x86-64-v3 build, and the scalar step is bit for bit the same.
+pub const SCALAR_BELOW: usize = 2;
+
 /// The integrate stage (§2.1): [`step`] of every body whose model `model_of(slot)` gives
 /// (`None`: an empty slot, left alone), under its forces of this step.
 ///
 /// The bodies of each model are stepped [`LANES`](super::lanes::LANES) at a time by the
-/// batched kernel ([`super::lanes`]), in slot order, batches in parallel. Each body's step
-/// reads only its own state and is bit for bit the scalar [`step`], so the result depends
-/// neither on the thread count nor on which bodies share a batch.
+/// batched kernel ([`super::lanes`]), in slot order, batches in parallel (a batch of at most
+/// [`SCALAR_BELOW`] by the scalar step). Each body's step reads only its own state and is
+/// bit for bit the scalar [`step`], so the result depends neither on the thread count nor on
+/// which bodies share a batch.
 pub fn integrate_all<'m>(
     bodies: &mut [BodyState],
     forces: &[External],
@@ -363,10 +369,19 @@ pub fn integrate_all<'m>(
     let mut b = take_slots(bodies, &groups.order);
     let e: Vec<&External> = groups.order.iter().map(|&i| &forces[i]).collect();
     for (m, r) in &groups.ranges {
-        b[r.clone()]
-            .par_chunks_mut(LANES)
-            .zip(e[r.clone()].par_chunks(LANES))
-            .for_each_init(LaneScratch::default, |sc, (b, e)| step_lanes(m, b, e, sc));
+        b[r.clone()].par_chunks_mut(LANES).zip(e[r.clone()].par_chunks(LANES)).for_each_init(
+            // The lanes' scratch (16 KB) is made only where a worker meets a batch.
+            || (None::<Box<LaneScratch>>, StepScratch::default()),
+            |(lanes, scalar), (b, e)| {
+                if b.len() <= SCALAR_BELOW {
+                    for (b, e) in b.iter_mut().zip(e) {
+                        step(m, b, e, scalar);
+                    }
+                } else {
+                    step_lanes(m, b, e, lanes.get_or_insert_with(Box::default));
+                }
+            },
+        );
     }
 }
 

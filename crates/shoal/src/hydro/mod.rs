@@ -212,7 +212,14 @@ pub fn forces_stage<'m>(
             for out in outs.iter_mut() {
                 **out = External::default();
             }
-            lanes::add_face_forces_lanes(model, &sts[..n], &currents, model.integrator.dt, outs);
+            if n <= crate::body::integrate::SCALAR_BELOW {
+                // A batch of one or two: the scalar law, bit for bit the lanes', and cheaper.
+                for (k, out) in outs.iter_mut().enumerate() {
+                    add_face_forces(model, sts[k], |_| currents[k], Some(model.integrator.dt), out);
+                }
+            } else {
+                lanes::add_face_forces_lanes(model, &sts[..n], &currents, model.integrator.dt, outs);
+            }
             for (k, (out, &i)) in outs.iter_mut().zip(slots).enumerate() {
                 let st = sts[k];
                 let vrel = crate::body::frame::com_velocity(model, st) - currents[k];
