@@ -2,7 +2,6 @@
 
 use std::time::Instant;
 
-use anyhow::bail;
 use glam::DVec3;
 use serde::Serialize;
 use shoal::scene::species::builtin_mind;
@@ -65,11 +64,11 @@ struct Report {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     if a.fish == 0 || a.steps == 0 || a.threads == 0 {
-        bail!("--fish, --steps and --threads must be at least 1");
+        return Err(crate::run::Invalid("--fish, --steps and --threads must be at least 1".into()).into());
     }
     let minds = !a.physics_only && !a.no_minds;
     let mut world = match &a.scene {
-        Some(p) => shoal::scene::build_world(&shoal::scene::load(p)?),
+        Some(p) => shoal::scene::build_world(&crate::run::load_scene(Some(p))?),
         None if a.physics_only => physics_world(a.fish)?,
         None => reef_world(a.fish, minds)?,
     };

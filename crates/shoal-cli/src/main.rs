@@ -52,9 +52,10 @@ fn main() -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
-            // Invalid input (a bad scene, recording or snapshot) is exit code 2; anything else
-            // (a file that cannot be read or written) is 1.
+            eprintln!("error: {}", message(&e));
+            // Invalid input (a bad argument, scene, recording or snapshot) is exit code 2, as
+            // clap's own usage errors are; anything else (a file that cannot be read or
+            // written, an address that cannot be bound) is 1.
             if e.downcast_ref::<run::Invalid>().is_some() {
                 std::process::ExitCode::from(2)
             } else {
@@ -62,4 +63,22 @@ fn main() -> std::process::ExitCode {
             }
         }
     }
+}
+
+/// The error and its causes, joined by `: `, each said once: a context that already quotes
+/// its cause (`creating FILE: No such file…` over the i/o error itself) is not followed by it
+/// again.
+fn message(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let s = cause.to_string();
+        if s.is_empty() || out.contains(&s) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&s);
+    }
+    out
 }

@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::{bail, Context};
+use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use shoal::record::capture;
@@ -90,7 +90,7 @@ pub struct MetricsArgs {
 
 use shoal::record::RunSummary;
 
-fn load_scene(path: Option<&Path>) -> anyhow::Result<Scene> {
+pub(crate) fn load_scene(path: Option<&Path>) -> anyhow::Result<Scene> {
     match path {
         None => Ok(scene::default_scene()),
         Some(p) => scene::load(p).map_err(|e| match e {
@@ -100,7 +100,8 @@ fn load_scene(path: Option<&Path>) -> anyhow::Result<Scene> {
     }
 }
 
-/// An invalid scene: reported as it is, exit code 2.
+/// Invalid input (a bad argument, scene, recording or snapshot): reported as it is, exit
+/// code 2.
 #[derive(Debug)]
 pub struct Invalid(pub String);
 
@@ -205,19 +206,29 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         scene.seed = seed;
     }
     if a.record_every == 0 {
-        bail!("--record-every must be at least 1");
+        return Err(Invalid("--record-every must be at least 1".into()).into());
     }
     let world = scene::build_world(&scene);
     let steps = match (a.steps, a.duration) {
         (Some(n), _) => n,
         (None, Some(d)) if d.is_finite() && d >= 0.0 => (d / world.dt()).round() as u64,
-        (None, Some(d)) => bail!("--duration must be a finite number of seconds ≥ 0, got {d}"),
+        (None, Some(d)) => {
+            return Err(Invalid(format!("--duration must be a finite number of seconds ≥ 0, got {d}")).into())
+        }
         (None, None) => (60.0 / world.dt()).round() as u64,
     };
     if let Some(at) = a.snapshot_at {
         if at == 0 || at > steps {
-            bail!("--snapshot-at {at} is outside the run: it must be between 1 and the run's {steps} steps");
+            return Err(Invalid(format!(
+                "--snapshot-at {at} is outside the run: it must be between 1 and the run's {steps} steps"
+            ))
+            .into());
         }
+    }
+    // The files written at the end or midway are created now, so that a path that cannot be
+    // written fails before the run rather than after it.
+    for p in [&a.summary_json, &a.snapshot].into_iter().flatten() {
+        std::fs::File::create(p).with_context(|| format!("writing {}", p.display()))?;
     }
     let scene_text = scene.to_toml().context("writing the resolved scene")?;
     let writer = match &a.out {
@@ -242,6 +253,9 @@ pub fn resume(a: ResumeArgs) -> anyhow::Result<()> {
         std::fs::read_to_string(&a.snapshot).with_context(|| format!("reading {}", a.snapshot.display()))?;
     let at = |e: String| Invalid(format!("{}: {e}", a.snapshot.display()));
     let snap = Snapshot::from_json(&text).map_err(at)?;
+    if let Some(p) = &a.summary_json {
+        std::fs::File::create(p).with_context(|| format!("writing {}", p.display()))?;
+    }
     let hash_state = snap.hash_state;
     let (scene, world) = snap.world().map_err(at)?;
     let run = Run::resume(&scene, world, 1, TrajectoryHasher::from_state(hash_state));
@@ -251,7 +265,7 @@ pub fn resume(a: ResumeArgs) -> anyhow::Result<()> {
     write_summary(a.summary_json.as_deref(), &s)
 }
 
-fn open(path: &Path) -> anyhow::Result<RecordingReader<std::io::BufReader<std::fs::File>>> {
+pub(crate) fn open(path: &Path) -> anyhow::Result<RecordingReader<std::io::BufReader<std::fs::File>>> {
     RecordingReader::open(path).map_err(|e| match e {
         shoal::record::RecordError::Io { .. } => {
             anyhow::Error::new(e).context(format!("reading {}", path.display()))

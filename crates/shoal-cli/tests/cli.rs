@@ -79,3 +79,125 @@ fn bad_arguments_are_clear_errors() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown preset"));
 }
+
+// Errors read once: each failing command names the file and the cause once, and exits with
+// the code `docs/cli.md` gives (2: invalid input, a bad argument, scene, recording or
+// snapshot; 1: anything else, such as a file that cannot be read or written).
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("shoal-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+fn repo(p: &str) -> String {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(p).display().to_string()
+}
+
+/// `shoal ARGS` exits with `code`, prints nothing on stdout, and its stderr is one `error:`
+/// line (clap adds a hint line to its usage errors) holding each of `once` exactly once.
+fn fails(args: &[&str], code: i32, once: &[&str]) {
+    let out = shoal(args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(code), "shoal {args:?}: {stderr}");
+    assert!(
+        stderr.starts_with("error: ") && stderr.matches("error:").count() == 1,
+        "shoal {args:?}: not one `error:` line: {stderr}"
+    );
+    assert!(out.stdout.is_empty(), "shoal {args:?} printed {}", String::from_utf8_lossy(&out.stdout));
+    for s in once {
+        assert_eq!(stderr.matches(s).count(), 1, "shoal {args:?}: {s:?} not exactly once in {stderr}");
+    }
+}
+
+const NO_FILE: &str = "No such file or directory";
+
+#[test]
+fn run_errors_name_the_file_and_cause_once_with_the_documented_code() {
+    fails(
+        &["run", "--steps", "5", "--out", "no/such/folder/x.shoal"],
+        1,
+        &["no/such/folder/x.shoal", NO_FILE],
+    );
+    fails(
+        &["run", "--steps", "5", "--summary-json", "no/such/folder/s.json"],
+        1,
+        &["no/such/folder/s.json", NO_FILE],
+    );
+    fails(
+        &["run", "--steps", "5", "--snapshot-at", "2", "--snapshot", "no/such/folder/s.json"],
+        1,
+        &["no/such/folder/s.json", NO_FILE],
+    );
+    fails(&["run", "no/such/scene.toml"], 1, &["no/such/scene.toml", NO_FILE]);
+    let bad = repo("tests/bad_scenes/bad-color.toml");
+    fails(&["run", &bad], 2, &[&bad, "species[0].colors.body"]);
+    fails(&["run", "--record-every", "0"], 2, &["--record-every"]);
+    fails(&["run", "--steps", "10", "--snapshot-at", "11", "--snapshot", "x.json"], 2, &["--snapshot-at 11"]);
+    fails(&["run", "--duration", "NaN"], 2, &["--duration"]);
+    // clap's own usage errors are 2 as well.
+    fails(&["run", "--steps", "many"], 2, &["--steps"]);
+}
+
+#[test]
+fn resume_errors_name_the_file_and_cause_once_with_the_documented_code() {
+    fails(&["resume", "no/such/snap.json", "--steps", "3"], 1, &["no/such/snap.json", NO_FILE]);
+    let garbage = tmp("garbage.json");
+    std::fs::write(&garbage, "{\"format\": \"shoal-snapshot\", \"version\": 2, \"scene\": 7}").unwrap();
+    let g = garbage.display().to_string();
+    fails(&["resume", &g, "--steps", "3"], 2, &[&g, "not a Shoal snapshot"]);
+    std::fs::write(&garbage, "{\"format\": \"shoal-snapshot\", \"version\": 1}").unwrap();
+    fails(&["resume", &g, "--steps", "3"], 2, &[&g, "v1"]);
+    // An unwritable summary fails before the resumed steps run.
+    let snap = tmp("good-snap.json").display().to_string();
+    let out = shoal(&["run", "--steps", "4", "--snapshot-at", "2", "--snapshot", &snap, "--quiet"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    fails(
+        &["resume", &snap, "--steps", "3", "--summary-json", "no/such/folder/s.json"],
+        1,
+        &["no/such/folder/s.json", NO_FILE],
+    );
+}
+
+#[test]
+fn info_metrics_and_replay_errors_name_the_file_and_cause_once_with_the_documented_code() {
+    let garbage = tmp("garbage.shoal");
+    std::fs::write(&garbage, b"not a recording at all").unwrap();
+    let g = garbage.display().to_string();
+    let empty = tmp("empty.shoal");
+    std::fs::write(&empty, b"").unwrap();
+    let e = empty.display().to_string();
+    for cmd in [&["info"][..], &["metrics", "--json"], &["view", "--port", "0", "--replay"]] {
+        let with = |f: &'static str| [cmd, &[f]].concat();
+        fails(&with("no/such/rec.shoal"), 1, &["no/such/rec.shoal", NO_FILE]);
+        fails(&[cmd, &[g.as_str()]].concat(), 2, &[&g, "not a .shoal recording"]);
+        fails(&[cmd, &[e.as_str()]].concat(), 2, &[&e]);
+    }
+}
+
+#[test]
+fn view_errors_name_the_cause_once_with_the_documented_code() {
+    fails(&["view", "--port", "0", "no/such/scene.toml"], 1, &["no/such/scene.toml", NO_FILE]);
+    let bad = repo("tests/bad_scenes/bad-color.toml");
+    fails(&["view", "--port", "0", &bad], 2, &[&bad]);
+    // A port already taken.
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = taken.local_addr().unwrap().port().to_string();
+    fails(&["view", "--port", &port], 1, &[&format!("127.0.0.1:{port}"), "in use"]);
+    fails(&["view", "--fps", "0"], 2, &["--fps"]);
+}
+
+#[test]
+fn check_calibrate_and_bench_errors_read_once_with_the_documented_code() {
+    fails(&["check", "no/such/scene.toml"], 1, &["no/such/scene.toml", NO_FILE]);
+    fails(&["calibrate", "--preset", "tuna"], 2, &["unknown preset"]);
+    // A plot folder that cannot be created (its parent is a file).
+    let file = tmp("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let dir = file.join("plots").display().to_string();
+    fails(&["calibrate", "--plot", &dir], 1, &[&dir]);
+    fails(&["bench", "--physics-only", "--fish", "0"], 2, &["at least 1"]);
+    fails(&["bench", "--scene", "no/such/scene.toml", "--steps", "2"], 1, &["no/such/scene.toml", NO_FILE]);
+    let bad = repo("tests/bad_scenes/bad-color.toml");
+    fails(&["bench", "--scene", &bad, "--steps", "2"], 2, &[&bad]);
+}

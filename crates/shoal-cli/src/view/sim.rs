@@ -8,7 +8,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use axum::extract::ws::Message;
-use shoal::record::{capture, encode_frame_payload, Event, Frame, Header, RecordingReader};
+use shoal::record::{capture, encode_frame_payload, Event, Frame, Header};
 use shoal::scene;
 use shoal::world::{World, WorldEvent};
 use tokio::sync::{broadcast, mpsc};
@@ -31,20 +31,14 @@ pub enum Source {
 
 impl Source {
     pub fn scene(path: Option<&Path>) -> anyhow::Result<Self> {
-        let scene = match path {
-            None => scene::default_scene(),
-            Some(p) => scene::load(p).map_err(|e| match e {
-                scene::error::SceneError::Invalid(_) => anyhow::Error::new(Invalid(e.to_string())),
-                other => anyhow::Error::new(other),
-            })?,
-        };
+        let scene = crate::run::load_scene(path)?;
         let world = scene::build_world(&scene);
         let header = capture::header(&scene, &world);
         Ok(Source::Live { world: Box::new(world), header })
     }
 
     pub fn replay(path: &Path) -> anyhow::Result<Self> {
-        let mut r = RecordingReader::open(path).map_err(|e| Invalid(format!("{}: {e}", path.display())))?;
+        let mut r = crate::run::open(path)?;
         let header = r.header().clone();
         let mut frames = Vec::new();
         while let Some(f) = r.next_frame().map_err(|e| Invalid(format!("{}: {e}", path.display())))? {

@@ -8,7 +8,7 @@ use std::io;
 #[non_exhaustive]
 pub enum RecordError {
     /// Reading or writing the file failed.
-    #[error("i/o error: {0}")]
+    #[error("{0}")]
     Io(#[from] io::Error),
 
     /// The file does not start with the `.shoal` magic bytes.
