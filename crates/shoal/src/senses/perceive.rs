@@ -78,6 +78,17 @@ pub struct Index {
     pub looks: Vec<Look>,
 }
 
+/// Gives back a percept list's spare room once it is more than twice what the list holds,
+/// keeping half again as much: a fish that once saw a crowd does not keep room for it for the
+/// rest of the run, so a long run's memory follows what the fishes see now instead of
+/// ratcheting up to the most each one ever saw (capacity only: nothing seen changes).
+fn trim<T>(v: &mut Vec<T>) {
+    let n = v.len();
+    if v.capacity() > 2 * n + 16 {
+        v.shrink_to(n + n / 2 + 8);
+    }
+}
+
 /// What the eyes look at.
 #[derive(Debug, Clone, Copy)]
 pub struct Surroundings<'a> {
@@ -214,6 +225,8 @@ pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut [Senses]) {
             rock_index.near(eye.pos.x, eye.pos.y, 0.0, rock_ids);
             let above: Vec<Rock> = rock_ids.iter().map(|&r| w.rocks[r as usize]).collect();
             senses.light = light_at(w.light, &above, eye.pos, depth);
+            trim(&mut senses.percepts);
+            trim(&mut senses.obstacles);
         },
     );
     for (i, s) in taken {
