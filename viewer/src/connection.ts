@@ -16,11 +16,18 @@ export function offeredProtocol(where: Pick<PageLocation, "search">): string {
   return new URLSearchParams(where.search).get("protocol") || PROTOCOL;
 }
 
-/** The server's WebSocket: `?ws=` if given, else `/ws` on the page's own origin. */
+/**
+ * The server's WebSocket: `?ws=` if given, else `/ws` on the page's own origin. A page opened
+ * with `?token=` (a server off loopback prints its URL so) passes the token on, in case the
+ * browser keeps no cookie for the server.
+ */
 export function wsUrl(where: PageLocation): string {
-  const q = new URLSearchParams(where.search).get("ws");
+  const params = new URLSearchParams(where.search);
+  const q = params.get("ws");
   if (q) return q;
-  return `${where.protocol === "https:" ? "wss" : "ws"}://${where.host}/ws`;
+  const token = params.get("token");
+  const query = token ? `?token=${encodeURIComponent(token)}` : "";
+  return `${where.protocol === "https:" ? "wss" : "ws"}://${where.host}/ws${query}`;
 }
 
 /** What the page does with each kind of message. */

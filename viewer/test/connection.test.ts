@@ -35,6 +35,12 @@ describe("where the page connects", () => {
     expect(wsUrl({ search: "", protocol: "https:", host: "example.test" })).toBe("wss://example.test/ws");
   });
 
+  it("passes the page's ?token= on to the WebSocket", () => {
+    const where = { search: "?token=0123abcd", protocol: "http:", host: "10.0.0.2:8080" };
+    expect(wsUrl(where)).toBe("ws://10.0.0.2:8080/ws?token=0123abcd");
+    expect(wsUrl({ search: "?token=", protocol: "http:", host: "h" })).toBe("ws://h/ws");
+  });
+
   it("?ws= and ?protocol= replace the address and the subprotocol", () => {
     const where = { search: "?ws=ws://127.0.0.1:9/ws&protocol=shoal.v0", protocol: "http:", host: "h" };
     expect(wsUrl(where)).toBe("ws://127.0.0.1:9/ws");

@@ -36,14 +36,10 @@ fn start(args: &[&str]) -> Server {
         .expect("start shoal view");
     let mut line = String::new();
     BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
-    let port = line
-        .trim()
-        .trim_end_matches('/')
-        .rsplit(':')
-        .next()
-        .unwrap()
-        .parse()
-        .expect("a port in the URL line");
+    // `Shoal viewer: http://HOST:PORT/` or `…/?token=TOKEN`.
+    let url = line.trim().rsplit(' ').next().unwrap();
+    let base = url.split_once("/?token=").map_or(url.trim_end_matches('/'), |(b, _)| b);
+    let port = base.rsplit(':').next().unwrap().parse().expect("a port in the URL line");
     Server { child, port }
 }
 
@@ -144,7 +140,7 @@ async fn foreign_origins_and_other_protocol_versions_are_refused() {
 
 fn http_get(port: u16, path: &str) -> String {
     let mut c = TcpStream::connect(("127.0.0.1", port)).unwrap();
-    write!(c, "GET {path} HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n").unwrap();
+    write!(c, "GET {path} HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\nConnection: close\r\n\r\n").unwrap();
     let mut out = String::new();
     c.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
     let _ = c.read_to_string(&mut out);

@@ -11,7 +11,16 @@
 //! `{"cmd":"step"}`, `{"cmd":"speed","value":2}`, `{"cmd":"seek","frame":N}` (replay),
 //! `{"cmd":"inspect","fish":ID|null}` and `{"cmd":"habits","fish":ID,"habits":{…}}` (live).
 //! A command that cannot be carried out is answered with a text message `{"error":"…"}`. A
-//! client offering another version gets such a message and is closed. Frames go out at most
+//! client offering another version, or none, gets such a message and is closed (1002). A
+//! message over [`MAX_MESSAGE`] bytes closes the connection (1009), text that is not UTF-8
+//! too (1007), each with its reason; commands beyond [`COMMANDS_PER_S`] a second are
+//! dropped, and the client told how many.
+//!
+//! Who may connect (every HTTP and WebSocket request, in [`Guard`]): the `Host` header must
+//! name an address this server answers to (so a DNS-rebinding page, which names its own
+//! host, is refused with 421); a server bound to anything but loopback also requires the
+//! token it prints, `?token=…` in the URL or the cookie set when a page was opened with it
+//! (403 without). `--read-only` refuses every command but `inspect`. Frames go out at most
 //! `--fps` times a second, each carrying every event since the last, to every client through a
 //! broadcast channel: a client too slow to keep up skips frames; the simulation never waits
 //! for it.
@@ -27,9 +36,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
 use anyhow::Context;
-use axum::extract::ws::{Message, WebSocket, WebSocketUpgrade};
-use axum::extract::State;
-use axum::http::{HeaderMap, StatusCode};
+use axum::extract::ws::{close_code, CloseFrame, Message, WebSocket, WebSocketUpgrade};
+use axum::extract::{Request, State};
+use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
+use axum::middleware::{self, Next};
 use axum::response::{Html, IntoResponse, Response};
 use axum::routing::get;
 use axum::Router;
@@ -46,6 +56,13 @@ pub const MSG_INSPECT: u8 = 4;
 /// Messages queued for one client beyond the broadcast frames (inspect, errors); a client
 /// that lets more pile up loses the newest.
 const CLIENT_QUEUE: usize = 32;
+/// Largest message (and frame) a client may send, bytes: a command is well under 1 kB.
+pub const MAX_MESSAGE: usize = 64 << 10;
+/// Commands a client may send per second, on average; a page sends a few (a dragged speed
+/// slider some tens). Bursts of up to [`COMMAND_BURST`] pass.
+pub const COMMANDS_PER_S: f64 = 100.0;
+/// Commands a client may send at once after a quiet spell.
+pub const COMMAND_BURST: f64 = 200.0;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -70,6 +87,14 @@ pub struct Args {
     /// Directory of the built page (default: viewer/dist beside the binary's workspace).
     #[arg(long)]
     page: Option<PathBuf>,
+    /// Pages may watch and inspect only: habit edits, seeks, pause, play, step and speed are
+    /// refused with an error reply.
+    #[arg(long)]
+    read_only: bool,
+    /// Another host name pages may reach the server by (the `Host` header), besides
+    /// localhost and the address served; repeatable.
+    #[arg(long = "allow-host", value_name = "NAME")]
+    allow_hosts: Vec<String>,
 }
 
 /// A command from a page.
@@ -120,6 +145,113 @@ struct AppState {
     control: mpsc::UnboundedSender<Control>,
     allowed_origins: Arc<Vec<String>>,
     next_client: Arc<AtomicU64>,
+    read_only: bool,
+}
+
+/// Who may reach the server: the `Host` names it answers to and, off loopback, the token.
+#[derive(Debug)]
+pub struct Guard {
+    /// Host names accepted (lower case, IPv6 in brackets), with or without the port.
+    hosts: Vec<String>,
+    /// Any IP literal is accepted as the host (the server listens on every address).
+    any_ip: bool,
+    port: u16,
+    /// The token every request must carry, when one is required.
+    token: Option<String>,
+    /// The cookie that carries the token once a page was opened with it.
+    cookie: String,
+}
+
+impl Guard {
+    fn new(addr: SocketAddr, token: Option<String>, extra: &[String]) -> Self {
+        let mut hosts: Vec<String> = ["localhost", "127.0.0.1", "[::1]"].map(String::from).to_vec();
+        hosts.push(match addr.ip() {
+            std::net::IpAddr::V4(ip) => ip.to_string(),
+            std::net::IpAddr::V6(ip) => format!("[{ip}]"),
+        });
+        hosts.extend(extra.iter().map(|h| h.to_ascii_lowercase()));
+        let port = addr.port();
+        Guard {
+            hosts,
+            any_ip: addr.ip().is_unspecified(),
+            port,
+            token,
+            cookie: format!("shoal-token-{port}"),
+        }
+    }
+
+    /// Whether `host` (a `Host` header: name, then optionally `:port`) names this server.
+    fn host_ok(&self, host: &str) -> bool {
+        let host = host.to_ascii_lowercase();
+        // `name` or `name:port`, where an IPv6 name is in brackets.
+        let (name, port) = match host.rfind(':').filter(|&i| !host[i..].contains(']')) {
+            Some(i) => (&host[..i], Some(&host[i + 1..])),
+            None => (host.as_str(), None),
+        };
+        let port_ok = port.is_none_or(|p| p.parse::<u16>() == Ok(self.port));
+        let ip_literal = name.parse::<std::net::Ipv4Addr>().is_ok()
+            || name
+                .strip_prefix('[')
+                .and_then(|n| n.strip_suffix(']'))
+                .is_some_and(|n| n.parse::<std::net::Ipv6Addr>().is_ok());
+        port_ok && (self.hosts.iter().any(|h| h == name) || (self.any_ip && ip_literal))
+    }
+
+    /// Whether the request carries the token: `Some(from_query)`, or `None` if it does not.
+    fn token_ok(&self, req: &Request) -> Option<bool> {
+        let Some(token) = &self.token else { return Some(false) };
+        let query = req.uri().query().unwrap_or("");
+        if query.split('&').filter_map(|kv| kv.strip_prefix("token=")).any(|t| same(t, token)) {
+            return Some(true);
+        }
+        let cookies = req.headers().get_all(header::COOKIE).into_iter().filter_map(|v| v.to_str().ok());
+        let from_cookie = cookies
+            .flat_map(|c| c.split(';'))
+            .filter_map(|kv| kv.trim().split_once('='))
+            .any(|(k, v)| k == self.cookie && same(v, token));
+        from_cookie.then_some(false)
+    }
+}
+
+/// String equality that takes the same time wherever the strings differ (for the token).
+fn same(a: &str, b: &str) -> bool {
+    a.len() == b.len() && a.bytes().zip(b.bytes()).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
+}
+
+/// Refuses a request whose `Host` is not this server (421) or, where a token is required,
+/// that does not carry it (403); sets the token's cookie on a page opened with `?token=`.
+async fn guard(State(g): State<Arc<Guard>>, req: Request, next: Next) -> Response {
+    let host = req.headers().get(header::HOST).and_then(|h| h.to_str().ok()).unwrap_or("");
+    if !g.host_ok(host) {
+        let msg = format!(
+            "refused: the Host header {host:?} is not an address this server answers to (a DNS-rebinding \
+             page names its own host); open http://127.0.0.1:{}/ or pass --allow-host NAME\n",
+            g.port
+        );
+        return (StatusCode::MISDIRECTED_REQUEST, msg).into_response();
+    }
+    let from_query = match g.token_ok(&req) {
+        Some(q) => q,
+        None => {
+            let msg = "refused: this server needs the token it printed when it started; open the URL \
+                       it printed (…/?token=…)\n";
+            return (StatusCode::FORBIDDEN, msg).into_response();
+        }
+    };
+    let mut r = next.run(req).await;
+    if let (true, Some(t)) = (from_query, &g.token) {
+        let c = format!("{}={t}; Path=/; HttpOnly; SameSite=Strict", g.cookie);
+        if let Ok(v) = HeaderValue::from_str(&c) {
+            r.headers_mut().append(header::SET_COOKIE, v);
+        }
+    }
+    r
+}
+
+/// A random token of 128 bits, hex (the operating system's randomness, through `rand`).
+fn new_token() -> String {
+    let bytes: [u8; 16] = rand::random();
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
@@ -148,7 +280,11 @@ async fn serve(a: Args, source: sim::Source) -> anyhow::Result<()> {
         control,
         allowed_origins: Arc::new(allowed),
         next_client: Arc::new(AtomicU64::new(1)),
+        read_only: a.read_only,
     };
+    // Off loopback anyone on the network could drive the simulation: a token is required.
+    let token = (!a.host.is_loopback()).then(new_token);
+    let guard_state = Arc::new(Guard::new(addr, token.clone(), &a.allow_hosts));
     sim::spawn(source, frames, control_rx, f64::from(a.fps));
 
     let page =
@@ -161,7 +297,11 @@ async fn serve(a: Args, source: sim::Source) -> anyhow::Result<()> {
         app.route("/", get(|| async { Html(include_str!("page.html")) }))
             .fallback(|| async { StatusCode::NOT_FOUND })
     };
-    let url = format!("http://{addr}/");
+    let app = app.layer(middleware::from_fn_with_state(guard_state, guard));
+    let url = match &token {
+        Some(t) => format!("http://{addr}/?token={t}"),
+        None => format!("http://{addr}/"),
+    };
     println!("Shoal viewer: {url}");
     if a.open {
         let _ = std::process::Command::new("xdg-open").arg(&url).spawn();
@@ -172,8 +312,11 @@ async fn serve(a: Args, source: sim::Source) -> anyhow::Result<()> {
 
 async fn ws(State(s): State<AppState>, headers: HeaderMap, upgrade: WebSocketUpgrade) -> Response {
     // A page from another site must not drive the simulation (cross-site WebSocket hijacking).
+    // The Host header was checked by the guard: a page of the server's own origin may connect.
+    let host = headers.get(header::HOST).and_then(|h| h.to_str().ok()).unwrap_or("");
     if let Some(origin) = headers.get("origin").and_then(|o| o.to_str().ok()) {
-        if !s.allowed_origins.iter().any(|a| a == origin) {
+        let own = origin.strip_prefix("http://").is_some_and(|o| o.eq_ignore_ascii_case(host));
+        if !own && !s.allowed_origins.iter().any(|a| a == origin) {
             return (StatusCode::FORBIDDEN, "foreign origin").into_response();
         }
     }
@@ -186,6 +329,7 @@ async fn ws(State(s): State<AppState>, headers: HeaderMap, upgrade: WebSocketUpg
     // A page offering another version is still answered in its own protocol (a browser drops
     // a connection whose server picks none), so that it can be told what is wrong.
     let answer = if speaks { Some(PROTOCOL.to_string()) } else { offered.first().cloned() };
+    let upgrade = upgrade.max_message_size(MAX_MESSAGE).max_frame_size(MAX_MESSAGE);
     let upgrade = match answer {
         Some(p) => upgrade.protocols([p]),
         None => upgrade,
@@ -198,6 +342,15 @@ pub fn error_message(message: &str) -> Message {
     Message::Text(serde_json::json!({ "error": message }).to_string().into())
 }
 
+/// A close message with `code` and `reason` (cut to the 123 bytes a close frame holds).
+fn close(code: u16, reason: &str) -> Message {
+    let mut end = reason.len().min(123);
+    while !reason.is_char_boundary(end) {
+        end -= 1;
+    }
+    Message::Close(Some(CloseFrame { code, reason: reason[..end].into() }))
+}
+
 async fn client(mut socket: WebSocket, s: AppState, speaks: bool, offered: Vec<String>) {
     if !speaks {
         let msg = format!(
@@ -205,7 +358,8 @@ async fn client(mut socket: WebSocket, s: AppState, speaks: bool, offered: Vec<S
             offered
         );
         let _ = socket.send(error_message(&msg)).await;
-        let _ = socket.send(Message::Close(None)).await;
+        let reason = format!("protocol mismatch: this server speaks {PROTOCOL}");
+        let _ = socket.send(close(close_code::PROTOCOL, &reason)).await;
         return;
     }
     let mut rx = s.frames.subscribe();
@@ -228,6 +382,7 @@ async fn serve_client(
     rx: &mut broadcast::Receiver<Arc<Vec<u8>>>,
     own: &mut mpsc::Receiver<Message>,
 ) {
+    let mut bucket = Bucket::new();
     loop {
         tokio::select! {
             f = rx.recv() => match f {
@@ -249,8 +404,39 @@ async fn serve_client(
                 None => return,
             },
             m = socket.recv() => {
+                let m = match m {
+                    Some(Ok(m)) => m,
+                    Some(Err(e)) => {
+                        // Too large, not UTF-8, or not WebSocket at all: say why and close.
+                        let why = e.to_string();
+                        let code = if why.contains("too long") || why.contains("too big") {
+                            close_code::SIZE
+                        } else if why.contains("UTF") || why.contains("utf") {
+                            close_code::INVALID
+                        } else {
+                            close_code::PROTOCOL
+                        };
+                        let _ = socket.send(close(code, &why)).await;
+                        return;
+                    }
+                    None => return,
+                };
+                if matches!(m, Message::Text(_) | Message::Binary(_)) && !bucket.take() {
+                    continue;
+                }
+                if let Some(n) = bucket.report() {
+                    let msg = format!(
+                        "too many commands: {n} dropped (at most {COMMANDS_PER_S} a second are carried out)"
+                    );
+                    if socket.send(error_message(&msg)).await.is_err() {
+                        return;
+                    }
+                }
                 let reply = match m {
-                    Some(Ok(Message::Text(t))) => match serde_json::from_str::<Command>(&t) {
+                    Message::Text(t) => match serde_json::from_str::<Command>(&t) {
+                        Ok(command) if s.read_only && !matches!(command, Command::Inspect { .. }) => Some(
+                            error_message("this server is read-only (--read-only): only inspect is allowed"),
+                        ),
                         Ok(command) => {
                             if s.control.send(Control::Command { client: id, command }).is_err() {
                                 return;
@@ -259,8 +445,8 @@ async fn serve_client(
                         }
                         Err(e) => Some(error_message(&format!("not a command ({e}): {}", clip(&t, 200)))),
                     },
-                    Some(Ok(Message::Binary(_))) => Some(error_message("commands are JSON text messages")),
-                    Some(Ok(Message::Close(_))) | None | Some(Err(_)) => return,
+                    Message::Binary(_) => Some(error_message("commands are JSON text messages")),
+                    Message::Close(_) => return,
                     _ => None,
                 };
                 if let Some(r) = reply {
@@ -270,6 +456,45 @@ async fn serve_client(
                 }
             }
         }
+    }
+}
+
+/// A client's allowance of commands: a token bucket of [`COMMAND_BURST`] refilled at
+/// [`COMMANDS_PER_S`], counting what it drops so that the client can be told once a second.
+struct Bucket {
+    tokens: f64,
+    last: std::time::Instant,
+    dropped: u64,
+    told: std::time::Instant,
+}
+
+impl Bucket {
+    fn new() -> Self {
+        let now = std::time::Instant::now();
+        Bucket { tokens: COMMAND_BURST, last: now, dropped: 0, told: now }
+    }
+
+    /// Whether one more command may pass now.
+    fn take(&mut self) -> bool {
+        let now = std::time::Instant::now();
+        self.tokens = (self.tokens + (now - self.last).as_secs_f64() * COMMANDS_PER_S).min(COMMAND_BURST);
+        self.last = now;
+        if self.tokens >= 1.0 {
+            self.tokens -= 1.0;
+            true
+        } else {
+            self.dropped += 1;
+            false
+        }
+    }
+
+    /// The commands dropped since the client was last told, at most once a second.
+    fn report(&mut self) -> Option<u64> {
+        if self.dropped == 0 || self.told.elapsed() < std::time::Duration::from_secs(1) {
+            return None;
+        }
+        self.told = std::time::Instant::now();
+        Some(std::mem::take(&mut self.dropped))
     }
 }
 
