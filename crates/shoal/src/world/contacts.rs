@@ -17,7 +17,7 @@ use super::obstacles::{Rock, RockIndex};
 use super::state::{WorldEvent, WorldState};
 use super::water;
 use crate::body::topology::{NODES, SNOUT};
-use crate::body::BodyFrame;
+use crate::body::{BodyFrame, BodyModel, BodyState};
 use crate::hydro::suction::{self, Pull};
 use crate::senses::perceive::{Index, Look};
 use crate::species::Kind;
@@ -88,12 +88,8 @@ pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index) {
             if !f.alive {
                 return (0, 0, false, Look::of(sp, f, body));
             }
-            let finite = body.x.iter().chain(body.v.iter()).all(|p| p.is_finite());
-            if !finite {
-                let (contraction, energy) = (body.contraction, body.energy);
-                *body = sp.body.spawn(f.last_com, DVec3::X);
-                body.contraction = contraction;
-                body.energy = energy;
+            if !finite(body) {
+                respawn(&sp.body, f.last_com, body);
                 return (0, 0, true, Look::of(sp, f, body));
             }
             let bl = sp.body.length;
@@ -137,6 +133,23 @@ pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index) {
     fish_contacts(m, s, index);
     eat(m, s, index);
     swallow_prey(m, s, index);
+}
+
+/// Whether a body's node positions and velocities are all finite.
+pub(crate) fn finite(body: &BodyState) -> bool {
+    body.x.iter().chain(body.v.iter()).all(|p| p.is_finite())
+}
+
+/// The non-finite reset: `body` put back at rest in its rest shape at `com`, heading +x, its
+/// energy accounts and (where finite) its muscle contractions kept.
+pub(crate) fn respawn(model: &BodyModel, com: DVec3, body: &mut BodyState) {
+    let fresh = model.spawn(com, DVec3::X);
+    let contraction =
+        if body.contraction.iter().all(|c| c.is_finite()) { body.contraction } else { fresh.contraction };
+    let energy = body.energy;
+    *body = fresh;
+    body.contraction = contraction;
+    body.energy = energy;
 }
 
 /// Food and bait at open mouths, in slot order: food is eaten (`FoodEaten`), the bait hooks

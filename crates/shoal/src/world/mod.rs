@@ -360,6 +360,17 @@ impl World {
     }
 
     /// The slot of a live fish.
+    /// Resets a fish's body by hand, as the world resets one that went non-finite (not
+    /// counted, no event): at rest in its rest shape at its last centre of mass, heading +x,
+    /// its energy accounts and muscle contractions kept. Its mind and motor controllers go on.
+    pub fn reset_fish(&mut self, id: FishId) -> Result<(), WorldError> {
+        let i = self.slot(id)?;
+        let sp = &self.model.species[self.state.fish[i].species];
+        contacts::respawn(&sp.body, self.state.fish[i].last_com, &mut self.state.bodies[i]);
+        self.index.looks.clear();
+        Ok(())
+    }
+
     fn slot(&self, id: FishId) -> Result<usize, WorldError> {
         self.state.resolve(id).ok_or(WorldError::NoSuchFish(id))
     }
@@ -407,6 +418,21 @@ impl World {
         let minds_on = s.autonomous && full;
         s.events.clear();
         let mut clock = Clock::start();
+
+        // Quarantine: a body made non-finite between steps (a restored snapshot, a program
+        // writing the state) is reset before any stage reads it, as resolve resets one that
+        // goes non-finite within a step — counted, with an event — so that its neighbours
+        // never see it.
+        let bad: Vec<usize> = s.live().filter(|&i| !contacts::finite(&s.bodies[i])).collect();
+        for &i in &bad {
+            let f = &s.fish[i];
+            contacts::respawn(&m.species[f.species].body, f.last_com, &mut s.bodies[i]);
+            s.health.nonfinite_resets += 1;
+            s.events.push(WorldEvent::NonFiniteReset { fish: f.id(i) });
+        }
+        if !bad.is_empty() {
+            self.index.looks.clear();
+        }
 
         if full {
             environment::hook_stage(m.hook.as_ref(), s.hook.as_mut(), &mut s.food, m.dt, m.tank.depth());
