@@ -433,7 +433,7 @@ async fn serve_client(
                     }
                 }
                 let reply = match m {
-                    Message::Text(t) => match serde_json::from_str::<Command>(&t) {
+                    Message::Text(t) => match parse_command(&t) {
                         Ok(command) if s.read_only && !matches!(command, Command::Inspect { .. }) => Some(
                             error_message("this server is read-only (--read-only): only inspect is allowed"),
                         ),
@@ -443,7 +443,7 @@ async fn serve_client(
                             }
                             None
                         }
-                        Err(e) => Some(error_message(&format!("not a command ({e}): {}", clip(&t, 200)))),
+                        Err(e) => Some(error_message(&e)),
                     },
                     Message::Binary(_) => Some(error_message("commands are JSON text messages")),
                     Message::Close(_) => return,
@@ -498,10 +498,135 @@ impl Bucket {
     }
 }
 
+/// A page's text message as a command, or the error reply's text.
+pub fn parse_command(text: &str) -> Result<Command, String> {
+    serde_json::from_str::<Command>(text).map_err(|e| format!("not a command ({e}): {}", clip(text, 200)))
+}
+
 /// At most `n` characters of `s` (for echoing a bad command back).
 fn clip(s: &str, n: usize) -> String {
     match s.char_indices().nth(n) {
         Some((i, _)) => format!("{}…", &s[..i]),
         None => s.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The WebSocket command parser's fuzz target (`FUZZ_CASES` cases, default 2,000; `make
+    //! fuzz` 100,000): random text, and valid commands mutated. Nothing may panic; a command
+    //! that parses is carried through what a live world does with it (habit edits, inspect).
+
+    use super::*;
+    use proptest::prelude::*;
+    use proptest::sample::Index;
+
+    fn config() -> ProptestConfig {
+        let cases = std::env::var("FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(2000);
+        ProptestConfig { cases, failure_persistence: None, ..ProptestConfig::default() }
+    }
+
+    const VALID: [&str; 8] = [
+        r#"{"cmd":"pause"}"#,
+        r#"{"cmd":"speed","value":2}"#,
+        r#"{"cmd":"seek","frame":12}"#,
+        r#"{"cmd":"inspect","fish":3}"#,
+        r#"{"cmd":"inspect","fish":null}"#,
+        r#"{"cmd":"habits","fish":1,"habits":{"likes_light":"dark","persistence":2.5}}"#,
+        r#"{"cmd":"habits","fish":0,"habits":{"sensitivity_box":[1,0.5,0.5],"schools":false,"p0":0.1}}"#,
+        r#"{"cmd":"habits","fish":2,"habits":{"likes_temperature":"warm"}}"#,
+    ];
+
+    thread_local! {
+        static WORLD: std::cell::RefCell<shoal::world::World> = std::cell::RefCell::new({
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/tank.toml");
+            shoal::scene::build_world(&shoal::scene::load(&path).unwrap())
+        });
+    }
+
+    fn carry_out(text: &str) {
+        let Ok(c) = parse_command(text) else { return };
+        WORLD.with(|w| {
+            let mut w = w.borrow_mut();
+            match c {
+                Command::Habits { fish, habits } => {
+                    let _ = inspect::edit_habits(&mut w, fish, &habits);
+                    let _ = inspect::live(&w, fish);
+                }
+                Command::Inspect { fish: Some(f) } => {
+                    let _ = inspect::live(&w, f);
+                }
+                _ => {}
+            }
+        });
+    }
+
+    fn mutate(text: &str, ops: &[(u8, Index, Index, u8)]) -> Vec<u8> {
+        let mut b = text.as_bytes().to_vec();
+        for &(op, i, j, x) in ops {
+            if b.is_empty() {
+                break;
+            }
+            let n = b.len();
+            match op % 4 {
+                0 => b.truncate(i.index(n)),
+                1 => b[i.index(n)] ^= x.max(1),
+                2 => {
+                    // Splice in a piece of another valid command.
+                    let other = VALID[j.index(VALID.len())].as_bytes();
+                    let at = i.index(n + 1);
+                    let k = j.index(other.len());
+                    b.splice(at..at, other[k..].iter().copied());
+                }
+                _ => {
+                    let at = i.index(n);
+                    b.drain(at..(at + 1 + x as usize % 8).min(n));
+                }
+            }
+        }
+        b
+    }
+
+    proptest! {
+        #![proptest_config(config())]
+
+        #[test]
+        fn fuzz_command_parser_random_text(bytes in proptest::collection::vec(any::<u8>(), 0..512)) {
+            carry_out(&String::from_utf8_lossy(&bytes));
+        }
+
+        #[test]
+        fn fuzz_command_parser_mutated_commands(
+            which in 0usize..VALID.len(),
+            ops in proptest::collection::vec((any::<u8>(), any::<Index>(), any::<Index>(), any::<u8>()), 1..6),
+        ) {
+            carry_out(&String::from_utf8_lossy(&mutate(VALID[which], &ops)));
+        }
+
+        #[test]
+        fn fuzz_command_parser_any_json_values(
+            fish in any::<u32>(),
+            key in "[a-z_]{0,20}",
+            num in any::<f64>(),
+            text in ".{0,16}",
+            array in proptest::collection::vec(any::<f64>(), 0..5),
+        ) {
+            // Habit edits with every kind of JSON value where a number, string or array goes.
+            for v in [
+                serde_json::json!(num),
+                serde_json::json!(text),
+                serde_json::json!(array),
+                serde_json::json!(null),
+                serde_json::json!({ "x": num }),
+            ] {
+                let keys = [key.as_str(), "likes_light", "persistence", "sensitivity_box", "p0", "schools"];
+                for k in keys {
+                    let cmd = serde_json::json!({"cmd": "habits", "fish": fish % 12, "habits": { k: v }});
+                    carry_out(&cmd.to_string());
+                }
+                carry_out(&serde_json::json!({"cmd": "speed", "value": v}).to_string());
+                carry_out(&serde_json::json!({"cmd": "inspect", "fish": fish}).to_string());
+            }
+        }
     }
 }
