@@ -44,9 +44,18 @@ pub struct RunArgs {
     /// Write a snapshot of the world after this many steps (with --snapshot).
     #[arg(long, requires = "snapshot")]
     snapshot_at: Option<u64>,
-    /// Snapshot file to write at --snapshot-at.
-    #[arg(long, requires = "snapshot_at")]
+    /// Write a snapshot every S steps (with --snapshot), each replacing the last whole, so that
+    /// a killed run can be continued with --resume-from.
+    #[arg(long, requires = "snapshot")]
+    snapshot_every: Option<u64>,
+    /// Snapshot file to write at --snapshot-at or every --snapshot-every steps.
+    #[arg(long)]
     snapshot: Option<PathBuf>,
+    /// Continue the run this snapshot was taken of: its scene and seed, with --steps or
+    /// --duration counted from the run's start; with --out, the recording's frames after the
+    /// snapshot are dropped and the continued run's appended.
+    #[arg(long, conflicts_with_all = ["scene", "seed"])]
+    resume_from: Option<PathBuf>,
     /// No progress bar or closing line.
     #[arg(long)]
     quiet: bool,
@@ -135,10 +144,25 @@ fn stop_flag() -> Arc<AtomicBool> {
     stop
 }
 
+/// When and where a run writes snapshots.
+struct Snapshots<'a> {
+    at: Option<u64>,
+    every: Option<u64>,
+    path: &'a Path,
+    /// The resolved scene, TOML.
+    scene: String,
+}
+
+impl Snapshots<'_> {
+    fn due(&self, step: u64) -> bool {
+        self.at == Some(step) || self.every.is_some_and(|e| step.is_multiple_of(e))
+    }
+}
+
 struct Loop<'a> {
     run: Run,
-    writer: Option<RecordingWriter<std::io::BufWriter<std::fs::File>>>,
-    snapshot: Option<(u64, &'a Path, String)>,
+    writer: Option<(RecordingWriter<std::io::BufWriter<std::fs::File>>, &'a Path)>,
+    snapshot: Option<Snapshots<'a>>,
 }
 
 impl Loop<'_> {
@@ -154,13 +178,13 @@ impl Loop<'_> {
                 break;
             }
             let frame = pool.install(|| self.run.step(k + 1 == steps));
-            if let (Some(frame), Some(w)) = (frame, self.writer.as_mut()) {
-                w.write_frame(&frame)?;
+            if let (Some(frame), Some((w, path))) = (frame, self.writer.as_mut()) {
+                w.write_frame(&frame).with_context(|| format!("writing {}", path.display()))?;
             }
             let world = &self.run.world;
-            if let Some((at, path, scene)) = &self.snapshot {
-                if world.steps() == *at {
-                    write_snapshot(path, scene, world, self.run.hash_state())?;
+            if let Some(snap) = &self.snapshot {
+                if snap.due(world.steps()) {
+                    write_snapshot(snap.path, &snap.scene, world, self.run.hash_state())?;
                 }
             }
             if k % 16 == 0 {
@@ -169,8 +193,8 @@ impl Loop<'_> {
             }
         }
         pb.finish_and_clear();
-        if let Some(w) = self.writer.take() {
-            w.finish()?;
+        if let Some((w, path)) = self.writer.take() {
+            w.finish().with_context(|| format!("writing {}", path.display()))?;
         }
         if !quiet {
             let secs = start.elapsed().as_secs_f64();
@@ -187,9 +211,65 @@ impl Loop<'_> {
     }
 }
 
+/// Writes a snapshot beside `path`, then renames it over `path`: a run killed while writing
+/// leaves the previous snapshot whole.
 fn write_snapshot(path: &Path, scene: &str, world: &World, hash_state: u64) -> anyhow::Result<()> {
     let text = serde_json::to_string(&Snapshot::of(scene.to_string(), world, hash_state))?;
-    std::fs::write(path, text).with_context(|| format!("writing snapshot {}", path.display()))
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".part");
+    let tmp = PathBuf::from(tmp);
+    std::fs::write(&tmp, text)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .with_context(|| format!("writing snapshot {}", path.display()))
+}
+
+/// Reads a snapshot: the scene, the world in the snapshot's state, and the trajectory hash
+/// so far.
+fn read_snapshot(path: &Path) -> anyhow::Result<(Scene, World, TrajectoryHasher)> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let at = |e: String| Invalid(format!("{}: {e}", path.display()));
+    let snap = Snapshot::from_json(&text).map_err(at)?;
+    let hash_state = snap.hash_state;
+    let (scene, world) = snap.world().map_err(at)?;
+    Ok((scene, world, TrajectoryHasher::from_state(hash_state)))
+}
+
+/// Opens the recording `path` to continue it after step `step`: drops the frames after that
+/// step (a killed run's, and any cut-off record), feeds the ones kept to `run`'s summary and
+/// returns a writer at their end. The recording must be of the snapshot's scene and reach its
+/// step.
+fn continue_recording(
+    path: &Path,
+    scene_text: &str,
+    step: u64,
+    run: &mut Run,
+) -> anyhow::Result<RecordingWriter<std::io::BufWriter<std::fs::File>>> {
+    let bad = |why: String| anyhow::Error::new(Invalid(format!("{}: {why}", path.display())));
+    let mut r = open(path)?;
+    if r.header().scene != scene_text {
+        return Err(bad("this recording is of another scene or seed than the snapshot".into()));
+    }
+    let entries = r.index().map_err(|e| bad(e.to_string()))?.entries.clone();
+    let kept = entries.iter().take_while(|e| e.step <= step).count();
+    let last = kept.checked_sub(1).map(|i| entries[i].step);
+    if step > 0 && last != Some(step) {
+        let ends = last.map_or("before its first frame".to_string(), |s| format!("at step {s}"));
+        return Err(bad(format!("the recording ends {ends}, not at the snapshot's step {step}")));
+    }
+    for i in 0..kept {
+        run.add_recorded_frame(&r.read_frame(i).map_err(|e| bad(e.to_string()))?);
+    }
+    // Where the last frame kept ends: its record is a 12-byte head and its payload.
+    let end = match kept.checked_sub(1) {
+        Some(i) => entries[i].offset + 12 + u64::from(entries[i].len),
+        None => r.header_len(),
+    };
+    drop(r);
+    let write = |e: std::io::Error| anyhow::Error::new(e).context(format!("writing {}", path.display()));
+    let mut file = std::fs::OpenOptions::new().write(true).open(path).map_err(write)?;
+    file.set_len(end).map_err(write)?;
+    std::io::Seek::seek(&mut file, std::io::SeekFrom::Start(end)).map_err(write)?;
+    Ok(RecordingWriter::resume(std::io::BufWriter::new(file), kept as u64, end))
 }
 
 fn write_summary(path: Option<&Path>, s: &RunSummary) -> anyhow::Result<()> {
@@ -201,64 +281,102 @@ fn write_summary(path: Option<&Path>, s: &RunSummary) -> anyhow::Result<()> {
 }
 
 pub fn run(a: RunArgs) -> anyhow::Result<()> {
-    let mut scene = load_scene(a.scene.as_deref())?;
-    if let Some(seed) = a.seed {
-        scene.seed = seed;
-    }
+    let (scene, world, hasher) = match &a.resume_from {
+        Some(p) => read_snapshot(p)?,
+        None => {
+            let mut scene = load_scene(a.scene.as_deref())?;
+            if let Some(seed) = a.seed {
+                scene.seed = seed;
+            }
+            let world = scene::build_world(&scene);
+            (scene, world, TrajectoryHasher::new())
+        }
+    };
+    let usage = |why: String| anyhow::Error::new(Invalid(why));
     if a.record_every == 0 {
-        return Err(Invalid("--record-every must be at least 1".into()).into());
+        return Err(usage("--record-every must be at least 1".into()));
     }
-    let world = scene::build_world(&scene);
     let steps = match (a.steps, a.duration) {
         (Some(n), _) => n,
         (None, Some(d)) if d.is_finite() && d >= 0.0 => (d / world.dt()).round() as u64,
         (None, Some(d)) => {
-            return Err(Invalid(format!("--duration must be a finite number of seconds ≥ 0, got {d}")).into())
+            return Err(usage(format!("--duration must be a finite number of seconds ≥ 0, got {d}")))
         }
         (None, None) => (60.0 / world.dt()).round() as u64,
     };
+    let done = world.steps();
     if let Some(at) = a.snapshot_at {
-        if at == 0 || at > steps {
-            return Err(Invalid(format!(
-                "--snapshot-at {at} is outside the run: it must be between 1 and the run's {steps} steps"
-            ))
-            .into());
+        if at <= done || at > steps {
+            return Err(usage(format!(
+                "--snapshot-at {at} is outside the run: it must be between {} and the run's {steps} steps",
+                done + 1
+            )));
+        }
+    }
+    if let Some(e) = a.snapshot_every {
+        if e == 0 || !e.is_multiple_of(a.record_every) {
+            return Err(usage(format!(
+                "--snapshot-every {e} must be a multiple of --record-every {} (a resumed recording starts at a frame)",
+                a.record_every
+            )));
+        }
+    }
+    if a.snapshot.is_some() && a.snapshot_at.is_none() && a.snapshot_every.is_none() {
+        return Err(usage("--snapshot needs --snapshot-at N or --snapshot-every S".into()));
+    }
+    if a.resume_from.is_some() {
+        if done > steps {
+            return Err(usage(format!("the snapshot is at step {done}, past the run's {steps} steps")));
+        }
+        if !done.is_multiple_of(a.record_every) {
+            return Err(usage(format!(
+                "the snapshot is at step {done}, not a multiple of --record-every {}",
+                a.record_every
+            )));
         }
     }
     // The files written at the end or midway are created now, so that a path that cannot be
     // written fails before the run rather than after it.
+    // (Opened to append, so that nothing there is lost: the snapshot may be the one resumed.)
     for p in [&a.summary_json, &a.snapshot].into_iter().flatten() {
-        std::fs::File::create(p).with_context(|| format!("writing {}", p.display()))?;
+        let open = std::fs::OpenOptions::new().append(true).create(true).open(p);
+        open.with_context(|| format!("writing {}", p.display()))?;
     }
     let scene_text = scene.to_toml().context("writing the resolved scene")?;
+    let mut run = Run::resume(&scene, world, a.record_every, hasher);
     let writer = match &a.out {
-        Some(p) => Some(
-            RecordingWriter::create(p, &capture::header(&scene, &world))
+        Some(p) if a.resume_from.is_some() && p.exists() => Some((
+            continue_recording(p, &capture::header(&scene, &run.world).scene, done, &mut run)?,
+            p.as_path(),
+        )),
+        Some(p) => Some((
+            RecordingWriter::create(p, &capture::header(&scene, &run.world))
                 .with_context(|| format!("creating {}", p.display()))?,
-        ),
+            p.as_path(),
+        )),
         None => None,
     };
     let mut lp = Loop {
-        run: Run::new(&scene, world, a.record_every),
+        run,
         writer,
-        snapshot: a.snapshot_at.zip(a.snapshot.as_deref()).map(|(n, p)| (n, p, scene_text.clone())),
+        snapshot: a.snapshot.as_deref().map(|path| Snapshots {
+            at: a.snapshot_at,
+            every: a.snapshot_every,
+            path,
+            scene: scene_text.clone(),
+        }),
     };
-    let interrupted = lp.run(steps, a.threads, a.quiet)?;
+    let interrupted = lp.run(steps - done, a.threads, a.quiet)?;
     let s = lp.run.summary(interrupted);
     write_summary(a.summary_json.as_deref(), &s)
 }
 
 pub fn resume(a: ResumeArgs) -> anyhow::Result<()> {
-    let text =
-        std::fs::read_to_string(&a.snapshot).with_context(|| format!("reading {}", a.snapshot.display()))?;
-    let at = |e: String| Invalid(format!("{}: {e}", a.snapshot.display()));
-    let snap = Snapshot::from_json(&text).map_err(at)?;
+    let (scene, world, hasher) = read_snapshot(&a.snapshot)?;
     if let Some(p) = &a.summary_json {
         std::fs::File::create(p).with_context(|| format!("writing {}", p.display()))?;
     }
-    let hash_state = snap.hash_state;
-    let (scene, world) = snap.world().map_err(at)?;
-    let run = Run::resume(&scene, world, 1, TrajectoryHasher::from_state(hash_state));
+    let run = Run::resume(&scene, world, 1, hasher);
     let mut lp = Loop { run, writer: None, snapshot: None };
     let interrupted = lp.run(a.steps, a.threads, a.quiet)?;
     let s = lp.run.summary(interrupted);

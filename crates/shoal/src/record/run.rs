@@ -94,6 +94,12 @@ impl Run {
         Run { world, hasher, summary, pending: Vec::new(), record_every: record_every.max(1), fish, seed }
     }
 
+    /// Adds a frame read back from a recording to the summary: a run resumed from a
+    /// snapshot adds the recorded frames before it, so that its summary is the whole run's.
+    pub fn add_recorded_frame(&mut self, frame: &Frame) {
+        self.summary.add_frame(frame);
+    }
+
     /// The state of the trajectory hash so far (what a snapshot stores).
     pub fn hash_state(&self) -> u64 {
         self.hasher.finish()

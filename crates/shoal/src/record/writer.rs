@@ -64,6 +64,13 @@ impl<W: Write> RecordingWriter<W> {
         Ok(Self { out, buf, flush_each_frame: true, frames: 0, bytes, failed: false })
     }
 
+    /// Continues a recording whose prelude, header and `frames` whole frames (`bytes` bytes in
+    /// all) are already in `out`, which is positioned at their end: a run resumed from a
+    /// snapshot appends to the recording it was killed writing.
+    pub fn resume(out: W, frames: u64, bytes: u64) -> Self {
+        Self { out, buf: Vec::new(), flush_each_frame: true, frames, bytes, failed: false }
+    }
+
     /// Whether to flush `W` after every frame (default: yes). Flushing hands each frame to
     /// the operating system, so a killed process loses nothing written; it does not sync to
     /// disk (call `get_mut().sync_data()` on a `File` for that).
