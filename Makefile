@@ -14,7 +14,7 @@ VIEWER_SRC := $(shell find viewer/src viewer/index.html viewer/vite.config.ts vi
 PYTHON ?= python3
 VENV ?= .venv
 
-.PHONY: run test build page lint doc unit python viewer-test e2e system-deps soak bench bench-python calibrate clean
+.PHONY: run test build page lint doc unit python viewer-test e2e system-deps soak fuzz bench bench-python calibrate clean
 
 ## Build the page and the binary, then serve the built-in scene to a browser (the URL is
 ## printed; PORT=0 picks a free port).
@@ -84,9 +84,17 @@ e2e: page build
 	@[ -x $(CHROMIUM) ] || $(MAKE) system-deps
 	CHROMIUM=$(CHROMIUM) node --test viewer/e2e/view.test.mjs
 
-## Long soaks, kept out of `make test`.
+## Long soaks, kept out of `make test`: every ignored test, among them the reef of 1,000
+## fishes for 10^5 steps (crates/shoal/tests/soak.rs; its figures in benches/results/soak.md).
 soak:
-	$(CARGO) test --workspace --exclude shoal-py -- --ignored
+	$(CARGO) test --workspace --exclude shoal-py -- --ignored --nocapture
+
+## The fuzz targets (proptest: the scene parser, the recording and snapshot readers, the
+## WebSocket command parser) at FUZZ_CASES cases each; `make test` runs them at 2,000.
+FUZZ_CASES ?= 100000
+fuzz:
+	FUZZ_CASES=$(FUZZ_CASES) $(CARGO) test -p shoal --test fuzz
+	FUZZ_CASES=$(FUZZ_CASES) $(CARGO) test -p shoal-cli --bin shoal fuzz_
 
 ## Throughput figures (see benches/results/).
 bench: build

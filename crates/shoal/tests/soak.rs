@@ -7,9 +7,12 @@
 //! the contacts are resolved); every 10 steps, every node of every live fish is inside the
 //! water and outside every rock (the full check, against every rock). Memory: the peak
 //! resident set (Linux's `VmHWM`) at the end is within 5% of its value after the first
-//! tenth of the run.
+//! tenth of the run, and so is the live heap (the bytes allocated and not freed, counted by
+//! this test's allocator): the first is what the issue asks, the second tells a leak from
+//! the allocator's own keeping.
 
 use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use shoal::scene::{self, Scene};
@@ -32,6 +35,40 @@ fn reef(n: u64) -> Scene {
         s.population[i].count += 1;
     }
     s
+}
+
+/// The system allocator, counting the bytes live.
+struct Counting;
+
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+
+#[allow(unsafe_code)]
+// SAFETY: every call is passed on unchanged to the system allocator, whose contract the
+// caller already meets; only a counter is updated besides.
+unsafe impl std::alloc::GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: std::alloc::Layout) -> *mut u8 {
+        LIVE.fetch_add(l.size(), Ordering::Relaxed);
+        // SAFETY: as above.
+        unsafe { std::alloc::System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: std::alloc::Layout) {
+        LIVE.fetch_sub(l.size(), Ordering::Relaxed);
+        // SAFETY: as above.
+        unsafe { std::alloc::System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: std::alloc::Layout, new: usize) -> *mut u8 {
+        LIVE.fetch_add(new, Ordering::Relaxed);
+        LIVE.fetch_sub(l.size(), Ordering::Relaxed);
+        // SAFETY: as above.
+        unsafe { std::alloc::System.realloc(p, l, new) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+fn live_kb() -> u64 {
+    LIVE.load(Ordering::Relaxed) as u64 / 1024
 }
 
 /// Resident set and its peak, kB (`VmRSS`, `VmHWM` of `/proc/self/status`).
@@ -63,6 +100,9 @@ struct Figures {
     nodes_outside: u64,
     full_checks: u64,
     fish_alive_at_end: usize,
+    live_heap_kb_after_first_tenth: u64,
+    live_heap_kb_at_end: u64,
+    live_heap_growth: f64,
     rss_kb_after_first_tenth: u64,
     peak_rss_kb_after_first_tenth: u64,
     rss_kb_at_end: u64,
@@ -91,6 +131,7 @@ fn soak(fish: u64, steps: u64) -> Figures {
     let start = Instant::now();
     let (mut nonfinite, mut outside, mut checks) = (0u64, 0u64, 0u64);
     let mut first_tenth = (0, 0);
+    let mut live_first = 0;
     for k in 1..=steps {
         w.step();
         let s = w.state();
@@ -107,13 +148,19 @@ fn soak(fish: u64, steps: u64) -> Figures {
         }
         if k == steps / 10 {
             first_tenth = memory_kb();
+            live_first = live_kb();
         }
         if k % 10_000 == 0 {
             let secs = start.elapsed().as_secs_f64();
-            eprintln!("soak: {k} of {steps} steps, {secs:.0} s, memory (RSS, peak) {:?} kB", memory_kb());
+            let (rss, peak) = memory_kb();
+            eprintln!(
+                "soak: {k} of {steps} steps, {secs:.0} s, RSS {rss} kB, peak {peak} kB, live heap {} kB",
+                live_kb()
+            );
         }
     }
     let end = memory_kb();
+    let live_end = live_kb();
     let h = w.health();
     Figures {
         fish,
@@ -126,6 +173,9 @@ fn soak(fish: u64, steps: u64) -> Figures {
         nodes_outside: outside,
         full_checks: checks,
         fish_alive_at_end: w.state().live_count(),
+        live_heap_kb_after_first_tenth: live_first,
+        live_heap_kb_at_end: live_end,
+        live_heap_growth: live_end as f64 / live_first as f64 - 1.0,
         rss_kb_after_first_tenth: first_tenth.0,
         peak_rss_kb_after_first_tenth: first_tenth.1,
         rss_kb_at_end: end.0,
@@ -141,6 +191,7 @@ fn check(f: &Figures, rss_tolerance: f64) {
     assert_eq!(f.nonfinite_resets, 0, "non-finite resets");
     assert_eq!(f.obstacle_penetrations, 0, "nodes left inside rocks");
     assert_eq!(f.nodes_outside, 0, "nodes outside the water or inside rocks");
+    assert!(f.live_heap_growth <= 0.05, "the live heap grew by {:.1}%", 100.0 * f.live_heap_growth);
     assert!(
         f.peak_rss_growth <= rss_tolerance,
         "peak RSS grew by {:.1}% after the first tenth",
