@@ -323,6 +323,34 @@ test("a replay scrubs to a frame", { timeout: SLOW * 2 }, async () => {
   rmSync(dirname(rec), { recursive: true, force: true });
 });
 
+test("off loopback the page opened with the printed token connects, passing it to its WebSocket", { timeout: SLOW }, async () => {
+  const server = await startServer([TANK, "--host", "0.0.0.0"]);
+  assert.match(server.url, /\/\?token=[0-9a-f]{32}$/, server.url);
+  // Opened by a loopback address of the machine (any of its addresses would do).
+  const url = server.url.replace("//0.0.0.0:", "//127.0.0.1:");
+  const bare = url.replace(/\?token=.*$/, "");
+  assert.equal((await fetch(bare)).status, 403, "the page without the token");
+  const page = await context.newPage();
+  await page.addInitScript(() => {
+    const Real = window.WebSocket;
+    window.sockets = [];
+    window.WebSocket = class extends Real {
+      constructor(u, p) {
+        super(u, p);
+        window.sockets.push(String(u));
+      }
+    };
+  });
+  await page.goto(url);
+  await page.waitForFunction(() => window.shoal && window.shoal.renderedFrames > 20, null, { timeout: SLOW });
+  assert.equal(await page.locator("#banner").isVisible(), false, `banner: ${await page.locator("#banner").textContent()}`);
+  const sockets = await page.evaluate(() => window.sockets);
+  const token = url.split("?token=")[1];
+  assert.ok(sockets.length > 0 && sockets.every((u) => u.endsWith(`/ws?token=${token}`)), sockets.join(", "));
+  await page.close();
+  stop(server);
+});
+
 test("a page offering another protocol version shows the server's reason", { timeout: SLOW }, async () => {
   const server = await startServer([TANK]);
   const page = await context.newPage();
