@@ -100,6 +100,10 @@ struct Figures {
     nodes_outside: u64,
     full_checks: u64,
     fish_alive_at_end: usize,
+    /// What all the fishes perceived at the last step, after the first tenth and at the end
+    /// (the biggest part of the live heap that follows what happens in the world).
+    percepts_after_first_tenth: usize,
+    percepts_at_end: usize,
     live_heap_kb_after_first_tenth: u64,
     live_heap_kb_at_end: u64,
     live_heap_growth: f64,
@@ -132,6 +136,8 @@ fn soak(fish: u64, steps: u64) -> Figures {
     let (mut nonfinite, mut outside, mut checks) = (0u64, 0u64, 0u64);
     let mut first_tenth = (0, 0);
     let mut live_first = 0;
+    let mut percepts_first = 0;
+    let percepts = |w: &World| w.state().senses.iter().map(|s| s.percepts.len()).sum::<usize>();
     for k in 1..=steps {
         w.step();
         let s = w.state();
@@ -149,6 +155,7 @@ fn soak(fish: u64, steps: u64) -> Figures {
         if k == steps / 10 {
             first_tenth = memory_kb();
             live_first = live_kb();
+            percepts_first = percepts(&w);
         }
         if k % 10_000 == 0 {
             let secs = start.elapsed().as_secs_f64();
@@ -173,6 +180,8 @@ fn soak(fish: u64, steps: u64) -> Figures {
         nodes_outside: outside,
         full_checks: checks,
         fish_alive_at_end: w.state().live_count(),
+        percepts_after_first_tenth: percepts_first,
+        percepts_at_end: percepts(&w),
         live_heap_kb_after_first_tenth: live_first,
         live_heap_kb_at_end: live_end,
         live_heap_growth: live_end as f64 / live_first as f64 - 1.0,

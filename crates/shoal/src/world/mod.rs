@@ -626,6 +626,9 @@ impl World {
 pub(crate) fn remove_slot(s: &mut WorldState, i: usize) {
     s.fish[i].alive = false;
     s.free.push(i as u32);
+    // Nobody reads a removed fish's senses; dropped, so that a long run in which many fishes
+    // are eaten does not keep each one's last percepts.
+    s.senses[i] = Default::default();
 }
 
 /// Meals of this step into the eaters' stomachs (nₑ of §4.2), in event order.
