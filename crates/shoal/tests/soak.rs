@@ -161,8 +161,11 @@ fn soak(fish: u64, steps: u64) -> Figures {
             let secs = start.elapsed().as_secs_f64();
             let (rss, peak) = memory_kb();
             eprintln!(
-                "soak: {k} of {steps} steps, {secs:.0} s, RSS {rss} kB, peak {peak} kB, live heap {} kB",
-                live_kb()
+                "soak: {k} of {steps} steps, {secs:.0} s, RSS {rss} kB, peak {peak} kB, live heap {} kB, \
+                 {} percepts, {} fishes",
+                live_kb(),
+                percepts(&w),
+                w.state().live_count()
             );
         }
     }
