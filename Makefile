@@ -14,7 +14,7 @@ VIEWER_SRC := $(shell find viewer/src viewer/index.html viewer/vite.config.ts vi
 PYTHON ?= python3
 VENV ?= .venv
 
-.PHONY: run test build page lint doc unit python viewer-test e2e film-test test-blender films stills system-deps soak bench bench-python bench-peers bench-scale calibrate clean
+.PHONY: run test build page lint doc unit python viewer-test e2e film-test test-blender films stills system-deps soak fuzz bench bench-python bench-peers bench-scale calibrate clean
 
 ## Build the page and the binary, then serve the built-in scene to a browser (the URL is
 ## printed; PORT=0 picks a free port).
@@ -122,9 +122,17 @@ stills: page build
 	    --size 960x540 --out docs/figures/$$p.png || exit 1; \
 	done
 
-## Long soaks, kept out of `make test`.
+## Long soaks, kept out of `make test`: every ignored test, among them the reef of 1,000
+## fishes for 10^5 steps (crates/shoal/tests/soak.rs; its figures in benches/results/soak.md).
 soak:
-	$(CARGO) test --workspace --exclude shoal-py -- --ignored
+	$(CARGO) test --workspace --exclude shoal-py -- --ignored --nocapture
+
+## The fuzz targets (proptest: the scene parser, the recording and snapshot readers, the
+## WebSocket command parser) at FUZZ_CASES cases each; `make test` runs them at 2,000.
+FUZZ_CASES ?= 100000
+fuzz:
+	FUZZ_CASES=$(FUZZ_CASES) $(CARGO) test -p shoal --test fuzz
+	FUZZ_CASES=$(FUZZ_CASES) $(CARGO) test -p shoal-cli --bin shoal fuzz_
 
 ## Throughput figures (see benches/results/).
 bench: build

@@ -2,7 +2,6 @@
 
 use std::time::Instant;
 
-use anyhow::bail;
 use glam::DVec3;
 use serde::Serialize;
 use shoal::scene::species::builtin_mind;
@@ -88,14 +87,14 @@ struct Report {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     if a.fish == 0 || a.steps == 0 || a.threads == 0 {
-        bail!("--fish, --steps and --threads must be at least 1");
+        return Err(crate::run::Invalid("--fish, --steps and --threads must be at least 1".into()).into());
     }
     if a.scale {
         return scale(&a);
     }
     let minds = !a.physics_only && !a.no_minds;
     let mut world = match &a.scene {
-        Some(p) => shoal::scene::build_world(&shoal::scene::load(p)?),
+        Some(p) => shoal::scene::build_world(&crate::run::load_scene(Some(p))?),
         None if a.physics_only => physics_world(a.fish)?,
         None => reef_world(a.fish, minds)?,
     };
@@ -214,7 +213,7 @@ fn scale(a: &Args) -> anyhow::Result<()> {
     );
     for &n in &a.sizes {
         if n == 0 {
-            bail!("--sizes must all be at least 1");
+            return Err(crate::run::Invalid("--sizes must all be at least 1".into()).into());
         }
         let steps = a.steps.min(2_000_000 / n).max(10);
         bar.set_message(format!("{n} fishes × {steps} steps"));
@@ -229,7 +228,7 @@ fn scale(a: &Args) -> anyhow::Result<()> {
         }
         let out = cmd.output().with_context(|| format!("running the bench at {n} fishes"))?;
         if !out.status.success() {
-            bail!("the bench at {n} fishes failed: {}", String::from_utf8_lossy(&out.stderr).trim());
+            anyhow::bail!("the bench at {n} fishes failed: {}", String::from_utf8_lossy(&out.stderr).trim());
         }
         let report: Report = serde_json::from_slice(&out.stdout)
             .with_context(|| format!("reading the bench's report at {n} fishes"))?;

@@ -360,6 +360,17 @@ impl World {
     }
 
     /// The slot of a live fish.
+    /// Resets a fish's body by hand, as the world resets one that went non-finite (not
+    /// counted, no event): at rest in its rest shape at its last centre of mass, heading +x,
+    /// its energy accounts and muscle contractions kept. Its mind and motor controllers go on.
+    pub fn reset_fish(&mut self, id: FishId) -> Result<(), WorldError> {
+        let i = self.slot(id)?;
+        let sp = &self.model.species[self.state.fish[i].species];
+        contacts::respawn(&sp.body, self.state.fish[i].last_com, &mut self.state.bodies[i]);
+        self.index.looks.clear();
+        Ok(())
+    }
+
     fn slot(&self, id: FishId) -> Result<usize, WorldError> {
         self.state.resolve(id).ok_or(WorldError::NoSuchFish(id))
     }
@@ -412,6 +423,21 @@ impl World {
         let k = u64::from(m.think_every.max(1));
         let thinking: Vec<bool> = (0..s.fish.len() as u64).map(|i| (s.steps + i) % k == 0).collect();
         let think_dt = m.dt * k as f64;
+
+        // Quarantine: a body made non-finite between steps (a restored snapshot, a program
+        // writing the state) is reset before any stage reads it, as resolve resets one that
+        // goes non-finite within a step — counted, with an event — so that its neighbours
+        // never see it.
+        let bad: Vec<usize> = s.live().filter(|&i| !contacts::finite(&s.bodies[i])).collect();
+        for &i in &bad {
+            let f = &s.fish[i];
+            contacts::respawn(&m.species[f.species].body, f.last_com, &mut s.bodies[i]);
+            s.health.nonfinite_resets += 1;
+            s.events.push(WorldEvent::NonFiniteReset { fish: f.id(i) });
+        }
+        if !bad.is_empty() {
+            self.index.looks.clear();
+        }
 
         if full {
             environment::hook_stage(m.hook.as_ref(), s.hook.as_mut(), &mut s.food, m.dt, m.tank.depth());
@@ -614,6 +640,9 @@ impl World {
 pub(crate) fn remove_slot(s: &mut WorldState, i: usize) {
     s.fish[i].alive = false;
     s.free.push(i as u32);
+    // Nobody reads a removed fish's senses; dropped, so that a long run in which many fishes
+    // are eaten does not keep each one's last percepts.
+    s.senses[i] = Default::default();
 }
 
 /// Meals of this step into the eaters' stomachs (nₑ of §4.2), in event order.
