@@ -14,7 +14,7 @@ VIEWER_SRC := $(shell find viewer/src viewer/index.html viewer/vite.config.ts vi
 PYTHON ?= python3
 VENV ?= .venv
 
-.PHONY: run test build page lint doc unit python viewer-test e2e film-test test-blender films stills system-deps soak fuzz bench bench-python bench-peers bench-scale calibrate clean
+.PHONY: run test build page lint doc unit python viewer-test e2e film-test test-blender no-blender films stills system-deps soak fuzz bench bench-python bench-peers bench-scale calibrate clean
 
 ## Build the page and the binary, then serve the built-in scene to a browser (the URL is
 ## printed; PORT=0 picks a free port).
@@ -44,7 +44,10 @@ page: viewer/dist/index.html
 ## Blender import check where Debian's `blender` is installed (CI does not install it).
 BLENDER ?= blender
 HAVE_BLENDER := $(shell command -v $(BLENDER) >/dev/null 2>&1 && echo yes)
-test: system-deps page viewer-test lint doc unit python e2e film-test $(if $(HAVE_BLENDER),test-blender)
+test: system-deps page viewer-test lint doc unit python e2e film-test $(if $(HAVE_BLENDER),test-blender,no-blender)
+
+no-blender:
+	@echo "test-blender skipped: no $(BLENDER) here (apt-get install blender python3-numpy to run it)"
 
 ## Chromium and ffmpeg from the distribution, when missing (apt's lists are refreshed only
 ## if the install fails without).
