@@ -169,7 +169,8 @@ fn export_names_a_foreign_or_cut_file_and_what_is_wrong() {
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(err.contains("cut-header.shoal") && err.contains("inside the header"), "{err}");
 
-    // Cut inside its last frame: the whole frames are exported, and it says so.
+    // Cut inside its last frame: the whole frames are exported, and it says so (also under
+    // --quiet, which hides only the progress bar and the closing line).
     let cut = tmp("cut.shoal");
     std::fs::write(&cut, &rec[..rec.len() - 200]).unwrap();
     let nodes = tmp("cut.json");
@@ -180,6 +181,7 @@ fn export_names_a_foreign_or_cut_file_and_what_is_wrong() {
         out.to_str().unwrap(),
         "--nodes-json",
         nodes.to_str().unwrap(),
+        "--quiet",
     ]);
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(err.contains("cut off") && err.contains("119 whole frames"), "{err}");

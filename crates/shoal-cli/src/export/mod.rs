@@ -186,7 +186,9 @@ pub fn read_tracks(
     pb.finish_and_clear();
     tracks.close();
     let s = r.summary();
-    if s.truncated && !quiet {
+    // Warnings are printed whatever `--quiet` says: it hides only the progress bar and the
+    // closing line.
+    if s.truncated {
         eprintln!(
             "warning: {} is cut off after frame {} ({} bytes of a partial frame ignored); its {} whole frames are read",
             path.display(),
@@ -217,13 +219,11 @@ pub fn read_tracks(
 }
 
 /// The scene of a recording's header; None (with a warning) when it cannot be read.
-pub fn header_scene(header: &Header, path: &Path, quiet: bool) -> Option<Scene> {
+pub fn header_scene(header: &Header, path: &Path) -> Option<Scene> {
     match scene::parse(&header.scene, &format!("{} (scene)", path.display())) {
         Ok(s) => Some(s),
         Err(e) => {
-            if !quiet {
-                eprintln!("warning: the recording's scene cannot be read, so the seabed, rocks and camera are left out: {e}");
-            }
+            eprintln!("warning: the recording's scene cannot be read, so the seabed, rocks and camera are left out: {e}");
             None
         }
     }
@@ -249,7 +249,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let only: Option<BTreeSet<u32>> = a.fish.as_ref().map(|v| v.iter().copied().collect());
     let (header, tracks) = read_tracks(&a.recording, a.from, a.to, only.as_ref(), a.quiet)?;
-    let scene = header_scene(&header, &a.recording, a.quiet);
+    let scene = header_scene(&header, &a.recording);
     let pb = bar(tracks.fishes.len() as u64 + 1, "objects written", a.quiet);
     let bytes = build(&header, scene.as_ref(), &tracks, &pb)?;
     pb.finish_and_clear();
