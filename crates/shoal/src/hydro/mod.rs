@@ -207,8 +207,14 @@ pub fn forces_stage<'m>(
         outs[r.clone()].par_chunks_mut(LANES).zip(slots.par_chunks(LANES)).for_each(|(outs, slots)| {
             let n = slots.len();
             let sts: [&BodyState; LANES] = std::array::from_fn(|k| &bodies[slots[k.min(n - 1)]]);
-            let frames: [BodyFrame; LANES] = std::array::from_fn(|k| BodyFrame::of(model, sts[k]));
-            let currents: [DVec3; LANES] = std::array::from_fn(|k| current(frames[k].com));
+            // Frames and currents of the batch's own bodies only; the padding lanes of a short
+            // batch copy the first (the kernel drops their results).
+            let mut frames = [BodyFrame::of(model, sts[0]); LANES];
+            let mut currents = [current(frames[0].com); LANES];
+            for k in 1..n {
+                frames[k] = BodyFrame::of(model, sts[k]);
+                currents[k] = current(frames[k].com);
+            }
             for out in outs.iter_mut() {
                 **out = External::default();
             }
