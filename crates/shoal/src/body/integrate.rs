@@ -350,6 +350,11 @@ fn local_newton(
 /// the x86-64-v3 build, and the scalar step is bit for bit the same.
 pub const SCALAR_BELOW: usize = 2;
 
+thread_local! {
+    /// Each worker thread's integrator scratch, kept across steps.
+    static SCRATCH: std::cell::RefCell<(Option<Box<super::lanes::LaneScratch>>, StepScratch)> = Default::default();
+}
+
 /// The integrate stage (§2.1): [`step`] of every body whose model `model_of(slot)` gives
 /// (`None`: an empty slot, left alone), under its forces of this step.
 ///
@@ -369,19 +374,19 @@ pub fn integrate_all<'m>(
     let mut b = take_slots(bodies, &groups.order);
     let e: Vec<&External> = groups.order.iter().map(|&i| &forces[i]).collect();
     for (m, r) in &groups.ranges {
-        b[r.clone()].par_chunks_mut(LANES).zip(e[r.clone()].par_chunks(LANES)).for_each_init(
-            // The lanes' scratch (16 KB) is made only where a worker meets a batch.
-            || (None::<Box<LaneScratch>>, StepScratch::default()),
-            |(lanes, scalar), (b, e)| {
+        b[r.clone()].par_chunks_mut(LANES).zip(e[r.clone()].par_chunks(LANES)).for_each(|(b, e)| {
+            SCRATCH.with_borrow_mut(|(lanes, scalar)| {
                 if b.len() <= SCALAR_BELOW {
                     for (b, e) in b.iter_mut().zip(e) {
                         step(m, b, e, scalar);
                     }
                 } else {
-                    step_lanes(m, b, e, lanes.get_or_insert_with(Box::default));
+                    // The lanes' scratch (16 KB) is made once per worker, where it first meets
+                    // a batch.
+                    step_lanes(m, b, e, lanes.get_or_insert_with(Box::<LaneScratch>::default));
                 }
-            },
-        );
+            })
+        });
     }
 }
 

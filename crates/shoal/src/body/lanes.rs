@@ -200,24 +200,38 @@ pub struct Groups<'m> {
 }
 
 impl<'m> Groups<'m> {
-    /// Groups slots `0..n` by `model_of(slot)` (`None`: an empty slot, left out).
+    /// Groups slots `0..n` by `model_of(slot)` (`None`: an empty slot, left out). Three
+    /// allocations whatever the number of models (it runs twice a step): the models are
+    /// counted, then each slot is placed after the slots of its model before it.
     pub fn of(n: usize, model_of: impl Fn(usize) -> Option<&'m BodyModel>) -> Self {
-        let mut models: Vec<(&BodyModel, Vec<usize>)> = Vec::new();
+        let mut ranges: Vec<(&'m BodyModel, std::ops::Range<usize>)> = Vec::with_capacity(8);
+        let find = |ranges: &[(&BodyModel, std::ops::Range<usize>)], m: &BodyModel| {
+            ranges.iter().position(|(p, _)| std::ptr::eq(*p, m))
+        };
         for i in 0..n {
             if let Some(m) = model_of(i) {
-                match models.iter_mut().find(|(p, _)| std::ptr::eq(*p, m)) {
-                    Some((_, list)) => list.push(i),
-                    None => models.push((m, vec![i])),
+                match find(&ranges, m) {
+                    Some(g) => ranges[g].1.end += 1,
+                    None => ranges.push((m, 0..1)),
                 }
             }
         }
-        let mut g = Groups { order: Vec::with_capacity(n), ranges: Vec::with_capacity(models.len()) };
-        for (m, list) in models {
-            let start = g.order.len();
-            g.order.extend(list);
-            g.ranges.push((m, start..g.order.len()));
+        // Counts to ranges; each range's `end` then serves as its next free place.
+        let mut start = 0;
+        for (_, r) in ranges.iter_mut() {
+            let count = r.end;
+            *r = start..start;
+            start += count;
         }
-        g
+        let mut order = vec![0; start];
+        for i in 0..n {
+            if let Some(m) = model_of(i) {
+                let g = find(&ranges, m).expect("counted above");
+                order[ranges[g].1.end] = i;
+                ranges[g].1.end += 1;
+            }
+        }
+        Groups { order, ranges }
     }
 }
 

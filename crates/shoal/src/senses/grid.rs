@@ -16,41 +16,60 @@ pub struct SpatialGrid {
     items: Vec<u32>,
     /// Each slot's point, in slot order (so a cell's points are contiguous in memory).
     sorted: Vec<DVec3>,
+    /// Working arrays of [`rebuild`](Self::rebuild), kept for the next one: each point's cell,
+    /// each cell's next free entry.
+    keys: Vec<u32>,
+    fill: Vec<u32>,
 }
 
 impl SpatialGrid {
     /// Bins `points` over the box from `lo` to `hi` (points outside go to the border cells)
     /// with cells of side `cell` (at least 1/256 of the largest extent, to bound memory).
     pub fn build(points: &[DVec3], lo: DVec3, hi: DVec3, cell: f64) -> Self {
+        let mut g = Self::default();
+        g.rebuild(points, lo, hi, cell);
+        g
+    }
+
+    /// [`build`](Self::build) in place, keeping this grid's allocations: a grid rebuilt every
+    /// step allocates nothing once its arrays have grown to the world's size.
+    pub fn rebuild(&mut self, points: &[DVec3], lo: DVec3, hi: DVec3, cell: f64) {
         let ext = (hi - lo).max(DVec3::splat(1e-9));
         let cell = cell.max(ext.max_element() / 256.0).max(1e-9);
-        let dims = [
+        self.origin = lo;
+        self.cell = cell;
+        self.dims = [
             ((ext.x / cell).ceil() as usize).max(1),
             ((ext.y / cell).ceil() as usize).max(1),
             ((ext.z / cell).ceil() as usize).max(1),
         ];
-        let mut g =
-            Self { origin: lo, cell, dims, starts: Vec::new(), items: Vec::new(), sorted: Vec::new() };
-        let ncell = dims[0] * dims[1] * dims[2];
-        let keys: Vec<usize> = points.iter().map(|p| g.cell_of(*p)).collect();
-        let mut counts = vec![0u32; ncell + 1];
+        let ncell = self.dims[0] * self.dims[1] * self.dims[2];
+        // A counting sort: `starts` counts each cell's points, then holds their prefix sums;
+        // `fill` is where each cell's next entry goes.
+        let mut keys = std::mem::take(&mut self.keys);
+        keys.clear();
+        keys.extend(points.iter().map(|p| self.cell_of(*p) as u32));
+        self.starts.clear();
+        self.starts.resize(ncell + 1, 0);
         for &k in &keys {
-            counts[k + 1] += 1;
+            self.starts[k as usize + 1] += 1;
         }
         for c in 0..ncell {
-            counts[c + 1] += counts[c];
+            self.starts[c + 1] += self.starts[c];
         }
-        let mut fill = counts.clone();
-        let mut items = vec![0u32; points.len()];
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.starts[..ncell]);
+        self.items.clear();
+        self.items.resize(points.len(), 0);
         // In index order within each cell, so queries are deterministic.
         for (i, &k) in keys.iter().enumerate() {
-            items[fill[k] as usize] = i as u32;
-            fill[k] += 1;
+            let f = &mut self.fill[k as usize];
+            self.items[*f as usize] = i as u32;
+            *f += 1;
         }
-        g.sorted = items.iter().map(|&i| points[i as usize]).collect();
-        g.starts = counts;
-        g.items = items;
-        g
+        self.sorted.clear();
+        self.sorted.extend(self.items.iter().map(|&i| points[i as usize]));
+        self.keys = keys;
     }
 
     fn coords(&self, p: DVec3) -> [usize; 3] {
@@ -118,5 +137,43 @@ impl SpatialGrid {
     /// True if no points are binned.
     pub fn is_empty(&self) -> bool {
         self.items.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_rebuilt_grid_answers_as_a_fresh_one_and_as_a_search_of_every_point() {
+        let cloud = |n: usize, seed: f64| -> Vec<DVec3> {
+            (0..n)
+                .map(|i| {
+                    let f = i as f64 + seed;
+                    DVec3::new((f * 7.31) % 10.0, (f * 3.17) % 8.0, (f * 1.93) % 5.0)
+                })
+                .collect()
+        };
+        let mut kept = SpatialGrid::default();
+        for (n, seed, cell) in
+            [(500, 0.0, 1.0), (80, 0.5, 1.0), (900, 0.25, 0.7), (0, 0.0, 1.0), (300, 0.1, 2.0)]
+        {
+            let pts = cloud(n, seed);
+            let hi = DVec3::new(10.0, 8.0, 5.0);
+            kept.rebuild(&pts, DVec3::ZERO, hi, cell);
+            let fresh = SpatialGrid::build(&pts, DVec3::ZERO, hi, cell);
+            assert_eq!(kept.len(), n);
+            for q in [DVec3::new(5.0, 4.0, 2.5), DVec3::new(0.1, 7.9, 0.2), DVec3::new(9.0, 1.0, 4.0)] {
+                let (mut a, mut b) = (Vec::new(), Vec::new());
+                kept.query(q, 1.5, &mut a);
+                fresh.query(q, 1.5, &mut b);
+                assert_eq!(a, b);
+                let mut want: Vec<u32> =
+                    (0..n as u32).filter(|&i| pts[i as usize].distance(q) <= 1.5).collect();
+                a.sort_unstable();
+                want.sort_unstable();
+                assert_eq!(a, want, "{n} points, query at {q}");
+            }
+        }
     }
 }

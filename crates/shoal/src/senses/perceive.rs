@@ -80,6 +80,34 @@ pub struct Index {
     pub rocks: RockIndex,
     /// What each fish slot shows the others, from the end of the last step.
     pub looks: Vec<Look>,
+    /// The perceive stage's working lists, kept across steps (see [`Lists`]).
+    lists: Lists,
+}
+
+/// The perceive stage's lists, kept across steps so that it allocates nothing once they have
+/// grown to the world's size: points to bin, the looks in the grid's order, and each fish's
+/// senses taken out while its eye fills them.
+#[derive(Debug, Clone, Default)]
+struct Lists {
+    points: Vec<DVec3>,
+    sorted: Vec<Look>,
+    taken: Vec<(usize, Senses)>,
+}
+
+/// One worker thread's lists for the eyes it fills (fishes near, rock ids, rocks in sight,
+/// attention's keys, what the eye sees before attention, the rocks overhead), kept across steps.
+#[derive(Default)]
+struct EyeLists {
+    near: Vec<u32>,
+    rock_ids: Vec<u32>,
+    rocks: Vec<Rock>,
+    keys: Vec<(f32, u32)>,
+    seen: Vec<Percept>,
+    above: Vec<Rock>,
+}
+
+thread_local! {
+    static EYE_LISTS: std::cell::RefCell<EyeLists> = Default::default();
 }
 
 /// Gives back a percept list's spare room once it is more than twice what the list holds,
@@ -145,135 +173,176 @@ pub struct Surroundings<'a> {
 /// The perceive stage: rebuilds `index` and fills the `senses` of each live fish whose
 /// `thinking[slot]` is set (by slot; the others keep what they last perceived).
 pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut [Senses], thinking: &[bool]) {
-    let coms: Vec<DVec3> = w.fish.iter().map(|f| f.last_com).collect();
     let max_r = w.species.iter().map(|s| s.sight(w.visibility)).fold(0.5, f64::max);
-    index.fish = SpatialGrid::build(&coms, DVec3::ZERO, w.size, max_r);
-    let food_pts: Vec<DVec3> = w.food.particles.iter().map(|p| p.pos).collect();
-    index.food = SpatialGrid::build(&food_pts, DVec3::ZERO, w.size, max_r);
-    index.rocks = RockIndex::build(w.rocks, w.size.x, w.size.y, 0.5 * max_r);
+    let mut lists = std::mem::take(&mut index.lists);
+    lists.points.clear();
+    lists.points.extend(w.fish.iter().map(|f| f.last_com));
+    index.fish.rebuild(&lists.points, DVec3::ZERO, w.size, max_r);
+    lists.points.clear();
+    lists.points.extend(w.food.particles.iter().map(|p| p.pos));
+    index.food.rebuild(&lists.points, DVec3::ZERO, w.size, max_r);
+    index.rocks.update(w.rocks, w.size.x, w.size.y, 0.5 * max_r);
 
     if index.looks.len() != w.fish.len() {
         // Fishes added since the last resolve stage (or the first step).
-        index.looks =
-            w.fish.iter().zip(w.bodies).map(|(f, b)| Look::of(&w.species[f.species], f, b)).collect();
+        index.looks.clear();
+        index.looks.extend(w.fish.iter().zip(w.bodies).map(|(f, b)| Look::of(&w.species[f.species], f, b)));
     }
     let looks = &index.looks;
     let grid = &index.fish;
-    let sorted: Vec<Look> = grid.slot_order().iter().map(|&i| looks[i as usize].clone()).collect();
-    let sorted = &sorted;
+    lists.sorted.clear();
+    lists.sorted.extend(grid.slot_order().iter().map(|&i| looks[i as usize].clone()));
+    let sorted = &lists.sorted;
     let (food_grid, rock_index) = (&index.food, &index.rocks);
-    let depth = w.size.z;
     let max_bl = crate::species::max_body_length(w.species);
     // Room for what attention keeps (three classes, a few predators and baits), held from the
     // first step so that the percept lists' memory is flat however the schools gather.
     let room = (3 * w.attend.max(1) + 8).min(256);
-    let scratch = || (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     // Each fish's senses are taken out, filled and put back, keeping their allocations.
-    let order: Vec<usize> = grid.slot_order().iter().map(|&i| i as usize).collect();
-    let mut taken: Vec<(usize, Senses)> =
-        order.iter().map(|&i| (i, std::mem::take(&mut senses[i]))).collect();
-    taken
+    lists.taken.clear();
+    lists
+        .taken
+        .extend(grid.slot_order().iter().map(|&i| (i as usize, std::mem::take(&mut senses[i as usize]))));
+    lists
+        .taken
         .par_iter_mut()
         .enumerate()
         .filter(|(slot, (i, _))| sorted[*slot].alive && thinking[*i])
-        .for_each_init(scratch, |(near, rock_ids, rocks, keys), (my_slot, (i, senses))| {
-            let i = *i;
-            let me = &sorted[my_slot];
-            let sp = &w.species[me.species];
-            let bl = sp.body.length;
-            let eye = Eye { pos: me.samples[0], forward: me.forward, radius: sp.sight(w.visibility) };
-            // Only the rocks whose footprint reaches within sight can hide, shade or be seen.
-            rock_ids.clear();
-            rock_index.near(eye.pos.x, eye.pos.y, eye.radius, rock_ids);
-            rock_ids.retain(|&r| {
-                let (c, rad) = w.rocks[r as usize].bounding_sphere();
-                c.distance(eye.pos) - rad <= eye.radius
-            });
-            rocks.clear();
-            rocks.extend(rock_ids.iter().map(|&r| w.rocks[r as usize]));
-            let rocks: &[Rock] = rocks;
-            senses.percepts.clear();
-            senses.percepts.reserve(room);
-            senses.obstacles.clear();
-            near.clear();
-            // Fish centres within the radius plus a body length, so a fish whose centre is
-            // just out of range but whose snout is in range is still considered.
-            grid.query_slots(eye.pos, eye.radius + max_bl, near);
-            for &slot in near.iter() {
-                let j = grid.item(slot);
-                let o = &sorted[slot as usize];
-                if j == i || !o.alive {
-                    continue;
-                }
-                if let Some(d) = eye.sees(&o.samples, rocks) {
-                    senses.percepts.push(Percept {
-                        kind: PerceptKind::Fish,
-                        sensed: Sensed::Sight,
-                        index: j as u32,
-                        generation: o.generation,
-                        species: o.kin as u16,
-                        distance: d as f32,
-                        direction: (o.com - eye.pos).normalize_or_zero().as_vec3(),
-                        position: o.com,
-                        size: o.length as f32,
-                        color: o.color,
-                        velocity: o.velocity.as_vec3(),
-                    });
-                }
-            }
-            near.clear();
-            let smell = sp.traits.smell_radius_bl * bl;
-            food_grid.query(eye.pos, smell.max(eye.radius), near);
-            for &k in near.iter() {
-                let p = &w.food.particles[k as usize];
-                if !p.alive {
-                    continue;
-                }
-                let seen = eye.sees(&[p.pos], rocks);
-                let d = p.pos.distance(eye.pos);
-                let sensed = match seen {
-                    Some(_) => Sensed::Sight,
-                    None if d <= smell => Sensed::Smell,
-                    None => continue,
-                };
-                senses.percepts.push(Percept {
-                    kind: if p.bait { PerceptKind::Bait } else { PerceptKind::Food },
-                    sensed,
-                    index: k,
-                    generation: p.generation,
-                    species: 0,
-                    distance: d as f32,
-                    direction: (p.pos - eye.pos).normalize_or_zero().as_vec3(),
-                    position: p.pos,
-                    size: 0.01,
-                    color: [120, 200, 90],
-                    velocity: p.vel.as_vec3(),
-                });
-            }
-            // Attention (`world.attend`): the nearest of the fishes of its own species, of the
-            // other prey and pacifists, and of the food; every predator and bait in sight.
-            attend_nearest(&mut senses.percepts, w.attend.max(1), keys, |p| match p.kind {
-                PerceptKind::Fish if p.species as usize == me.species => Some(0),
-                PerceptKind::Fish if w.species[p.species as usize].mind.kind != Kind::Predator => Some(1),
-                PerceptKind::Food => Some(2),
-                _ => None,
-            });
-            for (&ri, r) in rock_ids.iter().zip(rocks) {
-                let (d, n) = r.distance(eye.pos);
-                if d <= eye.radius {
-                    senses.obstacles.push(ObstaclePercept { rock: ri, distance: d, direction: -n });
-                }
-            }
-            senses.temperature = w.temperature.at(me.com, depth);
-            // Shade: the rocks over the eye's column (any height), from the same index.
-            rock_ids.clear();
-            rock_index.near(eye.pos.x, eye.pos.y, 0.0, rock_ids);
-            let above: Vec<Rock> = rock_ids.iter().map(|&r| w.rocks[r as usize]).collect();
-            senses.light = light_at(w.light, &above, eye.pos, depth);
-            trim(&mut senses.percepts, room);
-            trim(&mut senses.obstacles, 0);
+        .for_each(|(my_slot, (i, senses))| {
+            EYE_LISTS.with_borrow_mut(|eye_lists| {
+                let me = &sorted[my_slot];
+                look_around(
+                    w,
+                    me,
+                    *i,
+                    senses,
+                    eye_lists,
+                    (grid, sorted, food_grid, rock_index),
+                    max_bl,
+                    room,
+                );
+            })
         });
-    for (i, s) in taken {
+    for (i, s) in lists.taken.drain(..) {
         senses[i] = s;
     }
+    index.lists = lists;
+}
+
+/// The indexes an eye reads: the fish grid, the looks in its slot order, the food grid, the
+/// rocks' index.
+type Indexes<'a> = (&'a SpatialGrid, &'a [Look], &'a SpatialGrid, &'a RockIndex);
+
+/// Fills the senses of fish `i`, whose look is `me`, with what its eye sees and smells.
+#[allow(clippy::too_many_arguments)]
+fn look_around(
+    w: &Surroundings,
+    me: &Look,
+    i: usize,
+    senses: &mut Senses,
+    lists: &mut EyeLists,
+    (grid, sorted, food_grid, rock_index): Indexes,
+    max_bl: f64,
+    room: usize,
+) {
+    let EyeLists { near, rock_ids, rocks, keys, seen, above } = lists;
+    let depth = w.size.z;
+    let sp = &w.species[me.species];
+    let bl = sp.body.length;
+    let eye = Eye { pos: me.samples[0], forward: me.forward, radius: sp.sight(w.visibility) };
+    // Only the rocks whose footprint reaches within sight can hide, shade or be seen.
+    rock_ids.clear();
+    rock_index.near(eye.pos.x, eye.pos.y, eye.radius, rock_ids);
+    rock_ids.retain(|&r| {
+        let (c, rad) = w.rocks[r as usize].bounding_sphere();
+        c.distance(eye.pos) - rad <= eye.radius
+    });
+    rocks.clear();
+    rocks.extend(rock_ids.iter().map(|&r| w.rocks[r as usize]));
+    let rocks: &[Rock] = rocks;
+    // What the eye sees goes to the worker's list first; attention then copies what it keeps
+    // into the fish's own (whose room is held at `room`).
+    seen.clear();
+    senses.obstacles.clear();
+    near.clear();
+    // Fish centres within the radius plus a body length, so a fish whose centre is
+    // just out of range but whose snout is in range is still considered.
+    grid.query_slots(eye.pos, eye.radius + max_bl, near);
+    for &slot in near.iter() {
+        let j = grid.item(slot);
+        let o = &sorted[slot as usize];
+        if j == i || !o.alive {
+            continue;
+        }
+        if let Some(d) = eye.sees(&o.samples, rocks) {
+            seen.push(Percept {
+                kind: PerceptKind::Fish,
+                sensed: Sensed::Sight,
+                index: j as u32,
+                generation: o.generation,
+                species: o.kin as u16,
+                distance: d as f32,
+                direction: (o.com - eye.pos).normalize_or_zero().as_vec3(),
+                position: o.com,
+                size: o.length as f32,
+                color: o.color,
+                velocity: o.velocity.as_vec3(),
+            });
+        }
+    }
+    near.clear();
+    let smell = sp.traits.smell_radius_bl * bl;
+    food_grid.query(eye.pos, smell.max(eye.radius), near);
+    for &k in near.iter() {
+        let p = &w.food.particles[k as usize];
+        if !p.alive {
+            continue;
+        }
+        let sighted = eye.sees(&[p.pos], rocks);
+        let d = p.pos.distance(eye.pos);
+        let sensed = match sighted {
+            Some(_) => Sensed::Sight,
+            None if d <= smell => Sensed::Smell,
+            None => continue,
+        };
+        seen.push(Percept {
+            kind: if p.bait { PerceptKind::Bait } else { PerceptKind::Food },
+            sensed,
+            index: k,
+            generation: p.generation,
+            species: 0,
+            distance: d as f32,
+            direction: (p.pos - eye.pos).normalize_or_zero().as_vec3(),
+            position: p.pos,
+            size: 0.01,
+            color: [120, 200, 90],
+            velocity: p.vel.as_vec3(),
+        });
+    }
+    // Attention (`world.attend`): the nearest of the fishes of its own species, of the
+    // other prey and pacifists, and of the food; every predator and bait in sight.
+    attend_nearest(seen, w.attend.max(1), keys, |p| match p.kind {
+        PerceptKind::Fish if p.species as usize == me.species => Some(0),
+        PerceptKind::Fish if w.species[p.species as usize].mind.kind != Kind::Predator => Some(1),
+        PerceptKind::Food => Some(2),
+        _ => None,
+    });
+    senses.percepts.clear();
+    senses.percepts.reserve(room);
+    senses.percepts.extend_from_slice(seen);
+    for (&ri, r) in rock_ids.iter().zip(rocks) {
+        let (d, n) = r.distance(eye.pos);
+        if d <= eye.radius {
+            senses.obstacles.push(ObstaclePercept { rock: ri, distance: d, direction: -n });
+        }
+    }
+    senses.temperature = w.temperature.at(me.com, depth);
+    // Shade: the rocks over the eye's column (any height), from the same index.
+    rock_ids.clear();
+    rock_index.near(eye.pos.x, eye.pos.y, 0.0, rock_ids);
+    above.clear();
+    above.extend(rock_ids.iter().map(|&r| w.rocks[r as usize]));
+    senses.light = light_at(w.light, above, eye.pos, depth);
+    trim(&mut senses.percepts, room);
+    trim(&mut senses.obstacles, 0);
 }

@@ -34,8 +34,8 @@ pub fn can_swallow(kind_a: Kind, len_a: f64, kind_b: Kind, len_b: f64) -> bool {
 
 /// Every pull of this step, by open predator mouths on the prey near them (from the spatial
 /// index of fish centres), ordered by prey, then predator.
-pub fn suction_pulls(m: &WorldModel, s: &WorldState, index: &Index) -> Vec<Pull> {
-    let mut out = Vec::new();
+/// Appends them to `out` (cleared by the caller).
+pub fn suction_pulls(m: &WorldModel, s: &WorldState, index: &Index, out: &mut Vec<Pull>) {
     let mut near = Vec::new();
     let max_bl = m.max_body_length();
     for (i, f) in s.fish.iter().enumerate().filter(|(_, f)| f.alive && f.mouth_open) {
@@ -68,19 +68,34 @@ pub fn suction_pulls(m: &WorldModel, s: &WorldState, index: &Index) -> Vec<Pull>
         }
     }
     out.sort_by_key(|p| (p.prey, p.predator));
-    out
+}
+
+/// The resolve stage's index of the rocks and its list of each fish's outcome (rock contacts,
+/// nodes inside a rock, reset; its look), kept across steps so the stage allocates nothing.
+#[derive(Debug, Clone, Default)]
+pub struct Buffers {
+    rocks: RockIndex,
+    outcomes: Vec<(u64, u64, bool, Look)>,
+}
+
+thread_local! {
+    /// Each worker thread's lists of the rocks near the fish it resolves (ids, rocks), kept
+    /// across steps.
+    static NEAR_ROCKS: std::cell::RefCell<(Vec<u32>, Vec<Rock>)> = Default::default();
 }
 
 /// The resolve stage (see the module doc), in this order: contacts and resets (parallel over
 /// fishes), fish overlaps, eating and hooking in slot order, swallowing in prey order.
-pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index) {
+/// `buffers` are the stage's own index of the rocks and its list of each fish's outcome, kept
+/// across steps.
+pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index, buffers: &mut Buffers) {
     let species = &m.species;
     let (tank, rocks) = (&m.tank, &m.rocks);
     let max_bl = m.max_body_length();
-    index.rocks = RockIndex::build(rocks, tank.size.x, tank.size.y, 2.0 * max_bl.max(0.1));
-    let rock_index = &index.rocks;
-    let counts: Vec<(u64, u64, bool, Look)> = s
-        .fish
+    let Buffers { rocks: rock_index, outcomes } = buffers;
+    rock_index.update(rocks, tank.size.x, tank.size.y, 2.0 * max_bl.max(0.1));
+    let rock_index = &*rock_index;
+    s.fish
         .par_iter_mut()
         .zip(s.bodies.par_iter_mut())
         .map(|(f, body)| {
@@ -95,29 +110,30 @@ pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index) {
             let bl = sp.body.length;
             let margin = CONTACT_MARGIN_BL * bl;
             let com = BodyFrame::of(&sp.body, body).com;
-            let mut ids = Vec::new();
-            rock_index.near(com.x, com.y, 1.2 * bl, &mut ids);
-            let near: Vec<Rock> = ids
-                .iter()
-                .map(|&r| rocks[r as usize])
-                .filter(|r| {
+            let (contacts, inside) = NEAR_ROCKS.with_borrow_mut(|(ids, near)| {
+                ids.clear();
+                rock_index.near(com.x, com.y, 1.2 * bl, ids);
+                near.clear();
+                near.extend(ids.iter().map(|&r| rocks[r as usize]).filter(|r| {
                     let (c, rad) = r.bounding_sphere();
                     c.distance(com) < rad + 1.2 * bl
-                })
-                .collect();
-            let mut contacts = 0;
-            for k in 0..NODES {
-                let (_, rock) = water::resolve_point(tank, &near, margin, &mut body.x[k], &mut body.v[k]);
-                contacts += u64::from(rock);
-            }
-            let inside = (0..NODES).filter(|&k| near.iter().any(|r| r.distance(body.x[k]).0 < 0.0)).count();
+                }));
+                let mut contacts = 0;
+                for k in 0..NODES {
+                    let (_, rock) = water::resolve_point(tank, near, margin, &mut body.x[k], &mut body.v[k]);
+                    contacts += u64::from(rock);
+                }
+                let inside =
+                    (0..NODES).filter(|&k| near.iter().any(|r| r.distance(body.x[k]).0 < 0.0)).count();
+                (contacts, inside)
+            });
             f.last_com = BodyFrame::of(&sp.body, body).com;
             // What others will see of this fish next step, while its nodes are in cache.
             (contacts, inside as u64, false, Look::of(sp, f, body))
         })
-        .collect();
+        .collect_into_vec(outcomes);
     index.looks.clear();
-    for (i, (contacts, inside, reset, look)) in counts.into_iter().enumerate() {
+    for (i, (contacts, inside, reset, look)) in outcomes.drain(..).enumerate() {
         index.looks.push(look);
         s.health.rock_contacts += contacts;
         s.health.obstacle_penetrations += u64::from(inside > 0);
@@ -201,7 +217,9 @@ pub fn hook_fish(s: &mut WorldState, id: crate::fish::FishId) {
 /// Prey at an open predator mouth are swallowed, in prey order and, for a prey at two mouths,
 /// by the first predator: each is removed (its slot freed) and `PreyEaten` emitted.
 fn swallow_prey(m: &WorldModel, s: &mut WorldState, index: &mut Index) {
-    for p in suction_pulls(m, s, index) {
+    let mut pulls = Vec::new();
+    suction_pulls(m, s, index, &mut pulls);
+    for p in pulls {
         let (i, j) = (p.predator as usize, p.prey as usize);
         let sp = &m.species[s.fish[i].species];
         if !s.fish[j].alive

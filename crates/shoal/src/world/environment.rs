@@ -19,6 +19,26 @@ use crate::fish::Fish;
 use crate::senses::SpatialGrid;
 use crate::species::Species;
 
+/// The environment stage's indexes and working lists, kept across steps so that the stage
+/// allocates nothing once they have grown to the world's size (the rocks' index is rebuilt
+/// only when the rocks change).
+#[derive(Debug, Clone, Default)]
+pub struct Indexes {
+    food: SpatialGrid,
+    fish: SpatialGrid,
+    rocks: RockIndex,
+    points: Vec<DVec3>,
+    near: Vec<u32>,
+    ids: Vec<u32>,
+    near_rocks: Vec<Rock>,
+}
+
+thread_local! {
+    /// Each worker thread's lists for the plant blades it steps (rock ids, rocks within
+    /// reach, fishes near), kept across steps.
+    static PLANT_SCRATCH: std::cell::RefCell<(Vec<u32>, Vec<Rock>, Vec<u32>)> = Default::default();
+}
+
 /// The fishes as the environment sees them.
 #[derive(Debug, Clone, Copy)]
 pub struct Fishes<'a> {
@@ -55,32 +75,33 @@ pub fn food_stage(
     time: f64,
     dt: f64,
     rng: &mut ChaCha8Rng,
+    index: &mut Indexes,
 ) {
     food.drift(config, dt, |p| current.at(p, time));
-    let food_pts: Vec<DVec3> = food.particles.iter().map(|p| p.pos).collect();
-    let food_grid = SpatialGrid::build(&food_pts, DVec3::ZERO, tank.size, 1.0);
-    let mut near = Vec::new();
+    let Indexes { food: food_grid, rocks: rock_index, points, near, ids, near_rocks, .. } = index;
+    points.clear();
+    points.extend(food.particles.iter().map(|p| p.pos));
+    food_grid.rebuild(points, DVec3::ZERO, tank.size, 1.0);
     for (f, body) in fishes.fish.iter().zip(fishes.bodies).filter(|(f, _)| f.alive && f.mouth_open) {
         let sp = &fishes.species[f.species];
         let frame = BodyFrame::of(&sp.body, body);
         let bl = sp.body.length;
         let radius = sp.traits.suction_radius_bl * bl;
         near.clear();
-        food_grid.query(body.x[SNOUT], radius, &mut near);
-        food.suck(&near, body.x[SNOUT], frame.forward, radius, sp.traits.suction_speed_bl * bl, dt);
+        food_grid.query(body.x[SNOUT], radius, near);
+        food.suck(near, body.x[SNOUT], frame.forward, radius, sp.traits.suction_speed_bl * bl, dt);
     }
     // Each particle is kept out of the rocks near it only (a reef has a rock per 160 m²):
     // those whose footprint reaches within half a metre, in the rocks' order, which is all
     // the rocks that can touch it unless one step drives it half a metre into a rock.
-    let rock_index = RockIndex::build(rocks, tank.size.x, tank.size.y, 2.0);
-    let (mut ids, mut near_rocks) = (Vec::new(), Vec::new());
+    rock_index.update(rocks, tank.size.x, tank.size.y, 2.0);
     for p in food.particles.iter_mut().filter(|p| p.alive && !p.bait) {
         ids.clear();
-        rock_index.near(p.pos.x, p.pos.y, 0.5, &mut ids);
+        rock_index.near(p.pos.x, p.pos.y, 0.5, ids);
         near_rocks.clear();
         near_rocks.extend(ids.iter().map(|&r| rocks[r as usize]));
         let mut v = p.vel;
-        water::resolve_point(tank, &near_rocks, 0.005, &mut p.pos, &mut v);
+        water::resolve_point(tank, near_rocks, 0.005, &mut p.pos, &mut v);
         p.vel = v;
     }
     food.respawn(config, dt, tank.size, rng);
@@ -89,6 +110,7 @@ pub fn food_stage(
 /// Plants: pushed by the fish nodes that reach into them (one-way: the plants are light and
 /// soft, the fish hardly feels them), then stepped in the current, then kept out of rocks,
 /// the seabed and the walls. Parallel over blades.
+#[allow(clippy::too_many_arguments)]
 pub fn plants_stage(
     plants: &mut [PlantState],
     models: &[PlantModel],
@@ -97,51 +119,70 @@ pub fn plants_stage(
     rocks: &[Rock],
     current: &CurrentField,
     time: f64,
+    index: &mut Indexes,
 ) {
-    let fish_grid = SpatialGrid::build(
-        &fishes.fish.iter().map(|f| f.last_com).collect::<Vec<_>>(),
-        DVec3::ZERO,
-        tank.size,
-        1.0,
-    );
-    let rock_index = RockIndex::build(rocks, tank.size.x, tank.size.y, 2.0);
-    plants.par_iter_mut().zip(models.par_iter()).for_each(|(st, m)| {
-        let mut push = [DVec3::ZERO; PLANT_NODES];
-        let reach = m.config.height;
-        let mut near = Vec::new();
-        fish_grid.query(m.config.anchor + DVec3::Z * 0.5 * m.config.height, reach + 1.0, &mut near);
-        for &fi in &near {
-            let f = &fishes.fish[fi as usize];
-            if !f.alive {
-                continue;
-            }
-            let bl = fishes.species[f.species].body.length;
-            let r = 0.08 * bl;
-            for x in fishes.bodies[fi as usize].x.iter() {
-                for (i, p) in st.x.iter().enumerate().skip(1) {
-                    let d = *p - *x;
-                    let l = d.length();
-                    if l < r && l > 0.0 {
-                        push[i] += d / l * (m.mass[i] * 400.0 * (r - l) / r);
-                    }
+    index.points.clear();
+    index.points.extend(fishes.fish.iter().map(|f| f.last_com));
+    index.fish.rebuild(&index.points, DVec3::ZERO, tank.size, 1.0);
+    index.rocks.update(rocks, tank.size.x, tank.size.y, 2.0);
+    let around =
+        Around { fishes, tank, rocks, current, time, fish_grid: &index.fish, rock_index: &index.rocks };
+    plants
+        .par_iter_mut()
+        .zip(models.par_iter())
+        .for_each(|(st, m)| PLANT_SCRATCH.with_borrow_mut(|lists| step_blade(st, m, &around, lists)));
+}
+
+/// What a plant blade's step reads.
+struct Around<'a> {
+    fishes: Fishes<'a>,
+    tank: &'a Tank,
+    rocks: &'a [Rock],
+    current: &'a CurrentField,
+    time: f64,
+    fish_grid: &'a SpatialGrid,
+    rock_index: &'a RockIndex,
+}
+
+/// One plant blade's step (see [`plants_stage`]), with its worker's lists.
+fn step_blade(
+    st: &mut PlantState,
+    m: &PlantModel,
+    w: &Around,
+    (ids, near_rocks, near): &mut (Vec<u32>, Vec<Rock>, Vec<u32>),
+) {
+    let Around { fishes, tank, rocks, current, time, fish_grid, rock_index } = *w;
+    let mut push = [DVec3::ZERO; PLANT_NODES];
+    let reach = m.config.height;
+    near.clear();
+    fish_grid.query(m.config.anchor + DVec3::Z * 0.5 * m.config.height, reach + 1.0, near);
+    for &fi in near.iter() {
+        let f = &fishes.fish[fi as usize];
+        if !f.alive {
+            continue;
+        }
+        let bl = fishes.species[f.species].body.length;
+        let r = 0.08 * bl;
+        for x in fishes.bodies[fi as usize].x.iter() {
+            for (i, p) in st.x.iter().enumerate().skip(1) {
+                let d = *p - *x;
+                let l = d.length();
+                if l < r && l > 0.0 {
+                    push[i] += d / l * (m.mass[i] * 400.0 * (r - l) / r);
                 }
             }
         }
-        m.step(st, |p| current.at(p, time), &push);
-        // The index's candidates are a superset of the rocks within reach, in rock order.
-        let mut ids = Vec::new();
-        rock_index.near(m.config.anchor.x, m.config.anchor.y, m.config.height, &mut ids);
-        let near: Vec<Rock> = ids
-            .iter()
-            .map(|&r| &rocks[r as usize])
-            .filter(|r| {
-                let (c, rad) = r.bounding_sphere();
-                c.distance(m.config.anchor) < rad + m.config.height
-            })
-            .copied()
-            .collect();
-        for k in 1..PLANT_NODES {
-            water::resolve_point(tank, &near, 0.005, &mut st.x[k], &mut st.v[k]);
-        }
-    });
+    }
+    m.step(st, |p| current.at(p, time), &push);
+    // The index's candidates are a superset of the rocks within reach, in rock order.
+    ids.clear();
+    rock_index.near(m.config.anchor.x, m.config.anchor.y, m.config.height, ids);
+    near_rocks.clear();
+    near_rocks.extend(ids.iter().map(|&r| &rocks[r as usize]).filter(|r| {
+        let (c, rad) = r.bounding_sphere();
+        c.distance(m.config.anchor) < rad + m.config.height
+    }));
+    for k in 1..PLANT_NODES {
+        water::resolve_point(tank, near_rocks, 0.005, &mut st.x[k], &mut st.v[k]);
+    }
 }

@@ -87,8 +87,23 @@ pub struct World {
     model: WorldModel,
     state: WorldState,
     index: Index,
+    buffers: Buffers,
     stage_times: StageTimes,
     physics_only: bool,
+}
+
+/// The step's working lists and the indexes of the stages that keep their own, held across
+/// steps so that a step allocates (almost) nothing once they have grown to the world's size:
+/// a long run's memory is then what the world holds, not what the allocator keeps of
+/// per-step lists freed on other threads (`benches/results/soak.md`). None of it is state:
+/// a snapshot does not hold it and the trajectory does not depend on it.
+#[derive(Debug, Clone, Default)]
+struct Buffers {
+    environment: environment::Indexes,
+    resolve: contacts::Buffers,
+    thinking: Vec<bool>,
+    bad: Vec<usize>,
+    pulls: Vec<hydro::suction::Pull>,
 }
 
 impl World {
@@ -133,6 +148,7 @@ impl World {
             model,
             state,
             index: Index::default(),
+            buffers: Buffers::default(),
             stage_times: StageTimes::default(),
             physics_only: false,
         })
@@ -418,7 +434,7 @@ impl World {
     /// couples them (eating, hooking, swallowing, the courtship signal) runs serially in slot
     /// order, so the result does not depend on the thread count.
     pub fn step(&mut self) {
-        let (m, s) = (&self.model, &mut self.state);
+        let (m, s, buf) = (&self.model, &mut self.state, &mut self.buffers);
         let full = !self.physics_only;
         let minds_on = s.autonomous && full;
         s.events.clear();
@@ -426,21 +442,24 @@ impl World {
         // Who perceives, thinks and chooses this step: every fish when `think_every` is 1, a
         // staggered 1/k share of them otherwise, each over the k steps since it last did.
         let k = u64::from(m.think_every.max(1));
-        let thinking: Vec<bool> = (0..s.fish.len() as u64).map(|i| (s.steps + i) % k == 0).collect();
+        buf.thinking.clear();
+        buf.thinking.extend((0..s.fish.len() as u64).map(|i| (s.steps + i) % k == 0));
+        let thinking = &buf.thinking;
         let think_dt = m.dt * k as f64;
 
         // Quarantine: a body made non-finite between steps (a restored snapshot, a program
         // writing the state) is reset before any stage reads it, as resolve resets one that
         // goes non-finite within a step — counted, with an event — so that its neighbours
         // never see it.
-        let bad: Vec<usize> = s.live().filter(|&i| !contacts::finite(&s.bodies[i])).collect();
-        for &i in &bad {
+        buf.bad.clear();
+        buf.bad.extend(s.live().filter(|&i| !contacts::finite(&s.bodies[i])));
+        for &i in &buf.bad {
             let f = &s.fish[i];
             contacts::respawn(&m.species[f.species].body, f.last_com, &mut s.bodies[i]);
             s.health.nonfinite_resets += 1;
             s.events.push(WorldEvent::NonFiniteReset { fish: f.id(i) });
         }
-        if !bad.is_empty() {
+        if !buf.bad.is_empty() {
             self.index.looks.clear();
         }
 
@@ -457,6 +476,7 @@ impl World {
                 s.time,
                 m.dt,
                 &mut s.rng,
+                &mut buf.environment,
             );
             environment::plants_stage(
                 &mut s.plants,
@@ -466,6 +486,7 @@ impl World {
                 &m.rocks,
                 &m.current,
                 s.time,
+                &mut buf.environment,
             );
         }
         self.stage_times.environment += clock.lap();
@@ -483,7 +504,7 @@ impl World {
                 temperature: &m.temperature,
                 light: &m.light,
             };
-            perceive::perceive(&mut self.index, &around, &mut s.senses, &thinking);
+            perceive::perceive(&mut self.index, &around, &mut s.senses, thinking);
         }
         self.stage_times.perceive += clock.lap();
 
@@ -495,7 +516,7 @@ impl World {
                 &s.senses,
                 &m.species,
                 &m.tank,
-                &thinking,
+                thinking,
                 think_dt,
             );
             for c in changes {
@@ -513,7 +534,7 @@ impl World {
                 &mut s.motors,
                 &s.bodies,
                 &m.species,
-                &thinking,
+                thinking,
                 think_dt,
                 &mut notices,
             );
@@ -542,7 +563,11 @@ impl World {
         });
         self.stage_times.motor += clock.lap();
 
-        let pulls = if full { contacts::suction_pulls(m, s, &self.index) } else { Vec::new() };
+        buf.pulls.clear();
+        if full {
+            contacts::suction_pulls(m, s, &self.index, &mut buf.pulls);
+        }
+        let pulls = &buf.pulls;
         let tie = m.hook.as_ref().zip(s.hook.as_ref()).and_then(|(hook, h)| {
             let slot = s.resolve(h.hooked?)?;
             Some(Tie {
@@ -560,7 +585,7 @@ impl World {
             &s.bodies,
             &s.fins,
             |p| current.at(p, time),
-            &pulls,
+            pulls,
             tie.as_ref(),
             model_of,
         );
@@ -570,7 +595,7 @@ impl World {
         self.stage_times.integrate += clock.lap();
 
         if full {
-            contacts::resolve(m, s, &mut self.index);
+            contacts::resolve(m, s, &mut self.index, &mut buf.resolve);
             if minds_on {
                 digest_meals(m, s);
             }

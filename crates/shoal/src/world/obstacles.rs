@@ -406,6 +406,50 @@ fn segment_hits_aabb(p: DVec3, q: DVec3, half: DVec3) -> bool {
 mod tests {
     use super::*;
 
+    /// The rocks whose bounding sphere's footprint comes within `radius` of (x, y), found by
+    /// looking at every rock: what [`RockIndex::near`] must include.
+    fn brute(rocks: &[Rock], x: f64, y: f64, radius: f64) -> Vec<u32> {
+        (0..rocks.len() as u32)
+            .filter(|&i| {
+                let (c, r) = rocks[i as usize].bounding_sphere();
+                (c.x - x).hypot(c.y - y) <= r + radius
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_kept_rock_index_follows_the_rocks_it_is_updated_with() {
+        let field = |shift: f64| -> Vec<Rock> {
+            (0..40)
+                .map(|i| {
+                    let f = i as f64;
+                    Rock::Sphere {
+                        center: DVec3::new((7.3 * f + shift) % 30.0, (3.1 * f) % 20.0, 0.0),
+                        radius: 0.4 + 0.05 * f,
+                    }
+                })
+                .collect()
+        };
+        let mut kept = RockIndex::default();
+        for (k, shift) in [0.0, 0.0, 4.5, 4.5, 11.0].into_iter().enumerate() {
+            let rocks = field(shift);
+            let cell = if k == 4 { 3.0 } else { 2.0 };
+            kept.update(&rocks, 30.0, 20.0, cell);
+            let fresh = RockIndex::build(&rocks, 30.0, 20.0, cell);
+            for (x, y, r) in [(1.0, 1.0, 0.5), (15.0, 10.0, 3.0), (29.0, 19.0, 1.0), (7.0, 12.0, 0.0)] {
+                let (mut a, mut b) = (Vec::new(), Vec::new());
+                kept.near(x, y, r, &mut a);
+                fresh.near(x, y, r, &mut b);
+                assert_eq!(a, b, "update {k} at ({x}, {y})");
+                let want = brute(&rocks, x, y, r);
+                assert!(
+                    want.iter().all(|i| a.contains(i)),
+                    "update {k} at ({x}, {y}): {a:?} lacks some of {want:?}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn signed_distances_of_each_shape() {
         let s = Rock::Sphere { center: DVec3::ZERO, radius: 1.0 };
@@ -499,33 +543,62 @@ pub struct RockIndex {
     /// `starts[c]..starts[c + 1]` index `items` for column cell c.
     starts: Vec<u32>,
     items: Vec<u32>,
+    /// What the index was built from (tank width, length, asked cell; the rocks), so that
+    /// [`update`](Self::update) rebuilds only when that changes.
+    key: [f64; 3],
+    rocks: Vec<Rock>,
 }
 
 impl RockIndex {
     /// Bins `rocks` over the floor of a tank of horizontal extent `size` (x, y).
     pub fn build(rocks: &[Rock], size_x: f64, size_y: f64, cell: f64) -> Self {
+        let mut index = Self::default();
+        index.update(rocks, size_x, size_y, cell);
+        index
+    }
+
+    /// Makes this the index [`build`](Self::build) gives for these arguments, rebuilding (in
+    /// place, keeping its allocations) only when they differ from the last ones: the rocks of
+    /// a world are static, so a stage that updates its index every step rebuilds it once.
+    pub fn update(&mut self, rocks: &[Rock], size_x: f64, size_y: f64, cell: f64) {
+        let key = [size_x, size_y, cell];
+        if !self.starts.is_empty() && self.key == key && self.rocks[..] == *rocks {
+            return;
+        }
+        self.key = key;
+        self.rocks.clear();
+        self.rocks.extend_from_slice(rocks);
         let cell = cell.max(size_x.max(size_y) / 256.0).max(1e-6);
         let nx = ((size_x / cell).ceil() as usize).max(1);
         let ny = ((size_y / cell).ceil() as usize).max(1);
-        let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
-        for (i, r) in rocks.iter().enumerate() {
+        (self.cell, self.nx, self.ny) = (cell, nx, ny);
+        // A counting sort of (rock, column) pairs: count each column's rocks, sum, place.
+        let columns = |r: &Rock| {
             let (c, rad) = r.bounding_sphere();
             let (x0, x1) = (Self::clamp_cell(c.x - rad, cell, nx), Self::clamp_cell(c.x + rad, cell, nx));
             let (y0, y1) = (Self::clamp_cell(c.y - rad, cell, ny), Self::clamp_cell(c.y + rad, cell, ny));
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    buckets[y * nx + x].push(i as u32);
-                }
+            (y0..=y1).flat_map(move |y| (x0..=x1).map(move |x| y * nx + x))
+        };
+        self.starts.clear();
+        self.starts.resize(nx * ny + 1, 0);
+        for r in rocks {
+            for c in columns(r) {
+                self.starts[c + 1] += 1;
             }
         }
-        let mut starts = Vec::with_capacity(nx * ny + 1);
-        let mut items = Vec::new();
-        starts.push(0);
-        for b in buckets {
-            items.extend(b);
-            starts.push(items.len() as u32);
+        for c in 0..nx * ny {
+            self.starts[c + 1] += self.starts[c];
         }
-        Self { cell, nx, ny, starts, items }
+        let mut fill = self.starts[..nx * ny].to_vec();
+        self.items.clear();
+        self.items.resize(self.starts[nx * ny] as usize, 0);
+        // Rocks in ascending order within each column, as `near` expects.
+        for (i, r) in rocks.iter().enumerate() {
+            for c in columns(r) {
+                self.items[fill[c] as usize] = i as u32;
+                fill[c] += 1;
+            }
+        }
     }
 
     fn clamp_cell(v: f64, cell: f64, n: usize) -> usize {
