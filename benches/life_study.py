@@ -19,7 +19,7 @@ import tempfile
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-TRAITS = ["f0", "f1", "r", "persistence", "length_scale", "box_forward", "schools", "p1"]
+TRAITS = ["f0", "f1", "r", "persistence", "length_scale", "box_forward", "schools", "p1", "swim_gain"]
 
 
 def scenes(tmp):

@@ -173,4 +173,6 @@ def check(scene: Scene) -> list[Diagnostic]:
     """A scene's diagnostics (empty when valid)."""
 
 def read_recording(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """A ``.shoal`` recording as arrays (header, step, time, nodes, alive, …, events)."""
+    """A ``.shoal`` recording as arrays (header, step, time, nodes, alive, …, events), and
+    ``life``: in a world with life, the life its frames carry (the run summary's ``life``:
+    counts, census, the ledger of every fish with its lineage and genome), else None."""

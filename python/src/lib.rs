@@ -194,6 +194,7 @@ struct Recorder {
     writer: RecordingWriter<BufWriter<File>>,
     every: u64,
     pending: Vec<shoal::world::WorldEvent>,
+    life: shoal::record::lineage::LifeLog,
 }
 
 /// A simulated world: fishes, water, plants, food and the hook of one scene.
@@ -251,7 +252,8 @@ impl PyWorld {
                 if let Some(r) = recorder.as_mut() {
                     r.pending.extend_from_slice(world.events());
                     if n.is_multiple_of(r.every) {
-                        let frame = capture::frame(world, &r.pending);
+                        let mut frame = capture::frame(world, &r.pending);
+                        frame.life = r.life.entries(world);
                         r.pending.clear();
                         r.writer.write_frame(&frame)?;
                     }
@@ -884,7 +886,7 @@ impl PyWorld {
         self.stop_recording()?;
         let header = capture::header(&self.scene, &self.world);
         let writer = RecordingWriter::create(&path, &header).map_err(|e| record_error(&path, e))?;
-        self.recorder = Some(Recorder { path, writer, every, pending: Vec::new() });
+        self.recorder = Some(Recorder { path, writer, every, pending: Vec::new(), life: Default::default() });
         Ok(())
     }
 
@@ -1056,6 +1058,12 @@ fn read_recording<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, Py
     d.set_item("libido", libido.into_pyarray(py))?;
     d.set_item("fear", fear.into_pyarray(py))?;
     d.set_item("events", events)?;
+    // The life its frames carry (format version 2), as a run summary's `life`; None without.
+    let names = rec.header.species.iter().map(|s| s.name.clone()).collect();
+    match shoal::record::lineage::LifeReport::from_frames(&rec.frames, names) {
+        Some(life) => d.set_item("life", json_to_py(py, &life)?)?,
+        None => d.set_item("life", py.None())?,
+    }
     d.set_item("truncated", rec.summary.truncated)?;
     Ok(d)
 }

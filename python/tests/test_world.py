@@ -237,6 +237,7 @@ def test_recordings_read_back_as_arrays(scenes, tmp_path):
     # Positions are stored quantized (docs/recording.md: well under a millimetre).
     assert np.max(np.abs(r["nodes"][-1] - w.nodes)) < 1e-3
     assert r["alive"].all() and not r["truncated"]
+    assert r["life"] is None  # a world without life
     # A file cut inside a frame reads up to the last whole frame.
     data = path.read_bytes()
     cut = tmp_path / "cut.shoal"
@@ -250,6 +251,16 @@ def test_recordings_read_back_as_arrays(scenes, tmp_path):
         shoal.read_recording(bad)
     with pytest.raises(FileNotFoundError):
         shoal.read_recording(tmp_path / "none.shoal")
+
+
+def test_a_recording_of_a_world_with_life_carries_its_ledger(scenes, tmp_path):
+    path = tmp_path / "life.shoal"
+    summary = shoal.run(scenes / "evolution.toml", duration=30, record=path)
+    r = shoal.read_recording(path)
+    assert r["life"] == summary["life"]
+    ledger = r["life"]["ledger"]
+    assert len(ledger) == 24 and all(f["lineage"]["parents"] is None for f in ledger)
+    assert {"f0", "swim_gain"} <= set(ledger[0]["lineage"]["genome"])
 
 
 def test_step_releases_the_gil(scenes):

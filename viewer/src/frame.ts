@@ -91,6 +91,76 @@ export interface Frame {
   food: FoodFrame[];
   hook: HookFrame | null;
   events: Event[];
+  /** The life section (format version 2, docs/recording.md): births, deaths, censuses, counts. */
+  life: LifeEntry[];
+}
+
+/** A life entry: a fish born into the ledger (with its generation and parents), one dead, a
+ * census, life's counts. The page keeps the parts it shows; the genome stays in the file. */
+export type LifeEntry =
+  | { type: "Born"; fish: number | null; species: number; male: boolean; serial: number; parents: [number, number] | null; generation: number; born: number }
+  | { type: "Died"; serial: number; time: number; death: "eaten" | "starved" }
+  | { type: "Census"; time: number; alive: number; larvae: number; maxGeneration: number }
+  | { type: "Counts"; counts: number[] };
+
+/** The genome's continuous genes a born entry carries (docs/recording.md). */
+const GENOME_F64S = 14;
+
+function decodeLifeEntry(cur: Cursor): LifeEntry {
+  const at = cur.pos;
+  const tag = cur.u8("life entry tag");
+  switch (tag) {
+    case 1: {
+      const fat = cur.pos;
+      const f = cur.varint("born fish");
+      if (f - 1 > U32_MAX) cur.fail(fat, "born fish id does not fit 32 bits");
+      const species = cur.varU32("born species");
+      const sat = cur.pos;
+      const sex = cur.u8("born sex");
+      if (sex > 1) cur.fail(sat, `born sex ${sex} is neither 0 nor 1`);
+      const serial = cur.varint("born serial");
+      const pat = cur.pos;
+      const ptag = cur.u8("born parents tag");
+      let parents: [number, number] | null = null;
+      if (ptag === 1) parents = [cur.varint("born mother"), cur.varint("born father")];
+      else if (ptag !== 0) cur.fail(pat, `born parents tag ${ptag} is neither 0 nor 1`);
+      const generation = cur.varU32("born generation");
+      const born = cur.f64("born time");
+      cur.u8("born stage");
+      cur.f64("born starving");
+      const gat = cur.pos;
+      const n = cur.varint("genome gene count");
+      if (n !== GENOME_F64S) cur.fail(gat, `genome gene count ${n} is not ${GENOME_F64S}`);
+      cur.need(8 * GENOME_F64S + 4, "genome");
+      cur.pos += 8 * GENOME_F64S + 4;
+      return { type: "Born", fish: f === 0 ? null : f - 1, species, male: sex === 1, serial, parents, generation, born };
+    }
+    case 2: {
+      const serial = cur.varint("died serial");
+      const time = cur.f64("died time");
+      const cat = cur.pos;
+      const c = cur.u8("died cause");
+      if (c > 1) cur.fail(cat, `died cause ${c} is neither 0 (eaten) nor 1 (starved)`);
+      return { type: "Died", serial, time, death: c === 0 ? "eaten" : "starved" };
+    }
+    case 3: {
+      const time = cur.f64("census time");
+      const v: number[] = [];
+      for (let i = 0; i < 6; i++) v.push(cur.varU32("census count"));
+      cur.f64("census mean generation");
+      return { type: "Census", time, alive: v[0], larvae: v[1], maxGeneration: v[5] };
+    }
+    case 4: {
+      const nat = cur.pos;
+      const n = cur.varint("life count count");
+      if (n !== 10) cur.fail(nat, `life count count ${n} is not 10`);
+      const counts: number[] = [];
+      for (let i = 0; i < 10; i++) counts.push(cur.varint("life count"));
+      return { type: "Counts", counts };
+    }
+    default:
+      return cur.fail(at, `unknown life entry tag ${tag}`);
+  }
 }
 
 /** Names of the courtship stage codes (docs/recording.md). */
@@ -348,6 +418,10 @@ export function decodeFrame(payload: Uint8Array): Frame {
     events[i] = e;
   }
 
-  if (cur.remaining() !== 0) cur.fail(cur.pos, `${cur.remaining()} unexpected bytes after the events`);
-  return { step, time, fishes, plants, food, hook, events };
+  const nLife = cur.count("life entry count", 2);
+  const life: LifeEntry[] = new Array(nLife);
+  for (let i = 0; i < nLife; i++) life[i] = decodeLifeEntry(cur);
+
+  if (cur.remaining() !== 0) cur.fail(cur.pos, `${cur.remaining()} unexpected bytes after the life section`);
+  return { step, time, fishes, plants, food, hook, events, life };
 }

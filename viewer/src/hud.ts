@@ -4,6 +4,7 @@
 
 import type { Ui } from "./dom";
 import { send } from "./connection";
+import type { LifeEntry } from "./frame";
 import type { Frame, Header, Status } from "./protocol";
 import type { SceneInfo } from "./scene";
 import { isReplay, type PageState } from "./state";
@@ -19,7 +20,26 @@ export function tickerLines(f: Frame): [string, string][] {
     const t = eventText(e);
     if (t) lines.push([e.type, `${f.time.toFixed(1)} s  ${t}`]);
   }
+  for (const e of f.life ?? []) {
+    const t = lifeNews(e);
+    if (t) lines.push([e.type, `${f.time.toFixed(1)} s  ${t}`]);
+  }
   return lines.slice(-TICKER_LINES);
+}
+
+/** The ticker's words for a life entry: a hatching (a founder's entry is not news), a death by starvation. */
+export function lifeNews(e: LifeEntry): string | null {
+  if (e.type === "Born" && e.parents) {
+    const who = e.fish === null ? `#${e.serial}` : `fish ${e.fish} (#${e.serial})`;
+    return `${who} hatched: generation ${e.generation}, child of #${e.parents[0]} and #${e.parents[1]}`;
+  }
+  if (e.type === "Died" && e.death === "starved") return `#${e.serial} starved`;
+  return null;
+}
+
+/** The HUD's life line from a census: fishes of the life alive, larvae among them, the highest generation. */
+export function censusText(c: { alive: number; larvae: number; maxGeneration: number }): string {
+  return `${c.alive} in the life · ${c.larvae} larvae · generation ≤ ${c.maxGeneration}`;
 }
 
 export function createHud(state: PageState, ui: Ui) {
@@ -72,6 +92,12 @@ export function createHud(state: PageState, ui: Ui) {
   }
 
   function showEvents(f: Frame): void {
+    for (const e of f.life ?? []) {
+      if (e.type === "Census") {
+        ui.hudLife.textContent = censusText(e);
+        ui.hudLife.hidden = false;
+      }
+    }
     const lines = tickerLines(f);
     if (lines.length === 0) return;
     for (const [type, text] of lines) {

@@ -8,7 +8,7 @@ import type { Ui } from "./dom";
 import type { FishSchool } from "./fishes";
 import { cautionLabel, p0FromSlider, p0Label, persistenceLabel, scaledBox, sliderFromP0 } from "./habits";
 import { createOverlays } from "./overlays";
-import type { Habits, Inspect } from "./protocol";
+import type { Habits, Inspect, Life } from "./protocol";
 import { bodyLength, isReplay, type PageState } from "./state";
 import { codeName } from "./ticker";
 
@@ -23,6 +23,13 @@ export function isClick(downAt: [number, number] | null, x: number, y: number): 
 /** What the inspector's habits note says while the habits of a newly picked fish are not shown. */
 export function habitsWaitingNote(replay: boolean): string {
   return replay ? "(live runs only)" : "(waiting for the server)";
+}
+
+/** What the inspector's life rows say of a fish's life: its lineage and its age and stage. */
+export function lifeText(l: Life): { lineage: string; age: string } {
+  const parents = l.parents ? `child of #${l.parents[0]} and #${l.parents[1]}` : "founder";
+  const age = l.age_s < 120 ? `${l.age_s.toFixed(0)} s` : `${(l.age_s / 60).toFixed(1)} min`;
+  return { lineage: `#${l.serial}, generation ${l.generation}, ${parents}`, age: `${age}, ${l.stage}` };
 }
 
 export function createInspector(
@@ -51,6 +58,7 @@ export function createInspector(
     if (pick.selected !== id) {
       pick.inspect = null;
       pick.habitsShownFor = null;
+      ui.inspLife.hidden = true;
       ui.inspSex.textContent = "…";
       ui.inspTarget.textContent = "…";
       ui.habits.disabled = true;
@@ -100,6 +108,7 @@ export function createInspector(
     if (i.intention) ui.inspIntention.textContent = i.intention;
     if (i.behavior) ui.inspBehavior.textContent = i.behavior;
     if (i.motor) ui.inspMotor.textContent = i.motor;
+    showLife(i.life);
     if (i.habits && !isReplay(state)) {
       ui.habits.disabled = false;
       ui.habitsNote.textContent = "";
@@ -110,6 +119,29 @@ export function createInspector(
       }
       showHabits(i.habits);
     }
+  }
+
+  /** The picked fish's lineage, age and genome (hidden in a world without life). */
+  function showLife(l: Life | null): void {
+    ui.inspLife.hidden = l === null;
+    if (!l) return;
+    const t = lifeText(l);
+    ui.inspLineage.textContent = t.lineage;
+    ui.inspAge.textContent = t.age;
+    const rows = l.genes.map(([k, v]) => [k, Math.abs(v) >= 100 || v === Math.round(v) ? v.toFixed(0) : v.toPrecision(3)]);
+    if (l.pattern) rows.push(["pattern", l.pattern]);
+    if (l.color) rows.push(["colour", `rgb(${l.color.join(", ")})`]);
+    ui.inspGenome.replaceChildren(
+      ...rows.map(([k, v]) => {
+        const tr = document.createElement("tr");
+        for (const text of [k, v]) {
+          const td = document.createElement("td");
+          td.textContent = text;
+          tr.append(td);
+        }
+        return tr;
+      }),
+    );
   }
 
   /** After a status: habits can be edited in live runs only. */

@@ -184,6 +184,21 @@ export interface Habits {
   sensitivity_box: [number, number, number];
 }
 
+/** A fish's life, in a world with life (`docs/life.md`). */
+export interface Life {
+  serial: number;
+  generation: number;
+  /** The mother's and the father's serials; null for a founder. */
+  parents: [number, number] | null;
+  age_s: number;
+  /** "adult", or "larva, stage k of n". */
+  stage: string;
+  /** The continuous genes by name, in the server's order. */
+  genes: [string, number][];
+  color: [number, number, number] | null;
+  pattern: string | null;
+}
+
 export interface Inspect {
   fish: number;
   species: string | null;
@@ -199,6 +214,7 @@ export interface Inspect {
   habits: Habits | null;
   view: { range: number; angle_deg: number } | null;
   body_length: number | null;
+  life: Life | null;
 }
 
 const isPoint = (v: unknown): v is [number, number, number] => Array.isArray(v) && v.length === 3 && v.every(isNumber);
@@ -216,6 +232,26 @@ function parseHabits(v: unknown): Habits | null {
     persistence: optNumber(h, "persistence", 0),
     p0: optNumber(h, "p0", 0),
     sensitivity_box: isPoint(h.sensitivity_box) ? h.sensitivity_box : [1, 0.5, 0.4],
+  };
+}
+
+const isCount = (v: unknown): v is number => Number.isInteger(v) && (v as number) >= 0;
+
+function parseLife(v: unknown): Life | null {
+  if (typeof v !== "object" || v === null) return null;
+  const l = v as Json;
+  if (!isCount(l.serial) || !isCount(l.generation)) return null;
+  const parents = Array.isArray(l.parents) && l.parents.length === 2 && l.parents.every(isCount) ? (l.parents as [number, number]) : null;
+  const genes = typeof l.genes === "object" && l.genes !== null ? Object.entries(l.genes as Json).filter((e): e is [string, number] => isNumber(e[1])) : [];
+  return {
+    serial: l.serial,
+    generation: l.generation,
+    parents,
+    age_s: optNumber(l, "age_s", 0),
+    stage: optString(l, "stage") ?? "adult",
+    genes,
+    color: isRgb(l.color) ? l.color : null,
+    pattern: optString(l, "pattern"),
   };
 }
 
@@ -240,6 +276,7 @@ export function parseInspect(text: string): Inspect {
     habits: parseHabits(o.habits),
     view: view && isNumber(view.range) ? { range: view.range, angle_deg: optNumber(view, "angle_deg", 300) } : null,
     body_length: optNumberOrNull(o, "body_length"),
+    life: parseLife(o.life),
   };
 }
 

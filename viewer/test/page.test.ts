@@ -8,8 +8,8 @@ import { captureFileName, captureType, CAPTURE_TYPES } from "../src/capture";
 import { toThree } from "../src/coords";
 import { shortcutFor } from "../src/dom";
 import type { FishPose } from "../src/fishes";
-import { TICKER_LINES, tickerLines } from "../src/hud";
-import { habitsWaitingNote, isClick } from "../src/inspector";
+import { censusText, lifeNews, TICKER_LINES, tickerLines } from "../src/hud";
+import { habitsWaitingNote, isClick, lifeText } from "../src/inspector";
 import { createOverlays, TARGET_COLOR, TARGET_FISH_COLOR } from "../src/overlays";
 import { decodeFrame, parseInspect, type Frame } from "../src/protocol";
 import { fixtureBytes } from "./fixtures";
@@ -18,25 +18,27 @@ describe("the event ticker's lines", () => {
   it("are the frame's news, stamped with its time, oldest first", () => {
     const f = decodeFrame(fixtureBytes("hand-made.bin"));
     const t = `${f.time.toFixed(1)} s  `;
+    // Seven events and two life entries (a hatching, a starvation): the last eight.
     expect(tickerLines(f)).toEqual([
-      ["FoodEaten", `${t}fish 1 ate food 128`],
       ["PreyEaten", `${t}fish 5 ate fish 200`],
       ["Hooked", `${t}fish 200 is hooked`],
       ["CourtshipStage", `${t}fish 201 courtship: nuzzling`],
       ["Mated", `${t}fish 201 and fish 1 mated`],
       ["NonfiniteReset", `${t}fish 70000 was reset (non-finite body)`],
       ["CourtshipStage", `${t}fish 0 ended its courtship`],
+      ["Born", `${t}#300 hatched: generation 7, child of #0 and #129`],
+      ["Died", `${t}#300 starved`],
     ]);
   });
 
   it("keep only the last eight of a busy frame", () => {
     const f = decodeFrame(fixtureBytes("hand-made.bin"));
-    const busy: Frame = { ...f, time: 1.25, events: Array.from({ length: 12 }, (_, i) => ({ type: "Hooked", tag: 3, fish: i }) as Frame["events"][number]) };
+    const busy: Frame = { ...f, time: 1.25, life: [], events: Array.from({ length: 12 }, (_, i) => ({ type: "Hooked", tag: 3, fish: i }) as Frame["events"][number]) };
     const lines = tickerLines(busy);
     expect(lines.length).toBe(TICKER_LINES);
     expect(lines[0][1]).toBe("1.3 s  fish 4 is hooked");
     expect(lines[7][1]).toBe("1.3 s  fish 11 is hooked");
-    expect(tickerLines({ ...f, events: [] })).toEqual([]);
+    expect(tickerLines({ ...f, events: [], life: [] })).toEqual([]);
   });
 });
 
@@ -148,5 +150,29 @@ describe("the overlays of a picked fish", () => {
     expect(o.viewVolume.visible).toBe(false);
     expect(o.collisionBox.visible).toBe(false);
     expect(o.targetLine.visible).toBe(true);
+  });
+});
+
+describe("the inspector's life rows", () => {
+  it("name the fish's serial, generation and parents, and its age and stage", () => {
+    const base = { genes: [], color: null, pattern: null };
+    expect(lifeText({ ...base, serial: 31, generation: 2, parents: [4, 9], age_s: 75.4, stage: "larva, stage 2 of 4" })).toEqual({
+      lineage: "#31, generation 2, child of #4 and #9",
+      age: "75 s, larva, stage 2 of 4",
+    });
+    expect(lifeText({ ...base, serial: 0, generation: 0, parents: null, age_s: 600, stage: "adult" })).toEqual({
+      lineage: "#0, generation 0, founder",
+      age: "10.0 min, adult",
+    });
+  });
+});
+
+describe("the HUD's life", () => {
+  it("reads a census and names hatchings and starvations, not founders or the eaten", () => {
+    expect(censusText({ alive: 83, larvae: 5, maxGeneration: 14 })).toBe("83 in the life · 5 larvae · generation ≤ 14");
+    const born = { type: "Born" as const, species: 0, male: true, serial: 31, generation: 2, born: 10 };
+    expect(lifeNews({ ...born, fish: 7, parents: [4, 9] })).toBe("fish 7 (#31) hatched: generation 2, child of #4 and #9");
+    expect(lifeNews({ ...born, fish: 7, parents: null })).toBeNull();
+    expect(lifeNews({ type: "Died", serial: 3, time: 1, death: "eaten" })).toBeNull();
   });
 });

@@ -34,6 +34,7 @@ interface Expected {
   food: { id: number; pos: (number | string)[] }[];
   hook: { line_top: number[]; hook: number[]; hooked_fish: number | null } | null;
   events: Record<string, number | string>[];
+  life: unknown[];
 }
 
 const FRAMES = ["world-step0", "world-step30", "hand-made", "empty"];
@@ -74,6 +75,7 @@ function compare(frame: Frame, want: Expected) {
   expect(frame.food).toEqual(want.food.map((f) => ({ id: f.id, pos: f.pos.map(jsonNumber) })));
   expect(frame.hook).toEqual(want.hook);
   expect(frame.events).toEqual(want.events);
+  expect(frame.life).toEqual(want.life);
 }
 
 describe("frame payloads encoded by Rust", () => {
@@ -149,29 +151,35 @@ describe("malformed payloads", () => {
     const full = fixtureBytes("world-step0.bin");
     const longer = new Uint8Array(full.length + 1);
     longer.set(full);
-    expect(decodeError(longer)?.message).toMatch(/1 unexpected bytes after the events/);
+    expect(decodeError(longer)?.message).toMatch(/1 unexpected bytes after the life section/);
   });
 
-  /** The empty frame's layout: step, time, 0 fishes, 0 plants, 0 food, hook 1 + 24 + 1, 0 events. */
+  /** The empty frame's layout: step, time, 0 fishes, 0 plants, 0 food, hook 1 + 24 + 1, 0 events, 0 life entries. */
   const empty = () => fixtureBytes("empty.bin").slice();
 
   it("names the field and the byte of each defect", () => {
     let b = empty();
     b[16] = 1; // one fish, but no bytes for it
-    expect(decodeError(b)?.message).toMatch(/fish count 1 cannot fit in the 29 bytes left \(at byte 16\)/);
+    expect(decodeError(b)?.message).toMatch(/fish count 1 cannot fit in the 30 bytes left \(at byte 16\)/);
 
     b = empty();
     b[19] = 2; // hook tag
     expect(decodeError(b)?.message).toMatch(/hook tag 2 is neither 0 nor 1 \(at byte 19\)/);
 
-    // An unknown event tag.
+    // An unknown event tag (the event count is the second byte from the end, before the life section's).
     b = empty();
-    const withEvent = new Uint8Array(b.length + 2);
-    withEvent.set(b);
-    withEvent[b.length - 1] = 1;
-    withEvent[b.length] = 10;
-    withEvent[b.length + 1] = 0;
+    const withEvent = new Uint8Array([...b.slice(0, b.length - 2), 1, 10, 0, 0]);
     expect(decodeError(withEvent)?.message).toMatch(/unknown event tag 10/);
+
+    // An unknown life entry tag, and a census read back.
+    b = empty();
+    expect(decodeError(new Uint8Array([...b.slice(0, b.length - 1), 1, 9, 0]))?.message).toMatch(/unknown life entry tag 9/);
+    const census = new Uint8Array(8 + 6 + 8);
+    new DataView(census.buffer).setFloat64(0, 20.0, true);
+    census.set([12, 2, 1, 0, 50, 3], 8);
+    new DataView(census.buffer).setFloat64(14, 1.5, true);
+    const f = decodeFrame(new Uint8Array([...b.slice(0, b.length - 1), 1, 3, ...census]));
+    expect(f.life).toEqual([{ type: "Census", time: 20, alive: 12, larvae: 2, maxGeneration: 3 }]);
 
     // A varint of eleven bytes.
     b = empty();
@@ -306,8 +314,28 @@ describe("messages", () => {
     expect(i.target).toEqual([1, 2, 0.5]);
     expect(i.habits?.likes_light).toBe("dark");
     expect(i.view).toEqual({ range: 6, angle_deg: 300 });
+    expect(i.life).toBeNull();
     const bare = parseInspect('{"fish": 2, "target": null}');
     expect([bare.target, bare.habits, bare.male]).toEqual([null, null, null]);
+    const born = parseInspect(
+      JSON.stringify({
+        fish: 5,
+        life: { serial: 31, generation: 2, parents: [4, 9], age_s: 75.5, stage: "larva, stage 2 of 4", genes: { f0: 0.3, schools: 1, bad: "x" }, color: [200, 120, 40], pattern: "stripes" },
+      }),
+    );
+    expect(born.life).toEqual({
+      serial: 31,
+      generation: 2,
+      parents: [4, 9],
+      age_s: 75.5,
+      stage: "larva, stage 2 of 4",
+      genes: [["f0", 0.3], ["schools", 1]],
+      color: [200, 120, 40],
+      pattern: "stripes",
+    });
+    const founder = parseInspect('{"fish": 1, "life": {"serial": 0, "generation": 0, "parents": null}}');
+    expect([founder.life?.parents, founder.life?.stage, founder.life?.genes]).toEqual([null, "adult", []]);
+    expect(parseInspect('{"fish": 1, "life": {"serial": -1, "generation": 0}}').life).toBeNull();
     expect(() => parseInspect('{"fish": -1}')).toThrow(/`fish` should be a fish id/);
   });
 

@@ -1,20 +1,22 @@
 //! `shoal lineage`: the family tree and trait means per generation of a run with life, read
-//! from its summary (`shoal run --summary-json`) or a snapshot; `--json`, and `--svg` plots
-//! (population and generations over time, trait means per generation).
+//! from its summary (`shoal run --summary-json`), a snapshot or its recording (`shoal run
+//! --out`); `--json`, and `--svg` plots (population and generations over time, trait means
+//! per generation).
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Context};
 use plotters::prelude::*;
-use shoal::record::lineage::{generations, tree, GenerationStats, LifeReport};
+use shoal::record::lineage::{generations, tree, GenerationStats, LifeReport, LifeReportBuilder};
 use shoal::record::run::Snapshot;
-use shoal::record::RunSummary;
+use shoal::record::{RecordingReader, RunSummary, MAGIC};
 
 use crate::run::Invalid;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// A run summary (`shoal run --summary-json FILE`) or a snapshot of a scene with `[life]`.
+    /// A run summary (`shoal run --summary-json FILE`), a snapshot or a recording (`shoal run
+    /// --out FILE`) of a scene with `[life]`.
     file: PathBuf,
     /// Print JSON: the counts, the census and each generation's figures.
     #[arg(long)]
@@ -30,7 +32,33 @@ pub struct Args {
     svg: Option<PathBuf>,
 }
 
+/// The life a recording's frames carry, read as they stream (a cut file gives what its whole
+/// frames hold).
+fn read_recording(path: &Path) -> anyhow::Result<LifeReport> {
+    let invalid = |why: String| anyhow::Error::new(Invalid(format!("{}: {why}", path.display())));
+    let file = std::fs::File::open(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut rec = RecordingReader::new(std::io::BufReader::new(file)).map_err(|e| invalid(e.to_string()))?;
+    let species = rec.header().species.iter().map(|s| s.name.clone()).collect();
+    let mut b = LifeReportBuilder::new(species);
+    while let Some(f) = rec.next_frame().map_err(|e| invalid(e.to_string()))? {
+        b.add(&f);
+    }
+    b.finish().ok_or_else(|| {
+        invalid(
+            "the recording carries no life (its scene has no [life] table, or it was written in format version 1, before recordings kept it)"
+                .into(),
+        )
+    })
+}
+
 fn read(path: &Path) -> anyhow::Result<LifeReport> {
+    let mut magic = [0u8; 8];
+    let is_recording = std::fs::File::open(path)
+        .and_then(|mut f| std::io::Read::read_exact(&mut f, &mut magic))
+        .is_ok_and(|()| magic == MAGIC);
+    if is_recording {
+        return read_recording(path);
+    }
     let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let invalid = |why: String| anyhow::Error::new(Invalid(format!("{}: {why}", path.display())));
     if text.contains("\"shoal-snapshot\"") {

@@ -1,6 +1,6 @@
 //! `shoal lineage` on the summary of a run with life: the counts, the generations' figures
-//! and the family tree agree with the ledger; the SVG is written; a run without life is a
-//! clear error.
+//! and the family tree agree with the ledger; the SVG is written; the run's recording gives
+//! exactly what its summary gives; a run without life is a clear error.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -57,6 +57,43 @@ fn lineage_reads_a_life_runs_summary_into_generations_and_a_family_tree() {
 }
 
 #[test]
+fn a_recording_of_a_life_run_carries_its_lineages_as_its_summary_does() {
+    let (summary, rec) = (tmp("rec.json"), tmp("rec.shoal"));
+    let (s, r) = (summary.to_str().unwrap(), rec.to_str().unwrap());
+    // Frames every 7 steps: births and deaths between frames are carried by the next one.
+    let out = shoal(&[
+        "run",
+        &pair_scene(),
+        "--seed",
+        "2",
+        "--duration",
+        "260",
+        "--quiet",
+        "--summary-json",
+        s,
+        "--out",
+        r,
+        "--record-every",
+        "7",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let of = |file: &str| {
+        let out = shoal(&["lineage", file, "--json"]);
+        assert!(out.status.success(), "{file}: {}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let (from_summary, from_recording) = (of(s), of(r));
+    assert!(from_summary.contains("\"generation\": 1"), "{from_summary}");
+    assert_eq!(from_recording, from_summary, "the recording's lineage against the summary's");
+    let out = shoal(&["lineage", r]);
+    let (a, b) = (
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&shoal(&["lineage", s]).stdout).into_owned(),
+    );
+    assert_eq!(a, b, "the family trees");
+}
+
+#[test]
 fn lineage_of_a_run_without_life_says_so() {
     let summary = tmp("nolife.json");
     let s = summary.to_str().unwrap();
@@ -66,4 +103,16 @@ fn lineage_of_a_run_without_life_says_so() {
     let out = shoal(&["lineage", s]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no [life] table"));
+    // Its recording says so too.
+    let rec = tmp("nolife.shoal");
+    let r = rec.to_str().unwrap();
+    let out = shoal(&["run", scene, "--duration", "1", "--quiet", "--out", r]);
+    assert!(out.status.success());
+    let out = shoal(&["lineage", r]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("carries no life"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }

@@ -347,6 +347,66 @@ async fn a_replay_reports_its_frames_seeks_and_inspects_from_the_frame() {
 }
 
 /// The tank scene's world, built here as the server builds it.
+fn evolution_scene() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/evolution.toml").display().to_string()
+}
+
+/// Checks the inspect message `v` of fish 2 of the evolution scene, a founder: its life is
+/// that fish's lineage and genome in the world the scene builds (the server's is built the
+/// same way). Returns that world.
+fn assert_founder_life(v: &serde_json::Value, scene: &str) -> shoal::world::World {
+    let w = shoal::scene::build_world(&shoal::scene::load(scene).unwrap());
+    let l = w.state().fish[2].life.expect("the evolution scene has life");
+    let life = &v["life"];
+    assert_eq!(life["serial"], l.serial, "{v}");
+    assert_eq!(life["generation"], 0, "{v}");
+    assert!(life["parents"].is_null(), "a founder has no parents: {v}");
+    assert_eq!(life["stage"], "adult", "{v}");
+    assert!(life["age_s"].as_f64().unwrap() >= 0.0, "{v}");
+    for (name, want) in shoal::genome::TRAIT_NAMES.iter().zip(l.genome.traits()) {
+        let got = life["genes"][*name].as_f64().unwrap_or(f64::NAN);
+        assert!((got - want).abs() <= 1e-12 * want.abs().max(1.0), "{name}: {got} against {want}");
+    }
+    assert_eq!(life["color"], serde_json::json!(l.genome.rgb()), "{v}");
+    assert!(shoal::genome::PATTERNS.contains(&life["pattern"].as_str().unwrap()), "{v}");
+    w
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_fish_of_a_world_with_life_is_inspected_with_its_lineage_and_genome() {
+    let scene = evolution_scene();
+    let s = start(&[&scene]);
+    let mut ws = page(&s).await;
+    send(&mut ws, r#"{"cmd":"inspect","fish":2}"#).await;
+    let v = until(&mut ws, 5.0, "an inspect message", |m| json_of(m, 4)).await;
+    let w = assert_founder_life(&v, &scene);
+    // The live frames carry the world's life too: its censuses (every 10 s; the HUD's life
+    // line reads them) and births, here at 4 times real time.
+    send(&mut ws, r#"{"cmd":"speed","value":4}"#).await;
+    let census = until(&mut ws, 8.0, "a frame with a census", |m| {
+        frame_of(m)?.life.iter().find_map(|e| match e {
+            shoal::record::lineage::LifeEntry::Census(c) if c.time > 0.0 => Some(*c),
+            _ => None,
+        })
+    })
+    .await;
+    let founders = w.state().life.as_ref().unwrap().ledger.len() as u32;
+    assert!(census.alive <= founders && census.alive + 3 >= founders, "{census:?} of {founders} founders");
+    assert_eq!(census.max_generation, 0, "{census:?}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_replay_of_a_world_with_life_inspects_a_fish_with_its_lineage() {
+    let scene = evolution_scene();
+    let rec = record(&scene, "life", 120);
+    let s = start(&["--replay", rec.to_str().unwrap()]);
+    let mut ws = page(&s).await;
+    send(&mut ws, r#"{"cmd":"pause"}"#).await;
+    send(&mut ws, r#"{"cmd":"inspect","fish":2}"#).await;
+    let v = until(&mut ws, 5.0, "an inspect message", |m| json_of(m, 4)).await;
+    assert_founder_life(&v, &scene);
+}
+
 fn tank_world() -> shoal::world::World {
     shoal::scene::build_world(&shoal::scene::load(tank()).unwrap())
 }
@@ -379,6 +439,7 @@ async fn inspect_streams_a_fish_mind_habits_and_view_until_stopped() {
     assert!(shoal::mind::INTENTION_CODES.contains(&v["intention"].as_str().unwrap()), "{v}");
     assert!(shoal::behavior::BEHAVIOR_CODES.contains(&v["behavior"].as_str().unwrap()), "{v}");
     assert!(shoal::record::capture::MOTOR_CODES.contains(&v["motor"].as_str().unwrap()), "{v}");
+    assert!(v["life"].is_null(), "a world without life: {v}");
     for k in ["hunger", "libido", "fear"] {
         let x = v[k].as_f64().unwrap();
         assert!((0.0..=1.0).contains(&x), "{k} = {x}");

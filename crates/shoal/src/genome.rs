@@ -57,6 +57,15 @@ pub struct Genome {
     pub p1: f64,
     /// Half extents of the collision sensitivity box, body lengths, each in [0.1, 3].
     pub sensitivity_box: [f64; 3],
+    /// Gain on the swim-MC's contraction amplitudes (§2.3; 1: the species' calibration), in
+    /// [0.7, 1.3]: a fish of gain above 1 sweeps its tail wider and swims faster at the same
+    /// speed command.
+    #[serde(default = "unit_gain")]
+    pub swim_gain: f64,
+}
+
+fn unit_gain() -> f64 {
+    1.0
 }
 
 /// How genomes change from parents to child: the `[life]` table's `mutation_rate` and
@@ -70,7 +79,7 @@ pub struct Mutation {
 }
 
 /// Names of the continuous traits [`Genome::traits`] lists, in its order.
-pub const TRAIT_NAMES: [&str; 12] = [
+pub const TRAIT_NAMES: [&str; 13] = [
     "length_scale",
     "f0",
     "f1",
@@ -83,6 +92,7 @@ pub const TRAIT_NAMES: [&str; 12] = [
     "box_vertical",
     "schools",
     "color_red",
+    "swim_gain",
 ];
 
 impl Genome {
@@ -105,6 +115,7 @@ impl Genome {
             p0: c.p0,
             p1: c.p1,
             sensitivity_box: sp.mind.sensitivity_box,
+            swim_gain: 1.0,
         }
     }
 
@@ -125,6 +136,7 @@ impl Genome {
         let likes_light = if either(rng) { a.likes_light } else { b.likes_light };
         let likes_temperature = if either(rng) { a.likes_temperature } else { b.likes_temperature };
         let schools = if either(rng) { a.schools } else { b.schools };
+        let swim_gain = if either(rng) { a.swim_gain } else { b.swim_gain };
         let mut g = Genome {
             length_scale,
             color,
@@ -139,6 +151,7 @@ impl Genome {
             p0,
             p1,
             sensitivity_box,
+            swim_gain,
         };
         g.clamp();
         g
@@ -185,6 +198,7 @@ impl Genome {
         if rng.random::<f64>() < discrete {
             self.schools = rng.random();
         }
+        log_step(&mut self.swim_gain, rng);
         self.clamp();
     }
 
@@ -199,6 +213,7 @@ impl Genome {
         self.p1 = self.p1.clamp(1e-4, 0.05);
         self.sensitivity_box = self.sensitivity_box.map(|b| b.clamp(0.1, 3.0));
         self.color = self.color.map(|c| c.clamp(0.0, 255.0));
+        self.swim_gain = self.swim_gain.clamp(0.7, 1.3);
     }
 
     /// The habits this genome gives.
@@ -230,7 +245,7 @@ impl Genome {
 
     /// The continuous traits (and schooling as 0 or 1), in [`TRAIT_NAMES`] order: what a
     /// lineage's means per generation are taken of.
-    pub fn traits(&self) -> [f64; 12] {
+    pub fn traits(&self) -> [f64; 13] {
         let b = self.sensitivity_box;
         [
             self.length_scale,
@@ -245,6 +260,7 @@ impl Genome {
             b[2],
             f64::from(u8::from(self.schools)),
             self.color[0],
+            self.swim_gain,
         ]
     }
 }

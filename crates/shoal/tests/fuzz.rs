@@ -11,6 +11,7 @@ use std::path::Path;
 
 use proptest::prelude::*;
 use proptest::sample::Index;
+use shoal::record::lineage::LifeLog;
 use shoal::record::run::Snapshot;
 use shoal::record::{capture, RecordingReader, RecordingWriter};
 use shoal::scene;
@@ -146,15 +147,24 @@ fn snapshot_round(text: &str) {
     }
 }
 
-/// A valid recording of a few steps of a small scene.
+/// A valid recording of a few steps of a small scene with life, so that its frames carry life
+/// sections (the founders' births, a census, the counts).
 fn valid_recording() -> Vec<u8> {
     let s = scene::parse(&scene_text("tank.toml"), "tank.toml").unwrap();
+    let text = format!("{}\n[life]\n", s.to_toml().unwrap());
+    let s = scene::parse(&text, "tank-life.toml").unwrap();
     let mut w = scene::build_world(&s);
     let mut out = RecordingWriter::new(Vec::new(), &capture::header(&s, &w)).unwrap();
+    let mut life = LifeLog::default();
+    let mut entries = 0;
     for _ in 0..4 {
         w.step();
-        out.write_frame(&capture::frame(&w, w.events())).unwrap();
+        let mut f = capture::frame(&w, w.events());
+        f.life = life.entries(&w);
+        entries += f.life.len();
+        out.write_frame(&f).unwrap();
     }
+    assert!(entries > w.state().live_count(), "the founders' births, a census and the counts");
     out.finish().unwrap()
 }
 

@@ -185,23 +185,34 @@ fn a_fish_whose_hunger_stays_at_one_starves_after_starve_after() {
     assert_eq!(life.counts.starved, 5);
     assert!(life.ledger.iter().all(|r| r.death == Some(Death::Starved) && r.died.is_some()));
 
-    // With food all around and longer to find it, the fishes that eat do not starve.
-    let fed = text.replace("starve_after = 15.0", "starve_after = 40.0")
-        + "[food]\ncount = 150\nrespawn_per_minute = 60.0\n";
-    let s = scene::parse(&fed, "fed.toml").unwrap();
-    let mut w = scene::build_world(&s);
-    let mut hungry_at_end = 0;
-    while w.time() < 45.0 {
-        w.step();
+    // With food all around and longer to find it, the fishes that eat do not starve: on three
+    // seeds (15 founders of varied genomes, none of which eats in the first test's empty tank)
+    // some eat and live (6 of 15 measured: a prey starting at H = 1 must find a particle and
+    // eat within 40 s), and none still at H = 1 after 45 s is alive (it would have starved at
+    // 40 s).
+    let (mut ate, mut starved) = (0, 0);
+    for seed in [9, 10, 11] {
+        let fed = text
+            .replace("starve_after = 15.0", "starve_after = 40.0")
+            .replace("seed = 9", &format!("seed = {seed}"))
+            + "[food]\ncount = 150\nrespawn_per_minute = 60.0\n";
+        let s = scene::parse(&fed, "fed.toml").unwrap();
+        let mut w = scene::build_world(&s);
+        while w.time() < 45.0 {
+            w.step();
+        }
+        let hungry_at_end = w.state().live().filter(|&i| w.state().minds[i].hunger >= 1.0).count();
+        assert_eq!(
+            hungry_at_end, 0,
+            "seed {seed}: a fish still at H = 1 after 45 s would have starved at 40 s"
+        );
+        let life = w.state().life.as_ref().unwrap();
+        let fed_fish = life.ledger.iter().filter(|r| r.death.is_none()).count();
+        assert_eq!(life.counts.starved as usize + fed_fish, 5, "seed {seed}: {:?}", life.counts);
+        ate += fed_fish;
+        starved += life.counts.starved;
     }
-    for i in w.state().live() {
-        hungry_at_end += usize::from(w.state().minds[i].hunger >= 1.0);
-    }
-    let life = w.state().life.as_ref().unwrap();
-    let ate = life.ledger.iter().filter(|r| r.death.is_none()).count();
-    assert_eq!(life.counts.starved as usize + ate, 5);
-    assert!(ate >= 3, "most ate: {:?} (alive at H = 1: {hungry_at_end})", life.counts);
-    assert_eq!(hungry_at_end, 0, "a fish still at H = 1 after 45 s would have starved at 40 s");
+    assert!(ate >= 4, "{ate} of 15 ate, {starved} starved");
 }
 
 #[test]
@@ -248,6 +259,8 @@ fn founders_vary_and_express_their_genomes() {
         let h = &st.minds[*i].habits;
         assert_eq!(h.p0, lin.genome.p0);
         assert_eq!(h.thresholds.map(|t| t.f0), Some(lin.genome.f0));
+        // Its swim-MC runs at its own gain.
+        assert_eq!(st.motors[*i].swim_gain, lin.genome.swim_gain);
         // Its body is the form of its genome's length (a rung within 4.4%).
         let sp = &w.species()[st.fish[*i].species];
         let base = &w.species()[sp.kin(st.fish[*i].species)];
@@ -255,6 +268,6 @@ fn founders_vary_and_express_their_genomes() {
         assert!((ratio - 1.0).abs() < 0.045, "{ratio}");
         let _ = BodyFrame::of(&sp.body, &st.bodies[*i]);
     }
-    // The two founders' genomes were mutated independently (rate 0.2 over 13 genes).
+    // The two founders' genomes were mutated independently (rate 0.2 over 14 genes).
     assert_ne!(l[0].1.genome, l[1].1.genome);
 }

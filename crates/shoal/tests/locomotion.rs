@@ -395,3 +395,27 @@ fn flat_plate_fins_lift_pay_drag_and_steer_the_plate_preset() {
     let brake = calibrate::stopping_distance(&plate, true);
     assert!(brake < 0.5 * coast, "{brake} vs {coast}");
 }
+
+/// A fish's own swim gain (a gene in a world with life) scales its swim-MC's contraction
+/// amplitudes: at the same speed command a wider sweep of the tail swims faster, a narrower
+/// one slower, through the muscles and the water alone.
+#[test]
+fn a_fish_with_a_higher_swim_gain_swims_faster_at_the_same_command() {
+    let sp = default_species();
+    let bl = sp.body.length;
+    let speed_at = |gain: f64| {
+        let mut s = Swimmer::new(sp.clone());
+        s.motor.speed = 0.6;
+        s.motor.swim_gain = gain;
+        s.run_for(8.0, |_| {});
+        let start = s.frame().com;
+        s.run_for(6.0, |_| {});
+        assert!(s.finite(), "gain {gain}: the body went non-finite");
+        (s.frame().com - start).length() / 6.0 / bl
+    };
+    let [slow, unit, fast] = [0.7, 1.0, 1.3].map(speed_at);
+    // The calibrated speed at 0.6 (docs/physics.md) is about 0.6 BL/s; each 30% of amplitude
+    // is measured to change it by well over a tenth.
+    eprintln!("swim gain 0.7: {slow:.3}, 1: {unit:.3}, 1.3: {fast:.3} BL/s at command 0.6");
+    assert!(slow < 0.92 * unit && fast > 1.08 * unit, "0.7: {slow:.3}, 1: {unit:.3}, 1.3: {fast:.3} BL/s");
+}

@@ -326,10 +326,10 @@ fn corrupt_headers_are_errors_that_say_what_is_wrong() {
     assert!(e.to_string().contains("not a .shoal recording"), "{e}");
 
     let mut b = good.clone();
-    b[8..10].copy_from_slice(&2u16.to_le_bytes());
+    b[8..10].copy_from_slice(&3u16.to_le_bytes());
     let e = header_error(&b);
-    assert!(matches!(e, RecordError::UnsupportedVersion { found: 2, supported: 1 }), "{e}");
-    assert!(e.to_string().contains("version 2"), "{e}");
+    assert!(matches!(e, RecordError::UnsupportedVersion { found: 3, supported: 2 }), "{e}");
+    assert!(e.to_string().contains("version 3"), "{e}");
 
     let mut b = good.clone();
     b[10] = 1;

@@ -12,12 +12,16 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{json, Value};
 use shoal::body::topology::{self, SpringClass};
+use shoal::genome::{Genome, Lineage};
+use shoal::record::lineage::LifeEntry;
 use shoal::record::{
     capture, decode_frame_payload, encode_frame_payload, Event, FishFrame, FoodFrame, Frame, HookFrame,
     PlantFrame, FISH_NODES,
 };
 use shoal::scene;
+use shoal::world::life::{Census, Death, LifeCounts, LifeRecord};
 use shoal::world::Command;
+use shoal::world::Species;
 
 /// A small world with everything the viewer draws: three species, rocks of each shape,
 /// plants, food and a hook.
@@ -164,7 +168,92 @@ fn frame_json(f: &Frame) -> Value {
             "hooked_fish": h.hooked_fish,
         })),
         "events": f.events.iter().map(event_json).collect::<Vec<_>>(),
+        "life": f.life.iter().map(life_json).collect::<Vec<_>>(),
     })
+}
+
+/// A life entry as the viewer's decoder gives it (the parts it keeps).
+fn life_json(e: &LifeEntry) -> Value {
+    match e {
+        LifeEntry::Born { fish, record } => json!({
+            "type": "Born",
+            "fish": fish,
+            "species": record.species,
+            "male": record.male,
+            "serial": record.lineage.serial,
+            "parents": record.lineage.parents,
+            "generation": record.lineage.generation,
+            "born": record.lineage.born,
+        }),
+        LifeEntry::Died { serial, time, death } => json!({
+            "type": "Died",
+            "serial": serial,
+            "time": time,
+            "death": serde_json::to_value(death).unwrap(),
+        }),
+        LifeEntry::Census(c) => json!({
+            "type": "Census",
+            "time": c.time,
+            "alive": c.alive,
+            "larvae": c.larvae,
+            "maxGeneration": c.max_generation,
+        }),
+        LifeEntry::Counts(c) => {
+            let v = serde_json::to_value(c).unwrap();
+            let order = [
+                "spawnings",
+                "eggs_laid",
+                "eggs_fertilized",
+                "eggs_eaten",
+                "eggs_decayed",
+                "eggs_crowded",
+                "hatched",
+                "grown",
+                "starved",
+                "eaten",
+            ];
+            json!({ "type": "Counts", "counts": order.iter().map(|k| v[k].clone()).collect::<Vec<_>>() })
+        }
+        _ => unreachable!("a life entry the fixtures do not make"),
+    }
+}
+
+/// Life entries of each kind: a founder and a child (one of them dead before any frame
+/// showed it), a death, a census and the counts.
+fn hand_made_life() -> Vec<LifeEntry> {
+    let genome = Genome::of_species(&Species::default_species());
+    let record = |serial: u64, parents: Option<[u64; 2]>, generation: u32, born: f64| LifeRecord {
+        lineage: Lineage { serial, parents, generation, born, genome, stage: 0, starving: 0.0 },
+        species: 2,
+        male: serial.is_multiple_of(2),
+        died: None,
+        death: None,
+        children: 0,
+    };
+    vec![
+        LifeEntry::Born { fish: Some(5), record: record(0, None, 0, 0.0) },
+        LifeEntry::Born { fish: None, record: record(300, Some([0, 129]), 7, 1234.5) },
+        LifeEntry::Died { serial: 300, time: 1250.25, death: Death::Starved },
+        LifeEntry::Died { serial: 0, time: 2000.0, death: Death::Eaten },
+        LifeEntry::Census(Census {
+            time: 2010.0,
+            alive: 70000,
+            larvae: 3,
+            others: 1,
+            eggs: 12,
+            food: 99,
+            max_generation: 7,
+            mean_generation: 3.25,
+        }),
+        LifeEntry::Counts(LifeCounts {
+            spawnings: 1,
+            eggs_laid: 4,
+            hatched: 300,
+            starved: 129,
+            eaten: 70000,
+            ..Default::default()
+        }),
+    ]
 }
 
 /// A straight fish of length `len` along +x from `snout`, its rings as the topology lays
@@ -278,6 +367,7 @@ fn hand_made_frame() -> Frame {
         food,
         hook: Some(HookFrame { line_top: [2.0, 1.5, 3.0], hook: [2.0, 1.5, 1.25], hooked_fish: Some(200) }),
         events,
+        life: hand_made_life(),
     }
 }
 

@@ -3,8 +3,10 @@
 
 use serde_json::{json, Map, Value};
 use shoal::behavior::BEHAVIOR_CODES;
+use shoal::genome::{Lineage, PATTERNS, TRAIT_NAMES};
 use shoal::mind::{FishHabits, Target, INTENTION_CODES};
 use shoal::record::capture::MOTOR_CODES;
+use shoal::record::lineage::LifeEntry;
 use shoal::record::{Frame, Header};
 use shoal::scene::{LightHabit, TemperatureHabit};
 use shoal::senses::VIEW_HALF_ANGLE_DEG;
@@ -36,6 +38,61 @@ fn view_json(world: &World, species: usize) -> Value {
         "range": sp.sight(world.model().visibility),
         "angle_deg": 2.0 * VIEW_HALF_ANGLE_DEG,
     })
+}
+
+/// A fish's life in a world with life (`docs/life.md`): its serial, generation, parents'
+/// serials (`null` for a founder), age, growth stage and genome (the genes by their names in
+/// [`TRAIT_NAMES`], the colour and pattern).
+fn life_json(l: &Lineage, age_s: f64, stage: Option<String>) -> Value {
+    let genes: Map<String, Value> =
+        TRAIT_NAMES.iter().zip(l.genome.traits()).map(|(k, v)| (k.to_string(), json!(v))).collect();
+    json!({
+        "serial": l.serial,
+        "generation": l.generation,
+        "parents": l.parents,
+        "age_s": age_s.max(0.0),
+        "stage": stage,
+        "genes": genes,
+        "color": l.genome.rgb(),
+        "pattern": PATTERNS.get(l.genome.pattern as usize).copied(),
+    })
+}
+
+/// "adult", or "larva, stage k of n".
+fn stage_name(stage: u8, stages: u32) -> String {
+    if stage == Lineage::ADULT {
+        "adult".to_string()
+    } else {
+        format!("larva, stage {} of {stages}", u32::from(stage) + 1)
+    }
+}
+
+/// The life of slot `fish` of a live world; `null` in a world without life.
+fn live_life(world: &World, fish: usize) -> Value {
+    let (Some(l), Some(model)) = (world.state().fish[fish].life.as_ref(), world.model().life()) else {
+        return Value::Null;
+    };
+    let stages = model.config.growth_stages.max(1);
+    life_json(l, world.time() - l.born, Some(stage_name(l.stage, stages)))
+}
+
+/// The life of fish `fish` at `frame` of a recording, from the latest birth into its slot
+/// that the frames up to it carry (`null` if none: a world without life, or a recording of
+/// the format's first version); its stage from its age and the scene's `[life]` table, when
+/// `start` has one.
+fn replay_life(frames: &[Frame], fish: u32, start: Option<&World>) -> Value {
+    let Some(frame) = frames.last() else { return Value::Null };
+    let born = frames.iter().rev().flat_map(|f| f.life.iter().rev()).find_map(|e| match e {
+        LifeEntry::Born { fish: Some(slot), record } if *slot == fish => Some(record.lineage),
+        _ => None,
+    });
+    let Some(l) = born else { return Value::Null };
+    let age = frame.time - l.born;
+    let stage = start.and_then(|w| w.model().life()).map(|m| {
+        let c = &m.config;
+        stage_name(if l.adult() { Lineage::ADULT } else { c.stage_at(age) }, c.growth_stages.max(1))
+    });
+    life_json(&l, age, stage)
 }
 
 /// The inspect message of fish slot `fish` of a live world, or why there is none.
@@ -80,14 +137,17 @@ pub fn live(world: &World, fish: u32) -> Result<Value, String> {
         "habits": habits,
         "view": view_json(world, f.species_index()),
         "body_length": sp.body.length,
+        "life": live_life(world, fish as usize),
     }))
 }
 
-/// The inspect message of fish `fish` in a recorded frame: its codes and H, L, F from the
-/// frame, no target (recordings do not keep it); sex, habits and vision from `start` (the
-/// recording's world as its scene built it) while the slot still holds the fish it started
-/// with, else `null`.
-pub fn replay(frame: &Frame, header: &Header, start: Option<&World>, fish: u32) -> Result<Value, String> {
+/// The inspect message of fish `fish` in the last of `frames` (a recording's, from its first
+/// to the one shown): its codes and H, L, F from the frame, no target (recordings do not keep
+/// it); sex, habits and vision from `start` (the recording's world as its scene built it)
+/// while the slot still holds the fish it started with, else `null`; its life from the
+/// frames' life sections.
+pub fn replay(frames: &[Frame], header: &Header, start: Option<&World>, fish: u32) -> Result<Value, String> {
+    let Some(frame) = frames.last() else { return Err("the recording holds no frame".into()) };
     let f = frame
         .fishes
         .iter()
@@ -118,6 +178,7 @@ pub fn replay(frame: &Frame, header: &Header, start: Option<&World>, fish: u32) 
             .map_or(Value::Null, |m| habits_json(&m.habits)),
         "view": original.map_or(Value::Null, |(w, s)| view_json(w, s.species)),
         "body_length": species.map(|s| s.body_length),
+        "life": replay_life(frames, fish, start),
     }))
 }
 

@@ -8,6 +8,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use axum::extract::ws::Message;
+use shoal::record::lineage::{LifeEntry, LifeLog};
 use shoal::record::{capture, encode_frame_payload, Event, Frame, Header};
 use shoal::scene;
 use shoal::world::{World, WorldEvent};
@@ -81,6 +82,8 @@ enum Shown {
         world: Box<World>,
         /// Events since the last frame sent.
         pending: Vec<WorldEvent>,
+        /// What of the world's life the frames sent so far carried.
+        life: LifeLog,
     },
     Replay {
         frames: Vec<Frame>,
@@ -88,6 +91,8 @@ enum Shown {
         cursor: usize,
         /// Events of the frames passed since the last frame sent.
         pending: Vec<Event>,
+        /// Life entries of the frames passed since the last frame sent.
+        pending_life: Vec<LifeEntry>,
         /// The recording's scene at its start, for what frames do not carry (sex, habits,
         /// vision); `None` when the header's scene cannot be rebuilt.
         start: Option<Box<World>>,
@@ -136,7 +141,9 @@ fn run(
     fps: f64,
 ) {
     let (shown, tick) = match source {
-        Source::Live { world, header } => (Shown::Live { world, pending: Vec::new() }, header.dt),
+        Source::Live { world, header } => {
+            (Shown::Live { world, pending: Vec::new(), life: LifeLog::default() }, header.dt)
+        }
         Source::Replay { frames, header } => {
             let record_dt =
                 if frames.len() >= 2 { (frames[1].time - frames[0].time).max(header.dt) } else { header.dt };
@@ -145,7 +152,11 @@ fn run(
                 .map(|s| Box::new(scene::build_world(&s)))
                 .filter(|w| !header.species.is_empty() && w.species().len() == header.species.len());
             let pending = frames[0].events.clone();
-            (Shown::Replay { frames, header: Box::new(header), cursor: 0, pending, start }, record_dt)
+            let pending_life = frames[0].life.clone();
+            (
+                Shown::Replay { frames, header: Box::new(header), cursor: 0, pending, pending_life, start },
+                record_dt,
+            )
         }
     };
     // A recording's own timing is not trusted to be sane: an absurd step would stall the
@@ -233,11 +244,11 @@ impl Sim {
     /// One world step, or the next recorded frame; false at the end of a recording.
     fn advance(&mut self) -> bool {
         match &mut self.shown {
-            Shown::Live { world, pending } => {
+            Shown::Live { world, pending, .. } => {
                 world.step();
                 pending.extend_from_slice(world.events());
             }
-            Shown::Replay { frames, cursor, pending, .. } => {
+            Shown::Replay { frames, cursor, pending, pending_life, .. } => {
                 if *cursor + 1 >= frames.len() {
                     if !self.paused {
                         self.paused = true;
@@ -247,6 +258,7 @@ impl Sim {
                 }
                 *cursor += 1;
                 pending.extend_from_slice(&frames[*cursor].events);
+                pending_life.extend_from_slice(&frames[*cursor].life);
             }
         }
         self.dirty = true;
@@ -257,21 +269,26 @@ impl Sim {
         self.dirty = false;
         self.sought = false;
         let m = match &mut self.shown {
-            Shown::Live { world, pending } => {
-                let m = frame_message(&capture::frame(world, pending));
+            Shown::Live { world, pending, life } => {
+                let mut f = capture::frame(world, pending);
+                f.life = life.entries(world);
                 pending.clear();
-                m
+                frame_message(&f)
             }
-            Shown::Replay { frames, cursor, pending, .. } => {
+            Shown::Replay { frames, cursor, pending, pending_life, .. } => {
                 let f = &frames[*cursor];
-                let m = if pending.as_slice() == f.events.as_slice() {
+                let m = if pending.as_slice() == f.events.as_slice()
+                    && pending_life.as_slice() == f.life.as_slice()
+                {
                     frame_message(f)
                 } else {
                     let mut f = f.clone();
                     f.events = std::mem::take(pending);
+                    f.life = std::mem::take(pending_life);
                     frame_message(&f)
                 };
                 pending.clear();
+                pending_life.clear();
                 m
             }
         };
@@ -320,7 +337,7 @@ impl Sim {
         let r = match &self.shown {
             Shown::Live { world, .. } => inspect::live(world, fish),
             Shown::Replay { frames, header, cursor, start, .. } => {
-                inspect::replay(&frames[*cursor], header, start.as_deref(), fish)
+                inspect::replay(&frames[..=*cursor], header, start.as_deref(), fish)
             }
         };
         match r {
@@ -369,13 +386,14 @@ impl Sim {
             }
             Command::Seek { frame } => match &mut self.shown {
                 Shown::Live { .. } => self.error(client, "seek works only when replaying a recording"),
-                Shown::Replay { frames, cursor, pending, .. } => {
+                Shown::Replay { frames, cursor, pending, pending_life, .. } => {
                     if frame >= frames.len() {
                         let last = frames.len() - 1;
                         self.error(client, &format!("frame {frame} is past the last frame, {last}"));
                     } else {
                         *cursor = frame;
                         *pending = frames[frame].events.clone();
+                        *pending_life = frames[frame].life.clone();
                         self.dirty = true;
                         self.sought = true;
                         self.status_due = true;

@@ -82,6 +82,20 @@ pub struct CStartParams {
     pub refractory: f64,
 }
 
+impl CStartParams {
+    /// The same C-start with every duration `k` times as long (for a body whose springs are
+    /// k² times softer).
+    const fn slowed(self, k: f64) -> Self {
+        Self {
+            rise: self.rise * k,
+            stage1: self.stage1 * k,
+            stage2: self.stage2 * k,
+            refractory: self.refractory * k,
+            ..self
+        }
+    }
+}
+
 /// The C-start of the Shoal and plate presets (their bodies are the same; only the fins differ).
 const SHOAL_C_START: CStartParams = CStartParams {
     bend: [1.0, 1.0, 1.0],
@@ -247,6 +261,10 @@ pub struct MotorState {
     /// [`CStartParams::refractory`], counted from the start of the last).
     #[serde(default)]
     pub c_start_rest: f64,
+    /// This fish's own gain on the swim-MC's contraction amplitudes (1: the species'
+    /// calibration); a gene in a world with life (`docs/life.md`). Contractions stay in [0, 1].
+    #[serde(default = "one")]
+    pub swim_gain: f64,
 }
 
 impl Default for MotorState {
@@ -261,8 +279,13 @@ impl Default for MotorState {
             balance: true,
             c_start: None,
             c_start_rest: 0.0,
+            swim_gain: 1.0,
         }
     }
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 impl MotorState {
@@ -347,6 +370,7 @@ pub fn motor_step(
     contraction: &mut [f64; MUSCLES],
 ) -> FinCommand {
     let gait = params.swim_mc(ms.speed);
+    let gait = Gait { r1: gait.r1 * ms.swim_gain, r2: gait.r2 * ms.swim_gain, ..gait };
     let prev1 = ms.phase1;
     ms.phase1 = (ms.phase1 + TAU * gait.s1 * dt).rem_euclid(TAU);
     ms.phase2 = (ms.phase2 + TAU * gait.s2 * dt).rem_euclid(TAU);
@@ -544,15 +568,7 @@ pub fn motor_params(preset: Preset) -> MotorParams {
             balance_roll_gain: 2.0,
             balance_pitch_gain: 1.0,
             // The Shoal preset's, slowed by √κ = 10 (the paper's springs are 100× softer).
-            c_start: CStartParams {
-                bend: [1.0, 1.0, 1.0],
-                counter: [0.0, 0.0, 1.0],
-                keep: [1.0, 1.0, 0.0],
-                rise: 0.5,
-                stage1: 2.0,
-                stage2: 2.0,
-                refractory: 20.0,
-            },
+            c_start: SHOAL_C_START.slowed(10.0),
         },
     }
 }

@@ -97,7 +97,7 @@ pub fn frame(world: &World, events: &[WorldEvent]) -> Frame {
         hooked_fish: h.hooked.map(|f| f.index),
     });
     let events = events.iter().filter_map(|e| event(*e)).collect();
-    Frame { step: world.steps(), time: world.time(), fishes, plants, food, hook, events }
+    Frame { step: world.steps(), time: world.time(), fishes, plants, food, hook, events, life: Vec::new() }
 }
 
 /// A world event as a recording names it (fishes by slot); `None` for the life stage's

@@ -8,7 +8,11 @@
 //! `2^[STEP_EXPONENT_MIN, STEP_EXPONENT_MAX]` can hold (absurdly large, or non-finite) is
 //! stored raw, exactly, behind an escape byte.
 
+use super::lineage::LifeEntry;
 use super::{Event, FishFrame, FoodFrame, Frame, HookFrame, PlantFrame, FISH_NODES};
+use crate::genome::{Genome, Lineage};
+use crate::species::{LightHabit, TemperatureHabit};
+use crate::world::life::{Census, Death, LifeCounts, LifeRecord};
 
 /// Bits per quantized node offset component.
 pub const POSITION_BITS: u32 = 15;
@@ -210,6 +214,133 @@ pub(crate) fn encode_frame(frame: &Frame, out: &mut Vec<u8>) {
         }
         out.extend_from_slice(codes);
     }
+
+    // Version 2: the life section.
+    put_varint(out, frame.life.len() as u64);
+    for e in &frame.life {
+        put_life_entry(out, e);
+    }
+}
+
+fn put_f64(out: &mut Vec<u8>, v: f64) {
+    out.extend_from_slice(&v.to_le_bytes());
+}
+
+/// The genome's continuous genes in the order a recording stores them.
+const GENOME_F64S: usize = 14;
+
+fn light_code(h: LightHabit) -> u8 {
+    match h {
+        LightHabit::Indifferent => 0,
+        LightHabit::Bright => 1,
+        LightHabit::Dark => 2,
+    }
+}
+
+fn temperature_code(h: TemperatureHabit) -> u8 {
+    match h {
+        TemperatureHabit::Indifferent => 0,
+        TemperatureHabit::Warm => 1,
+        TemperatureHabit::Cold => 2,
+    }
+}
+
+fn death_code(d: Death) -> u8 {
+    match d {
+        Death::Eaten => 0,
+        Death::Starved => 1,
+    }
+}
+
+fn put_life_entry(out: &mut Vec<u8>, e: &LifeEntry) {
+    match e {
+        LifeEntry::Born { fish, record } => {
+            out.push(1);
+            put_varint(out, fish.map_or(0, |f| f as u64 + 1));
+            put_varint(out, record.species as u64);
+            out.push(u8::from(record.male));
+            let l = &record.lineage;
+            put_varint(out, l.serial);
+            match l.parents {
+                None => out.push(0),
+                Some([m, f]) => {
+                    out.push(1);
+                    put_varint(out, m);
+                    put_varint(out, f);
+                }
+            }
+            put_varint(out, l.generation as u64);
+            put_f64(out, l.born);
+            out.push(l.stage);
+            put_f64(out, l.starving);
+            let g = &l.genome;
+            put_varint(out, GENOME_F64S as u64);
+            let b = g.sensitivity_box;
+            let c = g.color;
+            for v in [
+                g.length_scale,
+                c[0],
+                c[1],
+                c[2],
+                g.f0,
+                g.f1,
+                g.r,
+                g.persistence,
+                g.p0,
+                g.p1,
+                b[0],
+                b[1],
+                b[2],
+                g.swim_gain,
+            ] {
+                put_f64(out, v);
+            }
+            out.extend_from_slice(&[
+                g.pattern,
+                light_code(g.likes_light),
+                temperature_code(g.likes_temperature),
+                u8::from(g.schools),
+            ]);
+        }
+        LifeEntry::Died { serial, time, death } => {
+            out.push(2);
+            put_varint(out, *serial);
+            put_f64(out, *time);
+            out.push(death_code(*death));
+        }
+        LifeEntry::Census(c) => {
+            out.push(3);
+            put_f64(out, c.time);
+            for v in [c.alive, c.larvae, c.others, c.eggs, c.food, c.max_generation] {
+                put_varint(out, v as u64);
+            }
+            put_f64(out, c.mean_generation);
+        }
+        LifeEntry::Counts(c) => {
+            out.push(4);
+            let v = life_counts(c);
+            put_varint(out, v.len() as u64);
+            for x in v {
+                put_varint(out, x);
+            }
+        }
+    }
+}
+
+/// Life's counts in the order a recording stores them.
+fn life_counts(c: &LifeCounts) -> [u64; 10] {
+    [
+        c.spawnings,
+        c.eggs_laid,
+        c.eggs_fertilized,
+        c.eggs_eaten,
+        c.eggs_decayed,
+        c.eggs_crowded,
+        c.hatched,
+        c.grown,
+        c.starved,
+        c.eaten,
+    ]
 }
 
 /// Where in a payload decoding failed, and why.
@@ -345,8 +476,14 @@ pub(crate) fn peek_step_time(payload: &[u8]) -> Option<(u64, f64)> {
     Some((step, time))
 }
 
-/// The frame held by a payload. Every byte must be used.
+/// The frame held by a payload of the format's current version. Every byte must be used.
 pub(crate) fn decode_frame(payload: &[u8]) -> Decoded<Frame> {
+    decode_frame_of(payload, super::FORMAT_VERSION)
+}
+
+/// The frame held by a payload of format `version` (1: no life section). Every byte must be
+/// used.
+pub(crate) fn decode_frame_of(payload: &[u8], version: u16) -> Decoded<Frame> {
     let mut cur = Cursor { buf: payload, pos: 0 };
     let step = cur.u64le("step")?;
     let time = f64::from_bits(cur.u64le("time")?);
@@ -461,10 +598,155 @@ pub(crate) fn decode_frame(payload: &[u8]) -> Decoded<Frame> {
         events.push(e);
     }
 
-    if cur.remaining() != 0 {
-        return cur.err(cur.pos, format!("{} unexpected bytes after the events", cur.remaining()));
+    let mut life = Vec::new();
+    if version >= 2 {
+        let n = cur.count("life entry count", 2)?;
+        life.reserve(n);
+        for _ in 0..n {
+            life.push(life_entry(&mut cur)?);
+        }
     }
-    Ok(Frame { step, time, fishes, plants, food, hook, events })
+
+    if cur.remaining() != 0 {
+        let after = if version >= 2 { "the life section" } else { "the events" };
+        return cur.err(cur.pos, format!("{} unexpected bytes after {after}", cur.remaining()));
+    }
+    Ok(Frame { step, time, fishes, plants, food, hook, events, life })
+}
+
+fn life_entry(cur: &mut Cursor) -> Decoded<LifeEntry> {
+    let f64_ = |cur: &mut Cursor, what: &str| cur.u64le(what).map(f64::from_bits);
+    let at = cur.pos;
+    Ok(match cur.u8("life entry tag")? {
+        1 => {
+            let at = cur.pos;
+            let fish = match cur.varint("born fish")? {
+                0 => None,
+                v => {
+                    Some(u32::try_from(v - 1).or_else(|_| cur.err(at, "born fish id does not fit 32 bits"))?)
+                }
+            };
+            let species = cur.var_u32("born species")? as usize;
+            let male = match cur.u8("born sex")? {
+                0 => false,
+                1 => true,
+                b => return cur.err(cur.pos - 1, format!("born sex {b} is neither 0 nor 1")),
+            };
+            let serial = cur.varint("born serial")?;
+            let at = cur.pos;
+            let parents = match cur.u8("born parents tag")? {
+                0 => None,
+                1 => Some([cur.varint("born mother")?, cur.varint("born father")?]),
+                t => return cur.err(at, format!("born parents tag {t} is neither 0 nor 1")),
+            };
+            let generation = cur.var_u32("born generation")?;
+            let born = f64_(cur, "born time")?;
+            let stage = cur.u8("born stage")?;
+            let starving = f64_(cur, "born starving")?;
+            let at = cur.pos;
+            let n = cur.varint("genome gene count")?;
+            if n != GENOME_F64S as u64 {
+                return cur.err(at, format!("genome gene count {n} is not {GENOME_F64S}"));
+            }
+            let mut v = [0.0; GENOME_F64S];
+            for x in &mut v {
+                *x = f64_(cur, "genome gene")?;
+            }
+            let at = cur.pos;
+            let d = cur.take(4, "genome codes")?;
+            let likes_light = match d[1] {
+                0 => LightHabit::Indifferent,
+                1 => LightHabit::Bright,
+                2 => LightHabit::Dark,
+                c => return cur.err(at + 1, format!("genome light habit {c} is not 0, 1 or 2")),
+            };
+            let likes_temperature = match d[2] {
+                0 => TemperatureHabit::Indifferent,
+                1 => TemperatureHabit::Warm,
+                2 => TemperatureHabit::Cold,
+                c => return cur.err(at + 2, format!("genome temperature habit {c} is not 0, 1 or 2")),
+            };
+            let schools = match d[3] {
+                0 => false,
+                1 => true,
+                c => return cur.err(at + 3, format!("genome schooling {c} is neither 0 nor 1")),
+            };
+            let genome = Genome {
+                length_scale: v[0],
+                color: [v[1], v[2], v[3]],
+                pattern: d[0],
+                likes_light,
+                likes_temperature,
+                schools,
+                f0: v[4],
+                f1: v[5],
+                r: v[6],
+                persistence: v[7],
+                p0: v[8],
+                p1: v[9],
+                sensitivity_box: [v[10], v[11], v[12]],
+                swim_gain: v[13],
+            };
+            let lineage = Lineage { serial, parents, generation, born, genome, stage, starving };
+            LifeEntry::Born {
+                fish,
+                record: LifeRecord { lineage, species, male, died: None, death: None, children: 0 },
+            }
+        }
+        2 => {
+            let serial = cur.varint("died serial")?;
+            let time = f64_(cur, "died time")?;
+            let at = cur.pos;
+            let death = match cur.u8("died cause")? {
+                0 => Death::Eaten,
+                1 => Death::Starved,
+                c => return cur.err(at, format!("died cause {c} is neither 0 (eaten) nor 1 (starved)")),
+            };
+            LifeEntry::Died { serial, time, death }
+        }
+        3 => {
+            let time = f64_(cur, "census time")?;
+            let mut v = [0u32; 6];
+            for x in &mut v {
+                *x = cur.var_u32("census count")?;
+            }
+            let mean_generation = f64_(cur, "census mean generation")?;
+            LifeEntry::Census(Census {
+                time,
+                alive: v[0],
+                larvae: v[1],
+                others: v[2],
+                eggs: v[3],
+                food: v[4],
+                max_generation: v[5],
+                mean_generation,
+            })
+        }
+        4 => {
+            let at = cur.pos;
+            let n = cur.varint("life count count")?;
+            if n != 10 {
+                return cur.err(at, format!("life count count {n} is not 10"));
+            }
+            let mut v = [0u64; 10];
+            for x in &mut v {
+                *x = cur.varint("life count")?;
+            }
+            LifeEntry::Counts(LifeCounts {
+                spawnings: v[0],
+                eggs_laid: v[1],
+                eggs_fertilized: v[2],
+                eggs_eaten: v[3],
+                eggs_decayed: v[4],
+                eggs_crowded: v[5],
+                hatched: v[6],
+                grown: v[7],
+                starved: v[8],
+                eaten: v[9],
+            })
+        }
+        t => return cur.err(at, format!("unknown life entry tag {t}")),
+    })
 }
 
 #[cfg(test)]
@@ -494,5 +776,28 @@ mod tests {
         }
         let mut c = Cursor { buf: &[0xff; 11], pos: 0 };
         assert!(c.varint("v").is_err());
+    }
+
+    #[test]
+    fn a_first_version_payload_has_no_life_section_and_is_read_as_such() {
+        let frame = Frame {
+            step: 7,
+            time: 0.5,
+            events: vec![Event::Hooked { fish: 3 }],
+            life: vec![LifeEntry::Died { serial: 4, time: 0.25, death: Death::Eaten }],
+            ..Frame::default()
+        };
+        let mut v2 = Vec::new();
+        encode_frame(&frame, &mut v2);
+        assert_eq!(decode_frame_of(&v2, 2).unwrap(), frame);
+        // The same frame as version 1 wrote it: everything up to the events.
+        let without_life = Frame { life: Vec::new(), ..frame.clone() };
+        let mut v1 = Vec::new();
+        encode_frame(&without_life, &mut v1);
+        v1.pop(); // the life section's count, 0
+        assert_eq!(decode_frame_of(&v1, 1).unwrap(), without_life);
+        // A version 2 payload read as version 1 has bytes left after its events.
+        let e = decode_frame_of(&v2, 1).unwrap_err();
+        assert!(e.what.contains("unexpected bytes after the events"), "{}", e.what);
     }
 }

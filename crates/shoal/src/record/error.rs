@@ -31,12 +31,14 @@ pub enum RecordError {
         needed: u64,
     },
 
-    /// The format version at byte 8 is not the one this build reads.
-    #[error("unsupported recording format version {found} at byte 8 (this build reads version {supported})")]
+    /// The format version at byte 8 is not one this build reads.
+    #[error(
+        "unsupported recording format version {found} at byte 8 (this build reads versions 1 to {supported})"
+    )]
     UnsupportedVersion {
         /// The file's format version.
         found: u16,
-        /// The format version this build reads.
+        /// The newest format version this build reads (it reads every one from 1).
         supported: u16,
     },
 

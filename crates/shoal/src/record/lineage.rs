@@ -8,9 +8,102 @@ use std::fmt::Write;
 
 use serde::{Deserialize, Serialize};
 
+use super::Frame;
 use crate::genome::TRAIT_NAMES;
 use crate::world::life::{Census, Death, LifeCounts, LifeRecord};
 use crate::world::World;
+
+/// What a recording keeps of the life of its world (`docs/life.md`, `docs/recording.md`),
+/// in each frame's life section: everything that changed since the previous recorded frame.
+/// From them a recording gives the same [`LifeReport`] as the run's summary
+/// ([`LifeReport::from_frames`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub enum LifeEntry {
+    /// A fish entered the ledger (a founder in the first frame, a larva when it hatched): its
+    /// record as it was born (`died`, `death` and `children` unset), and the slot it is in
+    /// (`None` if it died before a frame showed it).
+    Born {
+        /// Its slot, the id frames give it.
+        fish: Option<u32>,
+        /// Its ledger record at birth.
+        record: LifeRecord,
+    },
+    /// A fish of the ledger died.
+    Died {
+        /// Its serial.
+        serial: u64,
+        /// When, seconds.
+        time: f64,
+        /// How.
+        death: Death,
+    },
+    /// The world took a census (every ten seconds).
+    Census(Census),
+    /// Life's counts, when they changed.
+    Counts(LifeCounts),
+}
+
+/// The recorder's side: what of the world's life its frames have already carried.
+#[derive(Debug, Clone, Default)]
+pub struct LifeLog {
+    /// Ledger entries recorded as born.
+    born: usize,
+    /// Census entries recorded.
+    census: usize,
+    /// Serials recorded as born and not yet as dead.
+    living: std::collections::BTreeSet<u64>,
+    counts: Option<LifeCounts>,
+}
+
+impl LifeLog {
+    /// A log of `world` as if a frame of it now had been recorded: what its life holds so far
+    /// is not carried again (a run resumed from a snapshot, whose recording has it).
+    pub fn caught_up(world: &World) -> Self {
+        let mut log = Self::default();
+        log.entries(world);
+        log
+    }
+
+    /// What of `world`'s life changed since the last call: for the frame of `world` now.
+    /// Nothing in a world without life.
+    pub fn entries(&mut self, world: &World) -> Vec<LifeEntry> {
+        let Some(life) = world.state().life.as_ref() else { return Vec::new() };
+        let mut out = Vec::new();
+        if life.ledger.len() > self.born {
+            let first = self.born as u64;
+            let slots: BTreeMap<u64, u32> = world
+                .state()
+                .live()
+                .filter_map(|i| {
+                    world.state().fish[i].life.filter(|l| l.serial >= first).map(|l| (l.serial, i as u32))
+                })
+                .collect();
+            for r in &life.ledger[self.born..] {
+                let record = LifeRecord { died: None, death: None, children: 0, ..r.clone() };
+                out.push(LifeEntry::Born { fish: slots.get(&r.lineage.serial).copied(), record });
+                self.living.insert(r.lineage.serial);
+            }
+            self.born = life.ledger.len();
+        }
+        let dead: Vec<u64> =
+            self.living.iter().copied().filter(|&k| life.ledger[k as usize].death.is_some()).collect();
+        for serial in dead {
+            let r = &life.ledger[serial as usize];
+            if let (Some(time), Some(death)) = (r.died, r.death) {
+                out.push(LifeEntry::Died { serial, time, death });
+            }
+            self.living.remove(&serial);
+        }
+        out.extend(life.census[self.census.min(life.census.len())..].iter().map(|c| LifeEntry::Census(*c)));
+        self.census = life.census.len();
+        if self.counts != Some(life.counts) {
+            out.push(LifeEntry::Counts(life.counts));
+            self.counts = Some(life.counts);
+        }
+        out
+    }
+}
 
 /// A run's life: in the run summary's `life` field, and what `shoal lineage` reads.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -38,6 +131,82 @@ impl LifeReport {
             species: world.species().iter().map(|s| s.name.clone()).collect(),
             end: world.time(),
         })
+    }
+}
+
+impl LifeReport {
+    /// The report a recording's frames give (their life sections, in order), with `species`
+    /// the header's species names; `None` if no frame carries life (a world without it, or a
+    /// recording of the format's first version). It equals the run summary's when the last
+    /// frame is of the run's last step.
+    pub fn from_frames<'a>(
+        frames: impl IntoIterator<Item = &'a Frame>,
+        species: Vec<String>,
+    ) -> Option<Self> {
+        let mut b = LifeReportBuilder::new(species);
+        for f in frames {
+            b.add(f);
+        }
+        b.finish()
+    }
+}
+
+/// [`LifeReport::from_frames`] a frame at a time, for a recording read as it streams.
+#[derive(Debug, Clone)]
+pub struct LifeReportBuilder {
+    report: LifeReport,
+    any: bool,
+}
+
+impl LifeReportBuilder {
+    /// A builder for a recording whose header names `species`.
+    pub fn new(species: Vec<String>) -> Self {
+        let report = LifeReport {
+            counts: LifeCounts::default(),
+            census: Vec::new(),
+            ledger: Vec::new(),
+            species,
+            end: 0.0,
+        };
+        Self { report, any: false }
+    }
+
+    /// The next frame's life section.
+    pub fn add(&mut self, f: &Frame) {
+        let report = &mut self.report;
+        report.end = f.time;
+        for e in &f.life {
+            self.any = true;
+            match e {
+                LifeEntry::Born { record, .. } => {
+                    let serial = record.lineage.serial as usize;
+                    if report.ledger.len() <= serial {
+                        report.ledger.resize(serial + 1, record.clone());
+                    }
+                    report.ledger[serial] = record.clone();
+                    if let Some(parents) = record.lineage.parents {
+                        for p in parents {
+                            if let Some(r) = report.ledger.get_mut(p as usize) {
+                                r.children += 1;
+                            }
+                        }
+                    }
+                }
+                LifeEntry::Died { serial, time, death } => {
+                    if let Some(r) = report.ledger.get_mut(*serial as usize) {
+                        r.died = Some(*time);
+                        r.death = Some(*death);
+                    }
+                }
+                LifeEntry::Census(c) => report.census.push(*c),
+                LifeEntry::Counts(c) => report.counts = *c,
+            }
+        }
+    }
+
+    /// The report; `None` if no frame carried life.
+    pub fn finish(self) -> Option<LifeReport> {
+        self.any.then_some(self.report)
     }
 }
 

@@ -42,8 +42,12 @@ pub use writer::RecordingWriter;
 /// pair catch files mangled by 7-bit or text-mode transfers, as in PNG's signature.
 pub const MAGIC: [u8; 8] = *b"\x89SHOAL\r\n";
 
-/// The format version this build writes, and the only one it reads.
-pub const FORMAT_VERSION: u16 = 1;
+/// The format version this build writes: 2 since frames carry a life section
+/// (`docs/recording.md`). It reads [`READ_VERSIONS`].
+pub const FORMAT_VERSION: u16 = 2;
+
+/// The format versions this build reads: 1 (frames without a life section) and 2.
+pub const READ_VERSIONS: [u16; 2] = [1, 2];
 
 /// Nodes in one fish body (paper §2.1; the same as `body::topology::NODES`, restated here so
 /// the format does not depend on the body module).
@@ -172,6 +176,10 @@ pub struct Frame {
     /// What happened since the previous recorded frame (all of it, when frames are recorded
     /// less often than every step), in the order it happened.
     pub events: Vec<Event>,
+    /// What changed in the life of the world since the previous recorded frame, in a world
+    /// with life (`docs/life.md`): births, deaths, censuses, counts. Empty otherwise, and in
+    /// recordings of the format's first version.
+    pub life: Vec<lineage::LifeEntry>,
 }
 
 /// One fish in one frame.

@@ -10,9 +10,9 @@ use std::fs::File;
 use std::io::{self, BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
 
-use super::codec::{decode_frame, peek_step_time};
+use super::codec::{decode_frame_of, peek_step_time};
 use super::writer::{header_crc, MAX_FRAME_LEN, MAX_HEADER_LEN, PRELUDE_LEN, RECORD_HEAD_LEN};
-use super::{Frame, Header, RecordError, FORMAT_VERSION, MAGIC};
+use super::{Frame, Header, RecordError, FORMAT_VERSION, MAGIC, READ_VERSIONS};
 
 /// How a read ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -101,7 +101,7 @@ impl<R: Read> RecordingReader<R> {
             return Err(RecordError::TruncatedHeader { len: got as u64, needed: PRELUDE_LEN });
         }
         let version = u16::from_le_bytes([pre[8], pre[9]]);
-        if version != FORMAT_VERSION {
+        if !READ_VERSIONS.contains(&version) {
             return Err(RecordError::UnsupportedVersion { found: version, supported: FORMAT_VERSION });
         }
         let reserved = u16::from_le_bytes([pre[10], pre[11]]);
@@ -159,7 +159,8 @@ impl<R: Read> RecordingReader<R> {
             return Ok(None);
         }
         let frame_no = self.summary.frames;
-        match read_record(&mut self.inner, &mut self.payload, self.pos, frame_no) {
+        let version = self.header.format_version;
+        match read_record(&mut self.inner, &mut self.payload, self.pos, frame_no, version) {
             Ok(Record::Frame(f, len)) => {
                 self.pos += len;
                 self.summary.frames += 1;
@@ -224,7 +225,8 @@ impl<R: Read + Seek> RecordingReader<R> {
             return Err(RecordError::FrameOutOfRange { index: i, count: index.entries.len() });
         };
         self.inner.seek(SeekFrom::Start(entry.offset))?;
-        let got = read_record(&mut self.inner, &mut self.payload, entry.offset, i as u64);
+        let version = self.header.format_version;
+        let got = read_record(&mut self.inner, &mut self.payload, entry.offset, i as u64, version);
         self.inner.seek(SeekFrom::Start(self.pos))?;
         match got? {
             Record::Frame(f, _) => Ok(f),
@@ -320,6 +322,7 @@ fn read_record<R: Read>(
     payload: &mut Vec<u8>,
     offset: u64,
     frame: u64,
+    version: u16,
 ) -> Result<Record, RecordError> {
     let mut head = [0u8; RECORD_HEAD_LEN as usize];
     let got = read_full(inner, &mut head)?;
@@ -340,7 +343,7 @@ fn read_record<R: Read>(
     if stored != computed {
         return Err(RecordError::FrameCrc { frame, offset, len, stored, computed });
     }
-    let f = decode_frame(payload).map_err(|e| RecordError::FrameDecode {
+    let f = decode_frame_of(payload, version).map_err(|e| RecordError::FrameDecode {
         frame,
         offset: offset + RECORD_HEAD_LEN + e.at as u64,
         what: e.what,

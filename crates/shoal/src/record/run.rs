@@ -77,6 +77,7 @@ pub struct Run {
     hasher: TrajectoryHasher,
     summary: SummaryBuilder,
     pending: Vec<WorldEvent>,
+    life: super::lineage::LifeLog,
     record_every: u64,
     fish: usize,
     seed: u64,
@@ -89,12 +90,28 @@ impl Run {
         Self::resume(scene, world, record_every, TrajectoryHasher::new())
     }
 
-    /// A run that continues a trajectory hash (a resumed snapshot's).
+    /// A run that continues a trajectory hash (a resumed snapshot's). A world that has
+    /// stepped is taken to be resumed at a recorded frame: the life its frames carried before
+    /// is not carried again.
     pub fn resume(scene: &Scene, world: World, record_every: u64, hasher: TrajectoryHasher) -> Self {
         let summary = SummaryBuilder::new(&schooling(scene, &world));
         let fish = world.state().fish.len();
         let seed = world.seed();
-        Run { world, hasher, summary, pending: Vec::new(), record_every: record_every.max(1), fish, seed }
+        let life = if world.steps() > 0 {
+            super::lineage::LifeLog::caught_up(&world)
+        } else {
+            super::lineage::LifeLog::default()
+        };
+        Run {
+            world,
+            hasher,
+            summary,
+            pending: Vec::new(),
+            life,
+            record_every: record_every.max(1),
+            fish,
+            seed,
+        }
     }
 
     /// Adds a frame read back from a recording to the summary: a run resumed from a
@@ -117,7 +134,8 @@ impl Run {
         if !(self.world.steps().is_multiple_of(self.record_every) || last) {
             return None;
         }
-        let frame = capture::frame(&self.world, &self.pending);
+        let mut frame = capture::frame(&self.world, &self.pending);
+        frame.life = self.life.entries(&self.world);
         self.pending.clear();
         self.summary.add_frame(&super::as_recorded(&frame));
         Some(frame)

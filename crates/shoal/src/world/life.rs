@@ -114,6 +114,18 @@ impl LifeConfig {
     pub fn mutation(&self) -> Mutation {
         Mutation { rate: self.mutation_rate, sigma: self.mutation_sigma }
     }
+
+    /// The growth stage of a larva `age` seconds after it hatched: one of `growth_stages`
+    /// equal stages over `grow_after` seconds, then [`Lineage::ADULT`].
+    pub fn stage_at(&self, age: f64) -> u8 {
+        let stage_s = self.grow_after / f64::from(self.growth_stages.max(1));
+        let stage = (age / stage_s).floor().max(0.0) as u32;
+        if stage >= self.growth_stages {
+            Lineage::ADULT
+        } else {
+            stage as u8
+        }
+    }
 }
 
 /// What life adds to the model: its settings and each species' forms.
@@ -324,6 +336,7 @@ impl World {
         s.fish[i].life = Some(lineage);
         s.minds[i].habits = FishHabits::of_genome(&lineage.genome);
         s.minds[i].larva = !lineage.adult();
+        s.motors[i].swim_gain = lineage.genome.swim_gain;
     }
 
     /// The life stage (see the module's header).
@@ -410,21 +423,20 @@ impl World {
         self.state.life.as_mut().expect("life").eggs = kept;
 
         // 4. Growth.
-        let stage_s = cfg.grow_after / f64::from(cfg.growth_stages.max(1));
         let live: Vec<usize> = self.state.live().collect();
         for i in live {
             let Some(l) = self.state.fish[i].life else { continue };
             if l.adult() {
                 continue;
             }
-            let stage = ((now - l.born) / stage_s).floor().max(0.0) as u32;
-            if stage <= u32::from(l.stage) {
+            // A larva's stage is below ADULT, so a grown fish always passes.
+            let new_stage = cfg.stage_at(now - l.born);
+            if new_stage <= l.stage {
                 continue;
             }
-            let grown = stage >= cfg.growth_stages;
-            let new_stage = if grown { Lineage::ADULT } else { stage as u8 };
+            let grown = new_stage == Lineage::ADULT;
             let base = self.model.species[self.state.fish[i].species].kin(self.state.fish[i].species);
-            let frac = if grown { 1.0 } else { f64::from(stage) / f64::from(cfg.growth_stages) };
+            let frac = if grown { 1.0 } else { f64::from(new_stage) / f64::from(cfg.growth_stages) };
             let scale = l.genome.length_scale * (cfg.larva_scale + (1.0 - cfg.larva_scale) * frac);
             regrow(self, i, lm.form(base, scale));
             let fish = self.state.fish[i].id(i);

@@ -2,7 +2,12 @@
 
 #![allow(dead_code)]
 
+use shoal::genome::{Genome, Lineage};
+use shoal::record::lineage::LifeEntry;
 use shoal::record::{courtship, Event, FishFrame, FoodFrame, Frame, HookFrame, PlantFrame, FISH_NODES};
+use shoal::scene::LightHabit;
+use shoal::world::life::{Census, Death, LifeCounts, LifeRecord};
+use shoal::world::Species;
 
 pub fn norm(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
@@ -127,7 +132,60 @@ pub fn frame(rng: &mut Rng, step: u64, n: usize) -> Frame {
             Event::ObstaclePenetration { fish: 10 },
             Event::FishInterpenetration { a: 11, b: u32::MAX },
         ],
+        life: life(rng, step),
     }
+}
+
+/// One life entry of every kind: a fish born (a founder on even steps, a child of two
+/// serials otherwise) with a genome of random genes, a death, a census and the counts.
+fn life(rng: &mut Rng, step: u64) -> Vec<LifeEntry> {
+    let mut genome = Genome::of_species(&Species::default_species());
+    genome.f0 = rng.range(0.05, 0.9);
+    genome.color = [rng.range(0.0, 255.0), 17.0, 255.0];
+    genome.swim_gain = rng.range(0.7, 1.3);
+    genome.likes_light = [LightHabit::Bright, LightHabit::Dark, LightHabit::Indifferent][step as usize % 3];
+    genome.schools = step.is_multiple_of(2);
+    let lineage = Lineage {
+        serial: step * 3,
+        parents: (step % 2 == 1).then_some([step, u64::MAX]),
+        generation: step as u32,
+        born: rng.range(0.0, 1e4),
+        genome,
+        stage: (step % 5) as u8,
+        starving: rng.range(0.0, 60.0),
+    };
+    let record = LifeRecord {
+        lineage,
+        species: 1,
+        male: step.is_multiple_of(3),
+        died: None,
+        death: None,
+        children: 0,
+    };
+    vec![
+        LifeEntry::Born { fish: (!step.is_multiple_of(4)).then_some(step as u32), record },
+        LifeEntry::Died {
+            serial: step,
+            time: rng.range(0.0, 1e4),
+            death: if step.is_multiple_of(2) { Death::Eaten } else { Death::Starved },
+        },
+        LifeEntry::Census(Census {
+            time: step as f64 * 10.0,
+            alive: 40,
+            larvae: 3,
+            others: 1,
+            eggs: 5,
+            food: 60,
+            max_generation: 4,
+            mean_generation: rng.range(0.0, 4.0),
+        }),
+        LifeEntry::Counts(LifeCounts {
+            spawnings: step,
+            eggs_laid: 4 * step,
+            eaten: u64::MAX,
+            ..Default::default()
+        }),
+    ]
 }
 
 pub fn frames(n_frames: u64, n_fish: usize) -> Vec<Frame> {
