@@ -166,14 +166,25 @@ pub struct SpeciesTraits {
     pub smell_radius_bl: f64,
     /// Reach of an open mouth's suction in body lengths.
     pub suction_radius_bl: f64,
-    /// Speed at which suction draws food in at the mouth, body lengths per second.
+    /// Speed at which suction draws water in at the mouth, body lengths per second (food is
+    /// drawn in at it, and prey fish by a predator). The default 3 BL/s gives the built-in
+    /// 0.5 m predator 1.5 m/s at its mouth, within the peak speeds measured at suction-feeding
+    /// bluegill's mouths, about 0.6–2.3 m/s (Day et al. 2005, their speeds half a gape out
+    /// times 3.6).
     pub suction_speed_bl: f64,
     /// Distance from the mouth within which a particle is swallowed, body lengths.
     pub eat_radius_bl: f64,
-    /// Reach of an open predator mouth's suction on prey fish, body lengths (§6.1's suck-in:
-    /// a gulp that draws in a whole fish reaches farther than one that takes a particle).
-    #[serde(default = "default_prey_suction")]
-    pub prey_suction_radius_bl: f64,
+    /// The mouth's gape (the diameter of its opening), body lengths: it sets the reach of an
+    /// open predator mouth's suction on prey fish ([`crate::hydro::suction`]: the flow falls
+    /// off within about one gape, and reaches two). Default 0.12 (a choice: a piscivore's wide
+    /// mouth, a little under an eighth of its length; the same as the eat radius).
+    #[serde(default = "default_gape")]
+    pub gape_bl: f64,
+    /// Factor on the flow speed of an open predator mouth's suction on prey fish (1: the
+    /// species' `suction_speed_bl`; 0: no suction, the prey is taken only where the mouth
+    /// reaches it).
+    #[serde(default = "default_suction_scale")]
+    pub suction_scale: f64,
 }
 
 fn default_belly() -> [u8; 3] {
@@ -188,7 +199,11 @@ fn default_pattern() -> String {
     "plain".into()
 }
 
-fn default_prey_suction() -> f64 {
+fn default_gape() -> f64 {
+    0.12
+}
+
+fn default_suction_scale() -> f64 {
     1.0
 }
 
@@ -204,7 +219,8 @@ impl Default for SpeciesTraits {
             suction_radius_bl: 0.6,
             suction_speed_bl: 3.0,
             eat_radius_bl: 0.12,
-            prey_suction_radius_bl: default_prey_suction(),
+            gape_bl: default_gape(),
+            suction_scale: default_suction_scale(),
         }
     }
 }

@@ -22,50 +22,86 @@ fn predator_of(w: &World) -> usize {
         .expect("a predator")
 }
 
-/// A still predator with its mouth held open and a still prey (both minds off), broadside,
-/// its centre `gap` metres in front of the mouth (negative: behind the predator's tail). The
-/// time the prey is swallowed, within 3 s.
-fn suck_in(gap: f64) -> Option<f64> {
+/// What became of a prey by an open predator mouth in [`suck_in`].
+#[derive(Debug)]
+struct SuckIn {
+    /// When the prey was swallowed, within 3 s.
+    swallowed: Option<f64>,
+    /// How far the predator's snout moved towards the prey's starting place meanwhile,
+    /// metres (the suction's reaction draws it there).
+    drawn: f64,
+}
+
+/// A still predator (0.5 m, gape 6 cm) with its mouth held open, its suction scaled by
+/// `suction`, and a prey (0.2 m) broadside, its centre `gap` metres in front of the mouth
+/// (negative: behind the predator's tail), still or swimming away at full speed (`swims`);
+/// both minds off.
+fn suck_in(gap: f64, suction: f64, swims: bool) -> SuckIn {
     let tank = Tank::sized(DVec3::new(20.0, 20.0, 10.0));
-    let mut w = World::with_tank(vec![named("prey", 0.2), named("predator", 0.5)], tank, 0).unwrap();
+    let mut predator = named("predator", 0.5);
+    predator.traits.suction_scale = suction;
+    let mut w = World::with_tank(vec![named("prey", 0.2), predator], tank, 0).unwrap();
     w.add_fish(1, DVec3::new(10.0, 10.0, 5.0), DVec3::X).unwrap();
     w.add_fish(0, DVec3::new(5.0, 5.0, 5.0), DVec3::Y).unwrap();
     let mouth = w.state().bodies[0].x[0];
-    let at = if gap >= 0.0 { mouth + DVec3::X * gap } else { com(&w, 0) - DVec3::X * (0.3 - gap) };
-    place(&mut w, 1, at, DVec3::Y);
+    let (at, heading) = if gap >= 0.0 {
+        (mouth + DVec3::X * gap, if swims { DVec3::X } else { DVec3::Y })
+    } else {
+        (com(&w, 0) - DVec3::X * (0.3 - gap), DVec3::Y)
+    };
+    place(&mut w, 1, at, heading);
     edit_state(&mut w, |_, s| {
         for m in s.minds.iter_mut() {
             m.enabled = false;
         }
         s.fish[0].mouth_open = true;
+        if swims {
+            s.motors[1].speed = 1.0;
+        }
     });
-    let before = w.state().bodies[0].x;
+    let drawn = |w: &World| (w.state().bodies[0].x[0] - mouth).dot((at - mouth).normalize_or_zero());
     for _ in 0..3 * 60 {
         w.step();
         if w.events().iter().any(|e| matches!(e, WorldEvent::PreyEaten { .. })) {
             assert!(!w.state().fish[1].alive, "the swallowed prey is removed");
-            // Nothing pulled the predator: its body lies where it lay (it neither swims nor
-            // is drawn to the prey; the water barely stirs it).
-            let moved =
-                w.state().bodies[0].x.iter().zip(&before).map(|(a, b)| a.distance(*b)).fold(0.0, f64::max);
-            assert!(moved < 0.01, "the predator moved {moved:.3} m");
-            return Some(w.time());
+            return SuckIn { swallowed: Some(w.time()), drawn: drawn(&w) };
         }
     }
-    None
+    SuckIn { swallowed: None, drawn: drawn(&w) }
 }
 
 #[test]
-fn an_open_predator_mouth_sucks_in_and_swallows_a_prey_within_reach_only() {
-    // The built-in predator (0.5 m) reaches 0.5 m; the prey is 0.2 m long.
-    for gap in [0.1, 0.25, 0.4] {
-        let t = suck_in(gap);
-        eprintln!("prey {gap} m in front of the mouth: swallowed at {t:?}");
-        assert!(t.is_some_and(|t| t < 2.5), "{gap} m: {t:?}");
+fn an_open_predator_mouth_sucks_in_a_prey_within_two_gapes_and_is_drawn_towards_it() {
+    // The built-in predator (0.5 m) has a 6 cm gape: its suction reaches 12 cm and a prey
+    // node within 6 cm is swallowed. A still prey broadside 12 or 16 cm from the mouth (its
+    // nearest nodes about 2 cm nearer) is drawn in; the predator's head is drawn to it.
+    for gap in [0.12, 0.16] {
+        let r = suck_in(gap, 1.0, false);
+        eprintln!("prey {gap} m in front of the mouth: {r:?}");
+        assert!(r.swallowed.is_some_and(|t| t < 2.5), "{gap} m: {r:?}");
+        assert!(r.drawn > 1e-4, "the predator is drawn towards the prey: {r:?}");
     }
-    for gap in [0.75, -0.1] {
-        assert_eq!(suck_in(gap), None, "{gap} m");
+    // Out of reach, or behind: never.
+    for gap in [0.3, 0.5, -0.1] {
+        let r = suck_in(gap, 1.0, false);
+        assert_eq!(r.swallowed, None, "{gap} m: {r:?}");
     }
+    // Without suction the mouth takes only what it reaches: the prey at 12 cm stays, and the
+    // predator is not drawn (the still water barely stirs it).
+    let r = suck_in(0.12, 0.0, false);
+    assert_eq!(r.swallowed, None, "{r:?}");
+    assert!(r.drawn.abs() < 1e-3, "{r:?}");
+}
+
+#[test]
+fn a_prey_swimming_away_outswims_the_suction_from_its_reach() {
+    // The flow falls to 5 % of its 1.5 m/s one gape out; a prey of 0.2 m cruising away at
+    // away from rest, its centre 20 cm from the mouth and its tail within the suction's
+    // reach (about 10 cm from the mouth), leaves it. The earlier suction (1.5 m/s falling off
+    // linearly over a predator length) held such a prey.
+    let r = suck_in(0.2, 1.0, true);
+    eprintln!("a prey swimming away from 0.2 m: {r:?}");
+    assert_eq!(r.swallowed, None, "{r:?}");
 }
 
 #[test]

@@ -35,7 +35,7 @@ pub const TURN_STEP_DEG: f64 = 45.0;
 /// the reach of the suction on prey (the prey's body reaches nearer), and the world's suction
 /// draws the prey in and swallows it ([`crate::hydro::suction`], [`crate::world::contacts`]).
 pub fn hunting(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, prey: DVec3, velocity: DVec3) {
-    let reach = traits.prey_suction_radius_bl * b.length;
+    let reach = crate::hydro::suction::REACH_GAPES * traits.gape_bl * b.length;
     let d = prey.distance(b.snout);
     // Within LEAD_NEAR_BL the prey itself is aimed at: leading a prey that close only swings
     // the aim about as it dodges.

@@ -294,7 +294,7 @@ pub fn add_tie_force(model: &BodyModel, st: &BodyState, tie: &Tie, out: &mut Ext
 /// The forces stage (§2.2, §2.4, §6.1): for each body that `model_of(slot)` gives, its
 /// water face forces in the current (sampled at the centre of mass: the current varies over
 /// metres, a body is a fraction of one), its fins, the suction `pulls` on it (sorted by
-/// prey slot) and the `tie`, into its [`External`] for this step. Parallel over bodies.
+/// prey slot) or their reaction on it as the predator, and the `tie`, into its [`External`] for this step. Parallel over bodies.
 pub fn forces_stage<'m>(
     forces: &mut [External],
     bodies: &[BodyState],
@@ -338,6 +338,10 @@ pub fn forces_stage<'m>(
                 let from = pulls.partition_point(|p| (p.prey as usize) < i);
                 for p in pulls[from..].iter().take_while(|p| p.prey as usize == i) {
                     suction::apply(p, model, st, out);
+                }
+                // The reaction of its own suction on a predator (few pulls a step: a scan).
+                for p in pulls.iter().filter(|p| p.predator as usize == i) {
+                    suction::apply_reaction(p, model, out);
                 }
                 if let Some(t) = tie.filter(|t| t.slot == i) {
                     add_tie_force(model, st, t, out);

@@ -141,6 +141,8 @@ pub fn species_of(def: &SpeciesDef, length: f64, dt: f64) -> Species {
     sp.traits.belly_color = def.colors.belly.0;
     sp.traits.fin_color = def.colors.fin.0;
     sp.traits.pattern = format!("{:?}", def.pattern).to_lowercase();
+    sp.traits.gape_bl = def.mouth.gape;
+    sp.traits.suction_scale = def.mouth.suction;
     sp.mind = species_mind(def);
     sp
 }

@@ -232,6 +232,18 @@ pub struct Colors {
     pub fin: Color,
 }
 
+/// The mouth of a species: its gape and the strength of its suction (only predators suck in
+/// fishes; every species draws food in, `crate::hydro::suction`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mouth {
+    /// The gape (the mouth opening's diameter), body lengths: the suction on prey fishes
+    /// falls off within about one gape and reaches two.
+    pub gape: f64,
+    /// Factor on the flow speed of the suction on prey fishes (0: none).
+    pub suction: f64,
+}
+
 /// A species as resolved: a built-in species with the scene's overrides applied.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -257,6 +269,8 @@ pub struct SpeciesDef {
     /// Half extents of the collision sensitivity box around the body `[forward, sideways,
     /// vertical]`, body lengths (§5: large = timid, tight = courageous).
     pub sensitivity_box: [f64; 3],
+    /// The mouth: gape and suction.
+    pub mouth: Mouth,
 }
 
 // `Region` is the world's ([`crate::world::water::Region`]); the whole-world box is reckoned

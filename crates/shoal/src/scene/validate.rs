@@ -392,6 +392,8 @@ impl Checker {
             self.range(f("mind.r"), m.r, B::Ex(0.0), B::Ex(0.5));
             self.range(f("mind.persistence"), m.persistence, B::In(0.0), B::In(100.0));
             self.vec3(&f("sensitivity_box"), sp.sensitivity_box, B::Ex(0.0), B::In(20.0));
+            self.range(f("mouth.gape"), sp.mouth.gape, B::Ex(0.0), B::In(0.5));
+            self.range(f("mouth.suction"), sp.mouth.suction, B::In(0.0), B::In(10.0));
             if sp.habits.schools && sp.kind != Kind::Prey {
                 self.push(
                     Problem::new(

@@ -40,16 +40,18 @@ pub fn suction_pulls(m: &WorldModel, s: &WorldState, index: &Index, out: &mut Ve
     let max_bl = m.max_body_length();
     for (i, f) in s.fish.iter().enumerate().filter(|(_, f)| f.alive && f.mouth_open) {
         let sp = &m.species[f.species];
-        if sp.mind.kind != Kind::Predator {
+        let speed = sp.traits.suction_speed_bl * sp.traits.suction_scale * sp.body.length;
+        if sp.mind.kind != Kind::Predator || speed <= 0.0 {
             continue;
         }
         let body = &s.bodies[i];
         let bl = sp.body.length;
         let mouth = body.x[SNOUT];
-        let radius = sp.traits.prey_suction_radius_bl * bl;
+        let gape = sp.traits.gape_bl * bl;
         let forward = BodyFrame::of(&sp.body, body).forward;
+        let mut pull = Pull { predator: i as u32, prey: 0, mouth, forward, gape, speed, total: DVec3::ZERO };
         near.clear();
-        index.fish.query(mouth, radius + max_bl, &mut near);
+        index.fish.query(mouth, pull.reach() + max_bl, &mut near);
         near.sort_unstable();
         for &j in &near {
             let g = &s.fish[j as usize];
@@ -57,14 +59,11 @@ pub fn suction_pulls(m: &WorldModel, s: &WorldState, index: &Index, out: &mut Ve
             if !g.alive || !can_swallow(Kind::Predator, bl, gs.mind.kind, gs.body.length) {
                 continue;
             }
-            out.push(Pull {
-                predator: i as u32,
-                prey: j,
-                mouth,
-                forward,
-                radius,
-                speed: sp.traits.suction_speed_bl * bl,
-            });
+            pull.prey = j;
+            pull.total = suction::total(&pull, &gs.body, &s.bodies[j as usize]);
+            if pull.total != DVec3::ZERO {
+                out.push(pull);
+            }
         }
     }
     out.sort_by_key(|p| (p.prey, p.predator));
