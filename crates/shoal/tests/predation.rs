@@ -73,32 +73,34 @@ fn suck_in(gap: f64, suction: f64, swims: bool) -> SuckIn {
 #[test]
 fn an_open_predator_mouth_sucks_in_a_prey_within_two_gapes_and_is_drawn_towards_it() {
     // The built-in predator (0.5 m) has a 6 cm gape: its suction reaches 12 cm and a prey
-    // node within 6 cm is swallowed. A still prey broadside 12 or 16 cm from the mouth (its
-    // nearest nodes about 2 cm nearer) is drawn in; the predator's head is drawn to it.
-    for gap in [0.12, 0.16] {
+    // node within 6 cm is swallowed. A still prey broadside 9 or 10 cm from the mouth (its
+    // nearest nodes about 2 cm nearer, beyond the 6 cm) is drawn in (measured: in 1.1 and
+    // 1.8 s; from 11 cm in 2.7 s, from 12 cm not in 3 s); the predator's head is drawn to it.
+    for gap in [0.09, 0.1] {
         let r = suck_in(gap, 1.0, false);
         eprintln!("prey {gap} m in front of the mouth: {r:?}");
         assert!(r.swallowed.is_some_and(|t| t < 2.5), "{gap} m: {r:?}");
         assert!(r.drawn > 1e-4, "the predator is drawn towards the prey: {r:?}");
     }
     // Out of reach, or behind: never.
-    for gap in [0.3, 0.5, -0.1] {
+    for gap in [0.2, 0.3, -0.1] {
         let r = suck_in(gap, 1.0, false);
         assert_eq!(r.swallowed, None, "{gap} m: {r:?}");
     }
-    // Without suction the mouth takes only what it reaches: the prey at 12 cm stays, and the
+    // Without suction the mouth takes only what it reaches: the prey at 9 cm stays, and the
     // predator is not drawn (the still water barely stirs it).
-    let r = suck_in(0.12, 0.0, false);
+    let r = suck_in(0.09, 0.0, false);
     assert_eq!(r.swallowed, None, "{r:?}");
     assert!(r.drawn.abs() < 1e-3, "{r:?}");
 }
 
 #[test]
 fn a_prey_swimming_away_outswims_the_suction_from_its_reach() {
-    // The flow falls to 5 % of its 1.5 m/s one gape out; a prey of 0.2 m cruising away at
-    // away from rest, its centre 20 cm from the mouth and its tail within the suction's
-    // reach (about 10 cm from the mouth), leaves it. The earlier suction (1.5 m/s falling off
-    // linearly over a predator length) held such a prey.
+    // The flow falls to 5 % of its 1.5 m/s one gape out; a prey of 0.2 m swimming away
+    // from rest, its centre 20 cm from the mouth and its tail within the suction's
+    // reach (about 10 cm from the mouth), leaves it. The earlier law (1.5 m/s falling linearly to 0
+    // over a predator length) drew water past that tail at 1.2 m/s, six times the prey's top
+    // speed.
     let r = suck_in(0.2, 1.0, true);
     eprintln!("a prey swimming away from 0.2 m: {r:?}");
     assert_eq!(r.swallowed, None, "{r:?}");

@@ -485,9 +485,15 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
     let hunted = (hunting && kind == Kind::Predator).then(|| focus::without_prey(seen.senses, world));
     let seen = &Surroundings { senses: hunted.as_ref().unwrap_or(seen.senses), ..*seen };
     let avoid = focus::collision(me, &st.habits, seen, in_formation);
-    // ...and strikes at a prey nearer than the rock or wall it would turn from.
-    let striking =
-        |a: &Focus| hunting && kind == Kind::Predator && focus::strike(me, a, world, previous_target);
+    // ...and strikes at a prey nearer than the rock or wall it would turn from: the prey it
+    // hunted, or, while it turns from an obstacle, the prey it remembers hunting (so that a
+    // turn begun at one step's swing of the head is given up as the prey comes back ahead).
+    let prey = match (previous, st.memory) {
+        (Intention::Eat, _) => previous_target,
+        (_, Some(Memory { intention: Intention::Eat, target: t @ Target::Fish { .. } })) => Some(t),
+        _ => None,
+    };
+    let striking = |a: &Focus| hunting && kind == Kind::Predator && focus::strike(me, a, world, prey);
     let avoid = avoid.filter(|a| !striking(a));
     if let Some(avoid) = avoid {
         if matches!(previous, Intention::Eat | Intention::Mate) {
@@ -504,15 +510,12 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
         return;
     }
     if let Some((point, left)) = st.clearing.take() {
-        if left > dt && previous == Intention::Avoid {
+        let clear = Focus::Avoid { point, velocity: DVec3::ZERO, fish: false, constraints: Constraints::default() };
+        // A predator clearing a wall or rock strikes at its prey as soon as it may.
+        if left > dt && previous == Intention::Avoid && !striking(&clear) {
             st.clearing = Some((point, left - dt));
             st.intention = Intention::Avoid;
-            st.focus = Focus::Avoid {
-                point,
-                velocity: DVec3::ZERO,
-                fish: false,
-                constraints: Constraints::default(),
-            };
+            st.focus = clear;
             return;
         }
     }

@@ -40,10 +40,10 @@ pub fn suction_pulls(m: &WorldModel, s: &WorldState, index: &Index, out: &mut Ve
     let max_bl = m.max_body_length();
     for (i, f) in s.fish.iter().enumerate().filter(|(_, f)| f.alive && f.mouth_open) {
         let sp = &m.species[f.species];
-        let speed = sp.traits.suction_speed_bl * sp.traits.suction_scale * sp.body.length;
-        if sp.mind.kind != Kind::Predator || speed <= 0.0 {
+        if sp.mind.kind != Kind::Predator {
             continue;
         }
+        let speed = sp.traits.suction_speed_bl * sp.traits.suction_scale * sp.body.length;
         let body = &s.bodies[i];
         let bl = sp.body.length;
         let mouth = body.x[SNOUT];
@@ -51,7 +51,9 @@ pub fn suction_pulls(m: &WorldModel, s: &WorldState, index: &Index, out: &mut Ve
         let forward = BodyFrame::of(&sp.body, body).forward;
         let mut pull = Pull { predator: i as u32, prey: 0, mouth, forward, gape, speed, total: DVec3::ZERO };
         near.clear();
-        index.fish.query(mouth, pull.reach() + max_bl, &mut near);
+        // Every prey within reach of the flow or of the mouth (swallowing reads these too).
+        let reach = pull.reach().max(sp.traits.eat_radius_bl * bl);
+        index.fish.query(mouth, reach + max_bl, &mut near);
         near.sort_unstable();
         for &j in &near {
             let g = &s.fish[j as usize];
@@ -61,9 +63,7 @@ pub fn suction_pulls(m: &WorldModel, s: &WorldState, index: &Index, out: &mut Ve
             }
             pull.prey = j;
             pull.total = suction::total(&pull, &gs.body, &s.bodies[j as usize]);
-            if pull.total != DVec3::ZERO {
-                out.push(pull);
-            }
+            out.push(pull);
         }
     }
     out.sort_by_key(|p| (p.prey, p.predator));
