@@ -36,7 +36,8 @@ def test_scenarios_are_valid_repeatable_and_span_the_ranges(behavior):
 @pytest.mark.parametrize("behavior, at_least", [("hook", 5), ("predation", 4)])
 def test_unseen_scenarios_hold(behavior, at_least):
     # The behaviors that hold on the full study (docs/generalization.md: the hook 40 of 40,
-    # predation 36 of 40) hold on its first six scenarios: measured 6 and 5 of 6.
+    # predation 30 of 40 with the gape's suction) hold on its first six scenarios: measured
+    # 6 and 5 of 6.
     drawn = generate(behavior, 6)
     passed = [s.check(shoal.run(s.toml, duration=s.duration)) for s in drawn]
     assert sum(passed) >= at_least, f"{behavior}: {passed}"
