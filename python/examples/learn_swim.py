@@ -151,6 +151,7 @@ def learn(
 
 
 def main() -> int:
+    global F_MIN, F_MAX
     ap = argparse.ArgumentParser(description="Learn a periodic muscle gait with CMA-ES.")
     ap.add_argument("--generations", type=int, default=400)
     ap.add_argument("--popsize", type=int, default=16)
@@ -158,6 +159,8 @@ def main() -> int:
     ap.add_argument("--settle", type=float, default=5.0, help="seconds before measuring")
     ap.add_argument("--measure", type=float, default=15.0, help="seconds measured")
     ap.add_argument("--random", type=int, default=50, help="random gaits for the baseline")
+    ap.add_argument("--fmin", type=float, default=F_MIN, help="lowest gait frequency searched, Hz")
+    ap.add_argument("--fmax", type=float, default=F_MAX, help="highest gait frequency searched, Hz")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--budget", type=float, default=600.0, help="stop learning after this many wall seconds")
     ap.add_argument("--out", default="gait.json", help="where to save the best gait")
@@ -167,6 +170,9 @@ def main() -> int:
     ap.add_argument("--play", default=None, help="play a saved gait instead of learning")
     ap.add_argument("--duration", type=float, default=20.0, help="seconds played or recorded")
     a = ap.parse_args()
+    if not 0 < a.fmin < a.fmax:
+        ap.error(f"--fmin and --fmax must satisfy 0 < fmin < fmax (got {a.fmin}, {a.fmax})")
+    F_MIN, F_MAX = a.fmin, a.fmax
 
     if a.play:
         gait = json.loads(Path(a.play).read_text())
