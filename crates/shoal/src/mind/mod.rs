@@ -510,7 +510,8 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
         return;
     }
     if let Some((point, left)) = st.clearing.take() {
-        let clear = Focus::Avoid { point, velocity: DVec3::ZERO, fish: false, constraints: Constraints::default() };
+        let clear =
+            Focus::Avoid { point, velocity: DVec3::ZERO, fish: false, constraints: Constraints::default() };
         // A predator clearing a wall or rock strikes at its prey as soon as it may.
         if left > dt && previous == Intention::Avoid && !striking(&clear) {
             st.clearing = Some((point, left - dt));
