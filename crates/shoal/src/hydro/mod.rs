@@ -284,10 +284,16 @@ pub fn add_tie_force(model: &BodyModel, st: &BodyState, tie: &Tie, out: &mut Ext
     let d = tie.pos - st.x[SNOUT];
     let dv = tie.vel - st.v[SNOUT];
     let pull = (d * tie.stiffness + dv * tie.damping) * m;
+    add_to_head(model, pull, &mut out.force);
+}
+
+/// Adds the force `f` to the head's nodes (the snout and ring R1), shared in proportion to
+/// their masses: where the hook's tie and a suction's reaction act on a fish.
+pub(crate) fn add_to_head(model: &BodyModel, f: DVec3, nodes: &mut [DVec3; NODES]) {
     let head = SNOUT..crate::body::topology::ring(1);
     let head_mass: f64 = head.clone().map(|n| model.mass[n]).sum();
     for n in head {
-        out.force[n] += pull * (model.mass[n] / head_mass);
+        nodes[n] += f * (model.mass[n] / head_mass);
     }
 }
 

@@ -37,7 +37,7 @@
 use glam::DVec3;
 
 use crate::body::integrate::External;
-use crate::body::topology::{ring, NODES, SNOUT};
+use crate::body::topology::NODES;
 use crate::body::{BodyModel, BodyState};
 
 /// Seconds in which the suction's flow drags a prey node up to the flow's speed (a choice: the
@@ -123,11 +123,7 @@ pub fn apply(pull: &Pull, model: &BodyModel, st: &BodyState, out: &mut External)
 /// Adds the reaction of `pull` to the predator's active forces: the opposite of its whole pull
 /// on the prey ([`Pull::total`]), shared by the head (the snout and ring R1) by mass.
 pub fn apply_reaction(pull: &Pull, model: &BodyModel, out: &mut External) {
-    let head = SNOUT..ring(1);
-    let head_mass: f64 = head.clone().map(|n| model.mass[n]).sum();
-    for n in head {
-        out.fins[n] -= pull.total * (model.mass[n] / head_mass);
-    }
+    super::add_to_head(model, -pull.total, &mut out.fins);
 }
 
 /// Whether the prey `st` is at an open mouth: one of its nodes within `eat_radius` metres.
