@@ -14,7 +14,7 @@ VIEWER_SRC := $(shell find viewer/src viewer/index.html viewer/vite.config.ts vi
 PYTHON ?= python3
 VENV ?= .venv
 
-.PHONY: run test build page lint doc unit python viewer-test e2e film-test test-blender no-blender films stills system-deps soak fuzz bench bench-python bench-peers bench-scale calibrate clean
+.PHONY: run test build page lint doc unit python viewer-test e2e film-test test-blender no-blender films stills system-deps soak fuzz bench bench-python bench-peers bench-scale bench-viewer calibrate clean
 
 ## Build the page and the binary, then serve the built-in scene to a browser (the URL is
 ## printed; PORT=0 picks a free port).
@@ -156,6 +156,20 @@ bench-python: $(VENV)/bin/python build
 bench-peers: $(VENV)/bin/python build
 	$(VENV)/bin/pip install --quiet -r benches/peers/requirements.txt
 	$(VENV)/bin/python benches/peers/run.py --shoal target/release/shoal
+
+## The viewer with crowds (docs/viewer.md, benches/results/viewer-crowd.md): 1,000 and 10,000
+## fishes recorded, the page's JS cost per frame outside the browser (bundled as the page is),
+## then the streams and the page in headless Chromium. About 5 minutes here.
+CROWD_DIR ?= target/bench-viewer
+bench-viewer: page build
+	@[ -x $(CHROMIUM) ] || $(MAKE) system-deps
+	mkdir -p $(CROWD_DIR)
+	./target/release/shoal run viewer/e2e/thousand.toml --steps 400 --record-every 2 --threads 2 --quiet --out $(CROWD_DIR)/thousand.shoal
+	./target/release/shoal run viewer/e2e/ten-thousand.toml --steps 400 --record-every 2 --threads 2 --quiet --out $(CROWD_DIR)/ten-thousand.shoal
+	viewer/node_modules/.bin/esbuild viewer/bench/crowd.ts --bundle --platform=node --format=esm --log-level=warning --outfile=$(CROWD_DIR)/crowd.mjs
+	node $(CROWD_DIR)/crowd.mjs $(CROWD_DIR)/thousand.shoal 60
+	node $(CROWD_DIR)/crowd.mjs $(CROWD_DIR)/ten-thousand.shoal 60
+	CHROMIUM=$(CHROMIUM) node viewer/bench/crowd-page.mjs --live viewer/e2e/ten-thousand.toml $(CROWD_DIR)/thousand.shoal $(CROWD_DIR)/ten-thousand.shoal
 
 ## The scale curve: the reef from 1,000 to 100,000 fishes (see benches/results/).
 bench-scale: build

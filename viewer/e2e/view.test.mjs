@@ -423,6 +423,9 @@ test("1,000 fishes: bytes per second streamed at 30 frames a second, and the pag
   const page = await openPage(replay.url);
   await page.waitForFunction(() => window.shoal && window.shoal.renderedFrames > 5, null, { timeout: SLOW });
   const ms = await frameTime(page, 10);
+  // Seen whole from in front of the tank, each fish is a few pixels long: drawn far, from its
+  // nodes (farfish.ts), at most 300 with the full skin.
+  const drawn = await page.evaluate(() => window.shoal.drawnFishes);
   await page.screenshot({ path: join(ARTIFACTS, "thousand.png") });
   await page.close();
   console.log("1,000 fishes: page measured; counting the replay's stream");
@@ -445,7 +448,9 @@ test("1,000 fishes: bytes per second streamed at 30 frames a second, and the pag
       `${(l.bytesPerFrame / 1e3).toFixed(1)} kB a frame; the server at ${l.status?.steps_per_s?.toFixed(1)} steps/s ` +
       `sending ${l.status?.frames_per_s?.toFixed(1)} frames/s)`,
   );
-  console.log(`FIGURE page JS time per frame, 1,000 fishes: ${describe(ms)}`);
+  console.log(`FIGURE page JS time per frame, 1,000 fishes: ${describe(ms)}; ${drawn.near} of ${drawn.fishes} drawn near`);
+  assert.equal(drawn.fishes, 1000, JSON.stringify(drawn));
+  assert.ok(drawn.near <= 300, JSON.stringify(drawn));
   writeFileSync(join(ARTIFACTS, "figures-1000.json"), JSON.stringify({ replay: r, live: l, page: ms }, null, 2));
   for (const m of [r, l]) {
     // Never more than the cap: 30 a second, give or take the few that a delayed delivery

@@ -1,6 +1,9 @@
-// All fishes of a frame in one dynamic mesh (one draw call): each fish a block of
-// VERTS_PER_FISH vertices rewritten every frame from its nodes (fishmesh.ts), plus the
-// spring wireframe of Fig. 2 (muscles in another color) in one line-segment mesh.
+// All fishes of a frame in two dynamic meshes (a draw call each), by level of detail: the
+// nearest fishes (those at least NEAR_PIXELS long on screen, at most MAX_NEAR of them) each
+// a block of VERTS_PER_FISH vertices rewritten every frame from its nodes (fishmesh.ts), and
+// every other fish its 23 nodes joined into a low tube (farfish.ts), so that a crowd of
+// 10,000 costs a few hundred full skins and a copy of the rest. Plus the spring wireframe of
+// Fig. 2 (muscles in another color) in one line-segment mesh.
 
 import {
   BufferAttribute,
@@ -17,6 +20,7 @@ import {
   Vector3,
 } from "three";
 import { toThreeArray } from "./coords";
+import { FAR_TRIS, FAR_VERTS, farIndices, hideFarFish, writeFarColors, writeFarFish } from "./farfish";
 import { fishIndices, TRIS_PER_FISH, VERTS_PER_FISH, writeFish, writeFishColors } from "./fishmesh";
 import { FISH_NODES, type Frame, type Header } from "./protocol";
 import { SPRINGS } from "./topology";
@@ -24,6 +28,19 @@ import { SPRINGS } from "./topology";
 // Linear RGB, drawn without tone mapping: bright green muscles, pale blue other springs.
 const MUSCLE_COLOR = [0.08, 1.0, 0.04];
 const SPRING_COLOR = [0.6, 0.8, 1.0];
+
+/** A fish is drawn with its whole skin when it is at least this many pixels long on screen… */
+export const NEAR_PIXELS = 12;
+/** …and among the MAX_NEAR longest on screen; the others are drawn far (farfish.ts). */
+export const MAX_NEAR = 300;
+
+/** Where the view is from, for each fish's size on screen. */
+export interface View {
+  /** The eye, three.js coordinates. */
+  eye: Vector3;
+  /** Pixels of the image per radian at its centre: half its height over tan(fov / 2). */
+  pixelsPerRadian: number;
+}
 
 /** Where one fish is, in three.js coordinates, for cameras, picking and the inspector. */
 export interface FishPose {
@@ -37,19 +54,42 @@ export interface FishPose {
 }
 
 export class FishSchool {
+  /** The near fishes' full skins. */
   readonly mesh: Mesh;
+  /** Every other fish, drawn far. */
+  readonly far: Mesh;
   readonly wire: LineSegments;
   /** The 23 point masses of each body, drawn with the springs (Fig. 2). */
   readonly nodes: Points;
   private readonly geometry = new BufferGeometry();
+  private readonly farGeometry = new BufferGeometry();
   private readonly wireGeometry = new BufferGeometry();
   private readonly nodeGeometry = new BufferGeometry();
   private capacity = 0;
+  private farCapacity = 0;
+  /** Fishes drawn (in frame order, the non-finite left out), and of them the near ones. */
   private count = 0;
-  private keys: string[] = [];
-  private poses: FishPose[] = [];
+  private nearCount = 0;
+  /** The fish (index into the poses) each near slot shows. */
+  private nearFish = new Int32Array(0);
+  /** Who each near slot and each far slot was colored for: id, generation, species. */
+  private keys = new Float64Array(0);
+  private farKeys = new Float64Array(0);
+  /** Each drawn fish's id and species, and its index in the frame. */
+  private ids = new Uint32Array(0);
+  private species = new Uint32Array(0);
+  private order = new Uint32Array(0);
+  /** Poses, made when asked for (poseOf) from the nodes of the last update. */
+  private poses: (FishPose | undefined)[] = [];
+  private posed = new Uint32Array(0);
+  private updates = 1;
+  /** Drawn fish index by id, made when first asked for after an update. */
   private slotById = new Map<number, number>();
-  private readonly p = new Float32Array(3 * FISH_NODES);
+  private slotsMade = false;
+  /** Every drawn fish's nodes in three.js coordinates, and its length on screen. */
+  private all = new Float32Array(0);
+  private size = new Float32Array(0);
+  private sorted = new Float32Array(0);
 
   constructor() {
     const material = new MeshStandardMaterial({ vertexColors: true, roughness: 0.45, metalness: 0.1, side: DoubleSide });
@@ -57,6 +97,11 @@ export class FishSchool {
     this.mesh.frustumCulled = false;
     this.mesh.castShadow = true;
     this.mesh.name = "fishes";
+    const farMaterial = new MeshStandardMaterial({ vertexColors: true, roughness: 0.5, metalness: 0.1, side: DoubleSide, flatShading: true });
+    this.far = new Mesh(this.farGeometry, farMaterial);
+    this.far.frustumCulled = false;
+    this.far.name = "far fishes";
+    this.mesh.add(this.far);
     this.wire = new LineSegments(this.wireGeometry, new LineBasicMaterial({ vertexColors: true, depthTest: false, transparent: true, toneMapped: false }));
     this.wire.frustumCulled = false;
     this.wire.renderOrder = 10;
@@ -66,8 +111,10 @@ export class FishSchool {
     this.nodes.renderOrder = 11;
     this.wire.add(this.nodes);
     this.grow(16);
+    this.growFar(16);
   }
 
+  /** Room for `n` near fishes. */
   private grow(n: number): void {
     const cap = Math.max(n, this.capacity * 2);
     const pos = new Float32Array(3 * VERTS_PER_FISH * cap);
@@ -81,12 +128,34 @@ export class FishSchool {
     }
     const idx = new Uint32Array(3 * TRIS_PER_FISH * cap);
     for (let i = 0; i < cap; i++) fishIndices(idx, 3 * TRIS_PER_FISH * i, VERTS_PER_FISH * i);
-    const attr = (a: Float32Array) => new BufferAttribute(a, 3).setUsage(DynamicDrawUsage);
     this.geometry.dispose();
-    this.geometry.setAttribute("position", attr(pos));
-    this.geometry.setAttribute("normal", attr(nrm));
-    this.geometry.setAttribute("color", attr(col));
+    this.geometry.setAttribute("position", dynamic(pos));
+    this.geometry.setAttribute("normal", dynamic(nrm));
+    this.geometry.setAttribute("color", dynamic(col));
     this.geometry.setIndex(new BufferAttribute(idx, 1));
+    const nearFish = new Int32Array(cap);
+    nearFish.set(this.nearFish);
+    this.nearFish = nearFish;
+    this.keys = grown(this.keys, 3 * cap, NaN);
+    this.capacity = cap;
+  }
+
+  /** Room for `n` fishes in all: the far mesh, the springs and the per-fish scratch. */
+  private growFar(n: number): void {
+    const cap = Math.max(n, this.farCapacity * 2);
+    const pos = new Float32Array(3 * FAR_VERTS * cap);
+    const col = new Float32Array(3 * FAR_VERTS * cap);
+    const old = this.farGeometry.getAttribute("position") as BufferAttribute | undefined;
+    if (old) {
+      pos.set(old.array as Float32Array);
+      col.set(this.farGeometry.getAttribute("color").array as Float32Array);
+    }
+    const idx = new Uint32Array(3 * FAR_TRIS * cap);
+    for (let i = 0; i < cap; i++) farIndices(idx, 3 * FAR_TRIS * i, FAR_VERTS * i);
+    this.farGeometry.dispose();
+    this.farGeometry.setAttribute("position", dynamic(pos));
+    this.farGeometry.setAttribute("color", dynamic(col));
+    this.farGeometry.setIndex(new BufferAttribute(idx, 1));
 
     const wpos = new Float32Array(3 * 2 * SPRINGS.length * cap);
     const wcol = new Float32Array(3 * 2 * SPRINGS.length * cap);
@@ -99,47 +168,99 @@ export class FishSchool {
       });
     }
     this.wireGeometry.dispose();
-    this.wireGeometry.setAttribute("position", attr(wpos));
+    this.wireGeometry.setAttribute("position", dynamic(wpos));
     this.wireGeometry.setAttribute("color", new BufferAttribute(wcol, 3));
     this.nodeGeometry.dispose();
-    this.nodeGeometry.setAttribute("position", attr(new Float32Array(3 * FISH_NODES * cap)));
-    this.capacity = cap;
+    this.nodeGeometry.setAttribute("position", dynamic(new Float32Array(3 * FISH_NODES * cap)));
+    this.all = new Float32Array(3 * FISH_NODES * cap);
+    this.size = new Float32Array(cap);
+    this.sorted = new Float32Array(cap);
+    this.farKeys = grown(this.farKeys, 3 * cap, NaN);
+    this.ids = new Uint32Array(cap);
+    this.species = new Uint32Array(cap);
+    this.order = new Uint32Array(cap);
+    this.posed = new Uint32Array(cap);
+    this.farCapacity = cap;
   }
 
-  /** Rebuilds every fish's skin (and springs, if shown) from `frame`. */
-  update(frame: Frame, header: Header | null): void {
+  /**
+   * Rebuilds every fish's skin (and springs, if shown) from `frame`, each at the level of
+   * detail its size on screen seen from `view` asks; without a view, every fish is near.
+   */
+  update(frame: Frame, header: Header | null, view?: View): void {
     const n = frame.fishes.length;
-    if (n > this.capacity) this.grow(n);
+    if (n > this.farCapacity) this.growFar(n);
+    const all = this.all;
+    const size = this.size;
+    this.slotById.clear();
+    this.slotsMade = false;
+    // Slots are filled in frame order; a fish with a non-finite node (the world resets such a
+    // body) is left out, so that it cannot poison the bounds that picking relies on.
+    let drawn = 0;
+    const fishes = frame.fishes;
+    for (let fi = 0; fi < fishes.length; fi++) {
+      const nd = fishes[fi].nodes;
+      // A sum of finite f32s is finite in f64; a NaN or an infinity makes it not.
+      let sum = 0;
+      for (let k = 0; k < 3 * FISH_NODES; k++) sum += nd[k];
+      if (!Number.isFinite(sum)) continue;
+      const o = 3 * FISH_NODES * drawn;
+      for (let k = 0; k < FISH_NODES; k++) toThreeArray(all, o + 3 * k, nd[3 * k], nd[3 * k + 1], nd[3 * k + 2]);
+      size[drawn] = view ? screenLength(all, o, view) : Infinity;
+      this.order[drawn] = fi;
+      drawn++;
+    }
+    const cut = this.nearCut(drawn);
+    let near = 0;
+    for (let i = 0; i < drawn; i++) if (size[i] >= cut) near++;
+    if (near > this.capacity) this.grow(near);
+
     const pos = this.geometry.getAttribute("position") as BufferAttribute;
     const nrm = this.geometry.getAttribute("normal") as BufferAttribute;
     const col = this.geometry.getAttribute("color") as BufferAttribute;
+    const fpos = this.farGeometry.getAttribute("position") as BufferAttribute;
+    const fcol = this.farGeometry.getAttribute("color") as BufferAttribute;
     const wpos = this.wireGeometry.getAttribute("position") as BufferAttribute;
     const posA = pos.array as Float32Array;
     const nrmA = nrm.array as Float32Array;
     const colA = col.array as Float32Array;
+    const fposA = fpos.array as Float32Array;
+    const fcolA = fcol.array as Float32Array;
     const wA = wpos.array as Float32Array;
     const npos = this.nodeGeometry.getAttribute("position") as BufferAttribute;
     const nA = npos.array as Float32Array;
     const showWire = this.wire.visible;
     let colorsChanged = false;
-    this.slotById.clear();
-    const p = this.p;
-    // Slots are filled in frame order; a fish with a non-finite node (the world resets such a
-    // body) is left out, so that it cannot poison the bounds that picking relies on.
-    let i = 0;
-    for (const f of frame.fishes) {
-      const nd = f.nodes;
-      let finite = true;
-      for (let k = 0; k < 3 * FISH_NODES; k++) finite &&= Number.isFinite(nd[k]);
-      if (!finite) continue;
-      for (let k = 0; k < FISH_NODES; k++) toThreeArray(p, 3 * k, nd[3 * k], nd[3 * k + 1], nd[3 * k + 2]);
-      writeFish(p, posA, nrmA, i * VERTS_PER_FISH);
-      const key = `${f.id}/${f.generation}/${f.species}`;
-      if (this.keys[i] !== key) {
-        const sp = header?.species[f.species];
-        writeFishColors(colA, i * VERTS_PER_FISH, sp?.colors ?? [], sp?.pattern ?? "plain", f.id);
-        this.keys[i] = key;
-        colorsChanged = true;
+    let farColorsChanged = false;
+    let j = 0;
+    for (let i = 0; i < drawn; i++) {
+      const f = fishes[this.order[i]];
+      this.ids[i] = f.id;
+      this.species[i] = f.species;
+      const sp = header?.species[f.species];
+      if (size[i] < cut && !showWire) {
+        writeFarFish(all, 3 * FISH_NODES * i, fposA, i * FAR_VERTS);
+        if (changeKey(this.farKeys, i, f)) {
+          writeFarColors(fcolA, i * FAR_VERTS, sp?.colors ?? []);
+          farColorsChanged = true;
+        }
+        continue;
+      }
+      const p = all.subarray(3 * FISH_NODES * i, 3 * FISH_NODES * (i + 1));
+      if (size[i] >= cut) {
+        writeFish(p, posA, nrmA, j * VERTS_PER_FISH);
+        if (changeKey(this.keys, j, f)) {
+          writeFishColors(colA, j * VERTS_PER_FISH, sp?.colors ?? [], sp?.pattern ?? "plain", f.id);
+          colorsChanged = true;
+        }
+        hideFarFish(p, fposA, i * FAR_VERTS);
+        this.nearFish[j++] = i;
+      } else {
+        writeFarFish(all, 3 * FISH_NODES * i, fposA, i * FAR_VERTS);
+      }
+      if (changeKey(this.farKeys, i, f)) {
+        writeFarColors(fcolA, i * FAR_VERTS, sp?.colors ?? []);
+        farColorsChanged = true;
       }
       if (showWire) {
         nA.set(p, 3 * FISH_NODES * i);
@@ -153,20 +274,20 @@ export class FishSchool {
           wA[o++] = p[3 * s.b + 2];
         }
       }
-      this.pose(i, f.id, f.species, p);
-      this.slotById.set(f.id, i);
-      i++;
     }
-    const drawn = i;
+    this.updates++;
     this.count = drawn;
+    this.nearCount = near;
     // Shadows of a crowd cost a second pass over every vertex for little to see.
     this.mesh.castShadow = drawn <= 300;
-    this.poses.length = drawn;
-    this.keys.length = Math.max(this.keys.length, drawn);
-    this.geometry.setDrawRange(0, 3 * TRIS_PER_FISH * drawn);
+    this.geometry.setDrawRange(0, 3 * TRIS_PER_FISH * near);
+    this.farGeometry.setDrawRange(0, near === drawn ? 0 : 3 * FAR_TRIS * drawn);
+    this.far.visible = near < drawn;
     pos.needsUpdate = true;
     nrm.needsUpdate = true;
     if (colorsChanged) col.needsUpdate = true;
+    if (near < drawn) fpos.needsUpdate = true;
+    if (farColorsChanged) fcol.needsUpdate = true;
     this.wireGeometry.setDrawRange(0, 2 * SPRINGS.length * drawn);
     this.nodeGeometry.setDrawRange(0, FISH_NODES * drawn);
     if (showWire) {
@@ -175,14 +296,35 @@ export class FishSchool {
     }
   }
 
-  private pose(i: number, id: number, species: number, p: Float32Array): void {
+  /** The least screen length drawn near: NEAR_PIXELS, or higher where more than MAX_NEAR
+   * fishes reach it (the MAX_NEAR-th longest; ties may add a few). */
+  private nearCut(drawn: number): number {
+    let over = 0;
+    for (let i = 0; i < drawn; i++) if (this.size[i] >= NEAR_PIXELS) over++;
+    if (over <= MAX_NEAR) return NEAR_PIXELS;
+    const s = this.sorted.subarray(0, drawn);
+    s.set(this.size.subarray(0, drawn));
+    s.sort();
+    return s[drawn - MAX_NEAR];
+  }
+
+  /** Fishes drawn in the last update, and how many of them near. */
+  drawnCounts(): { fishes: number; near: number } {
+    return { fishes: this.count, near: this.nearCount };
+  }
+
+  /** The pose of drawn fish `i`, made from its nodes in the last update. */
+  private pose(i: number): FishPose {
     let pose = this.poses[i];
+    if (pose && this.posed[i] === this.updates) return pose;
     if (!pose) {
-      pose = { id, species, centre: new Vector3(), snout: new Vector3(), forward: new Vector3(), up: new Vector3() };
+      pose = { id: 0, species: 0, centre: new Vector3(), snout: new Vector3(), forward: new Vector3(), up: new Vector3() };
       this.poses[i] = pose;
     }
-    pose.id = id;
-    pose.species = species;
+    this.posed[i] = this.updates;
+    const p = this.all.subarray(3 * FISH_NODES * i, 3 * FISH_NODES * (i + 1));
+    pose.id = this.ids[i];
+    pose.species = this.species[i];
     // The centre as docs/recording.md defines it: the mean of the 23 nodes.
     pose.centre.set(0, 0, 0);
     for (let k = 0; k < FISH_NODES; k++) pose.centre.x += p[3 * k];
@@ -200,11 +342,13 @@ export class FishSchool {
     // Up: R2's top nodes (5, 6) minus its bottom ones (7, 8).
     pose.up.set(p[15] + p[18] - p[21] - p[24], p[16] + p[19] - p[22] - p[25], p[17] + p[20] - p[23] - p[26]);
     pose.up.addScaledVector(pose.forward, -pose.up.dot(pose.forward)).normalize();
+    return pose;
   }
 
   /** Recolors every fish at the next update (a new header may name other species). */
   resetColors(): void {
-    this.keys = [];
+    this.keys.fill(NaN);
+    this.farKeys.fill(NaN);
   }
 
   /** Shows the springs; the skin turns translucent so they read as in Fig. 2. */
@@ -219,24 +363,79 @@ export class FishSchool {
 
   /** The pose of fish `id` in the last frame, if it was there. */
   poseOf(id: number): FishPose | null {
+    if (!this.slotsMade) {
+      for (let i = 0; i < this.count; i++) this.slotById.set(this.ids[i], i);
+      this.slotsMade = true;
+    }
     const s = this.slotById.get(id);
-    return s === undefined ? null : this.poses[s];
+    return s === undefined ? null : this.pose(s);
   }
 
-  allPoses(): readonly FishPose[] {
-    return this.poses;
+  /** Every drawn fish's pose, in frame order. */
+  allPoses(): FishPose[] {
+    const out: FishPose[] = [];
+    for (let i = 0; i < this.count; i++) out.push(this.pose(i));
+    return out;
   }
 
-  /** The fish under the ray, by id. */
+  /** The fish under the ray, by id: the nearest hit of either level of detail. */
   pick(raycaster: Raycaster): number | null {
     if (this.count === 0) return null;
-    this.geometry.computeBoundingSphere();
-    const hits = raycaster.intersectObject(this.mesh, false);
-    for (const h of hits) {
-      if (h.faceIndex === undefined || h.faceIndex === null) continue;
-      const slot = Math.floor(h.faceIndex / TRIS_PER_FISH);
-      if (slot < this.count) return this.poses[slot].id;
+    let best: number | null = null;
+    let bestDistance = Infinity;
+    if (this.nearCount > 0) {
+      this.geometry.computeBoundingSphere();
+      for (const h of raycaster.intersectObject(this.mesh, false)) {
+        if (h.faceIndex === undefined || h.faceIndex === null) continue;
+        const slot = Math.floor(h.faceIndex / TRIS_PER_FISH);
+        if (slot < this.nearCount) {
+          best = this.ids[this.nearFish[slot]];
+          bestDistance = h.distance;
+          break;
+        }
+      }
     }
-    return null;
+    if (this.far.visible) {
+      this.farGeometry.computeBoundingSphere();
+      for (const h of raycaster.intersectObject(this.far, false)) {
+        if (h.faceIndex === undefined || h.faceIndex === null) continue;
+        const i = Math.floor(h.faceIndex / FAR_TRIS);
+        if (i < this.count && h.distance < bestDistance) best = this.ids[i];
+        break;
+      }
+    }
+    return best;
   }
 }
+
+/** A fish's length on screen, pixels: snout to the upper tail tip over the distance from the
+ * eye to its middle (ring R3), nodes `p[o…]` in three.js coordinates. */
+function screenLength(p: Float32Array, o: number, view: View): number {
+  const lx = p[o] - p[o + 63];
+  const ly = p[o + 1] - p[o + 64];
+  const lz = p[o + 2] - p[o + 65];
+  const mx = p[o + 27] - view.eye.x;
+  const my = p[o + 28] - view.eye.y;
+  const mz = p[o + 29] - view.eye.z;
+  const d = Math.sqrt(mx * mx + my * my + mz * mz);
+  return (Math.sqrt(lx * lx + ly * ly + lz * lz) / Math.max(d, 1e-6)) * view.pixelsPerRadian;
+}
+
+/** Whether slot `i` of `keys` was colored for another fish than `f`; if so it is now `f`'s. */
+function changeKey(keys: Float64Array, i: number, f: { id: number; generation: number; species: number }): boolean {
+  const o = 3 * i;
+  if (keys[o] === f.id && keys[o + 1] === f.generation && keys[o + 2] === f.species) return false;
+  keys[o] = f.id;
+  keys[o + 1] = f.generation;
+  keys[o + 2] = f.species;
+  return true;
+}
+
+/** `a` lengthened to `n`, the new room filled with `fill`. */
+function grown(a: Float64Array, n: number, fill: number): Float64Array<ArrayBuffer> {
+  const b = new Float64Array(n).fill(fill);
+  b.set(a.subarray(0, Math.min(a.length, n)));
+  return b;
+}
+
+const dynamic = (a: Float32Array) => new BufferAttribute(a, 3).setUsage(DynamicDrawUsage);

@@ -248,49 +248,59 @@ class Cursor {
     return n;
   }
 
-  /** A node block of `n` nodes into `out` (3n floats). */
-  nodes(out: Float32Array, n: number, what: string): void {
+  /** A node block of `n` nodes of `kind` number `index` ("fish 3 nodes") into `out` (3n
+   * floats). The label is only made for an error: making it for every fish of a crowd cost
+   * more than decoding its nodes. */
+  nodes(out: Float32Array, n: number, kind: string, index: number): void {
     if (n === 0) return;
-    out[0] = this.f32(what);
-    out[1] = this.f32(what);
-    out[2] = this.f32(what);
-    const base0 = out[0];
-    const base1 = out[1];
-    const base2 = out[2];
+    const what = (): string => `${kind} ${index} nodes`;
     const at = this.pos;
-    const kb = this.u8(what);
+    if (this.remaining() < 13) this.need(13, what());
+    const dv = this.dv;
+    const base0 = (out[0] = dv.getFloat32(at, true));
+    const base1 = (out[1] = dv.getFloat32(at + 4, true));
+    const base2 = (out[2] = dv.getFloat32(at + 8, true));
+    const kb = this.buf[at + 12];
+    this.pos = at + 13;
     if (kb === ESCAPE) {
-      this.need((n - 1) * 12, what);
-      for (let i = 3; i < 3 * n; i++) out[i] = this.f32(what);
+      if (this.remaining() < (n - 1) * 12) this.need((n - 1) * 12, what());
+      for (let i = 3; i < 3 * n; i++) {
+        out[i] = dv.getFloat32(this.pos, true);
+        this.pos += 4;
+      }
       return;
     }
     const k = kb > 127 ? kb - 256 : kb;
     if (k < STEP_EXPONENT_MIN || k > STEP_EXPONENT_MAX) {
-      this.fail(at, `${what}: step exponent ${k} outside [${STEP_EXPONENT_MIN}, ${STEP_EXPONENT_MAX}]`);
+      this.fail(at + 12, `${what()}: step exponent ${k} outside [${STEP_EXPONENT_MIN}, ${STEP_EXPONENT_MAX}]`);
     }
     const s = 2 ** k; // exact
     const len = Math.ceil(((n - 1) * 3 * POSITION_BITS) / 8);
-    this.need(len, what);
+    if (this.remaining() < len) this.need(len, what());
     const buf = this.buf;
     let p = this.pos;
     let acc = 0;
     let bits = 0;
+    // Offsets of 15 bits, packed low bits first (acc never holds more than 22 bits).
     for (let i = 3; i < 3 * n; i++) {
-      while (bits < POSITION_BITS) {
-        acc |= buf[p++] << bits; // bits < 15: at most 23 bits, within an int32
+      if (bits < POSITION_BITS) {
+        acc |= buf[p++] << bits;
         bits += 8;
+        if (bits < POSITION_BITS) {
+          acc |= buf[p++] << bits;
+          bits += 8;
+        }
       }
       const raw = acc & Q_MASK;
-      acc >>>= POSITION_BITS;
+      acc >>= POSITION_BITS;
       bits -= POSITION_BITS;
       const q = raw > Q_MAX ? raw - (1 << POSITION_BITS) : raw;
       const c = i % 3;
-      const base = c === 0 ? base0 : c === 1 ? base1 : base2;
       // In f64, then rounded to f32 by the store: as the Rust codec computes it.
-      out[i] = base + q * s;
+      out[i] = (c === 0 ? base0 : c === 1 ? base1 : base2) + q * s;
     }
     this.pos = p;
-    if (acc !== 0) this.fail(p - 1, `${what}: padding bits of the packed offsets are not zero`);
+    if (acc !== 0) this.fail(p - 1, `${what()}: padding bits of the packed offsets are not zero`);
   }
 }
 
@@ -302,6 +312,9 @@ export function decodeFrame(payload: Uint8Array): Frame {
 
   const nFish = cur.count("fish count", FISH_MIN_LEN);
   const fishes: FishFrame[] = new Array(nFish);
+  // One buffer for every fish's nodes, each fish a view of it: a buffer each cost more than
+  // the rest of the decoding.
+  const block = new Float32Array(3 * FISH_NODES * nFish);
   let nextId = 0;
   let species = 0;
   for (let i = 0; i < nFish; i++) {
@@ -331,8 +344,8 @@ export function decodeFrame(payload: Uint8Array): Frame {
     const hunger = cur.u8("fish codes") / 255;
     const libido = cur.u8("fish codes") / 255;
     const fear = cur.u8("fish codes") / 255;
-    const nodes = new Float32Array(3 * FISH_NODES);
-    cur.nodes(nodes, FISH_NODES, `fish ${i} nodes`);
+    const nodes = block.subarray(3 * FISH_NODES * i, 3 * FISH_NODES * (i + 1));
+    cur.nodes(nodes, FISH_NODES, "fish", i);
     fishes[i] = { id, generation, species, intention, behavior, motor, hunger, libido, fear, nodes };
     nextId = id + 1;
   }
@@ -347,7 +360,7 @@ export function decodeFrame(payload: Uint8Array): Frame {
       cur.fail(at, `plant node count ${n} cannot fit in the ${cur.remaining()} bytes left`);
     }
     const nodes = new Float32Array(3 * n);
-    cur.nodes(nodes, n, `plant ${i} nodes`);
+    cur.nodes(nodes, n, "plant", i);
     plants[i] = { id, nodes };
   }
 

@@ -136,6 +136,10 @@ const api = {
   get meanFrameMs() {
     return meanFrameMs(stats);
   },
+  /** Fishes in the frame on screen, and how many of them are drawn near (full skin). */
+  get drawnFishes() {
+    return world.fishes.drawnCounts();
+  },
   get selected() {
     return state.pick.selected;
   },

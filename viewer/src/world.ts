@@ -7,14 +7,16 @@ import {
   Color,
   Group,
   LineSegments,
+  MathUtils,
   Mesh,
   PCFShadowMap,
   PerspectiveCamera,
   Scene,
+  Vector3,
   WebGLRenderer,
 } from "three";
 import { buildStatic, caustics, FoodParticles, Hook, Plants, setupWater, updateFog } from "./environment";
-import { FishSchool } from "./fishes";
+import { FishSchool, type View } from "./fishes";
 import type { Ui } from "./dom";
 import type { Frame } from "./protocol";
 import { seabedHeight, type SceneInfo } from "./scene";
@@ -92,7 +94,7 @@ export function createWorld(state: PageState, ui: Ui, showBanner: (text: string,
   /** Moves the fishes, plants, food and hook to a frame's, which becomes the frame on screen. */
   function applyFrame(f: Frame): void {
     state.frame = f;
-    fishes.update(f, state.header);
+    fishes.update(f, state.header, view());
     plants.update(f);
     food.update(f);
     hook.update(f);
@@ -102,7 +104,22 @@ export function createWorld(state: PageState, ui: Ui, showBanner: (text: string,
     state.wireframe = !state.wireframe;
     fishes.setWireframe(state.wireframe);
     ui.wireframe.setAttribute("aria-pressed", String(state.wireframe));
-    if (state.frame) fishes.update(state.frame, state.header);
+    if (state.frame) fishes.update(state.frame, state.header, view());
+  }
+
+  // Which fishes are near is chosen from where the eye is at each frame; when frames stop
+  // (paused, a replay's end) and the eye moves, the choice is made again, at most 4 a second.
+  const lodEye = new Vector3(Infinity, 0, 0);
+  let lodAt = 0;
+
+  /** The eye and the image's scale, for each fish's size on screen. */
+  function view(): View {
+    camera.updateMatrixWorld();
+    const eye = camera.getWorldPosition(new Vector3());
+    lodEye.copy(eye);
+    lodAt = performance.now();
+    const h = canvas.clientHeight || window.innerHeight;
+    return { eye, pixelsPerRadian: h / 2 / Math.tan(MathUtils.degToRad(camera.fov) / 2) };
   }
 
   /**
@@ -112,6 +129,13 @@ export function createWorld(state: PageState, ui: Ui, showBanner: (text: string,
   function render(cameraToTarget: number, time?: number): void {
     caustics.time.value = time ?? performance.now() / 1000;
     updateFog(scene, cameraToTarget, state.scene.info.visibility);
+    // A film (its `time` given) chooses again whenever the eye moved since the frame came, so
+    // that what it draws does not depend on the clock.
+    const moved = camera.position.distanceTo(lodEye);
+    const again = time === undefined ? performance.now() - lodAt > 250 && moved > 0.02 * Math.max(cameraToTarget, 0.1) : moved > 0;
+    if (state.frame && again) {
+      fishes.update(state.frame, state.header, view());
+    }
     renderer?.render(scene, camera);
   }
 
