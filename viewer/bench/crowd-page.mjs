@@ -8,6 +8,7 @@
 
 import { spawn } from "node:child_process";
 import { mkdtempSync, rmSync } from "node:fs";
+import { cpus } from "node:os";
 import { tmpdir } from "node:os";
 import { dirname, join, resolve } from "node:path";
 import { createInterface } from "node:readline";
@@ -97,7 +98,11 @@ async function countStream(url, seconds, commands) {
 async function drawPage(url, seconds) {
   const page = await context.newPage();
   await page.goto(url);
-  await page.waitForFunction(() => window.shoal && window.shoal.renderedFrames > 2, null, { timeout: 600_000 });
+  // The first frames build the meshes and compile the shaders; a page that has not drawn
+  // three in two minutes is measured from then on as it is.
+  const t0 = Date.now();
+  await page.waitForFunction(() => window.shoal && window.shoal.renderedFrames > 2, null, { timeout: 120_000 }).catch(() => {});
+  const warmup_s = (Date.now() - t0) / 1000;
   await page.evaluate(() => {
     const go = () => {
       const ws = new WebSocket(`ws://${location.host}/ws`, "shoal.v1");
@@ -126,13 +131,21 @@ async function drawPage(url, seconds) {
   const s = (b.t - a.t) / 1000;
   const drawn = b.drawn - a.drawn;
   return {
+    warmup_s,
     animation_frames_per_s: (b.raf - a.raf) / s,
     frames_drawn_per_s: drawn / s,
     js_ms_per_drawn_frame: drawn > 0 ? (b.mean * b.drawn - a.mean * a.drawn) / drawn : null,
   };
 }
 
-const out = { chromium: (await context.browser()?.version()) ?? null, viewport: [1024, 640], replays: {} };
+const out = {
+  date: new Date().toISOString().slice(0, 10),
+  cpu: cpus()[0]?.model ?? "unknown",
+  cores: cpus().length,
+  chromium: (await context.browser()?.version()) ?? null,
+  viewport: [1024, 640],
+  replays: {},
+};
 for (const rec of recordings) {
   const server = await startServer(["--replay", rec]);
   const name = rec.split("/").pop();
@@ -142,6 +155,7 @@ for (const rec of recordings) {
   const page = await drawPage(server.url, 20);
   server.child.kill();
   out.replays[name] = { stream, page };
+  console.error(`bench-viewer: ${name}: ${JSON.stringify(out.replays[name])}`);
 }
 if (live) {
   const server = await startServer([live]);

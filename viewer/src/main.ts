@@ -15,7 +15,7 @@ import { filmApi, isFilm, type FilmApi } from "./film";
 import { createInspector } from "./inspector";
 import type { Frame, Header } from "./protocol";
 import { readScene } from "./scene";
-import { createPageState, isReplay, meanFrameMs, recordDrawnFrame } from "./state";
+import { createPageState, DrawPacer, isReplay, meanFrameMs, recordDrawnFrame } from "./state";
 import { createWorld } from "./world";
 
 const ui = findUi();
@@ -88,9 +88,12 @@ function applyFrame(f: Frame): void {
   inspector.updateInspector();
 }
 
+const pacer = new DrawPacer();
+
 function loop(): void {
   requestAnimationFrame(loop);
   const t0 = performance.now();
+  pacer.tick(t0);
   const f = state.pendingFrame;
   if (f) {
     state.pendingFrame = null;
@@ -104,7 +107,7 @@ function loop(): void {
     cameras.followFish();
     inspector.updateOverlays();
     cameras.drive();
-    world.render(cameras.distanceToTarget());
+    if (pacer.due(t0, f !== null, world.cameraMoved())) world.render(cameras.distanceToTarget());
   } catch (e) {
     hud.showBanner(`rendering failed: ${(e as Error).message}`, false);
   }
@@ -161,6 +164,7 @@ window.shoal = api;
 
 if (isFilm(location.search)) {
   // `shoal render`: no server and no loop; each frame is drawn when the film asks (film.ts).
+  world.drawEveryFishNear();
   window.shoalFilm = filmApi({
     header: onHeader,
     draw: (f, time) => {

@@ -117,6 +117,39 @@ export function recordDrawnFrame(stats: FrameStats, ms: number): void {
   stats.renderedFrames++;
 }
 
+/**
+ * Drawing on demand when drawing is slow. Every animation frame redraws the scene (the
+ * caustics move, the camera eases), but where a draw takes long (software WebGL, a crowd) a
+ * redraw with nothing new keeps the page's thread waiting on the renderer, and the frames the
+ * server sends then arrive only slowly (their bytes are read on the same thread): 10,000
+ * fishes on software WebGL were drawn once in 20 s. So when the animation frames come more
+ * than `slowMs` apart (a running mean), the scene is redrawn only for a new frame, a moved
+ * camera, or once every `idleMs`.
+ */
+export class DrawPacer {
+  /** The running mean of the time between animation frames, ms (0 before two). */
+  interval = 0;
+  private last = 0;
+  private drawn = -Infinity;
+  constructor(
+    readonly slowMs = 100,
+    readonly idleMs = 1000,
+  ) {}
+
+  /** An animation frame at `now`, ms. */
+  tick(now: number): void {
+    if (this.last > 0) this.interval = this.interval === 0 ? now - this.last : 0.8 * this.interval + 0.2 * (now - this.last);
+    this.last = now;
+  }
+
+  /** Whether to draw at `now`, given a new frame or a moved camera; if so, it is drawn. */
+  due(now: number, newFrame: boolean, cameraMoved: boolean): boolean {
+    const draw = newFrame || cameraMoved || this.interval < this.slowMs || now - this.drawn >= this.idleMs;
+    if (draw) this.drawn = now;
+    return draw;
+  }
+}
+
 /** The mean JS time per drawn frame, ms (0 before the first). */
 export function meanFrameMs(stats: FrameStats): number {
   return stats.renderedFrames ? stats.totalMs / stats.renderedFrames : 0;

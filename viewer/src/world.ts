@@ -11,6 +11,7 @@ import {
   Mesh,
   PCFShadowMap,
   PerspectiveCamera,
+  Quaternion,
   Scene,
   Vector3,
   WebGLRenderer,
@@ -111,9 +112,17 @@ export function createWorld(state: PageState, ui: Ui, showBanner: (text: string,
   // (paused, a replay's end) and the eye moves, the choice is made again, at most 4 a second.
   const lodEye = new Vector3(Infinity, 0, 0);
   let lodAt = 0;
+  // A film draws every fish with its full skin: it is drawn offline, a frame at a time.
+  let everyFishNear = false;
 
-  /** The eye and the image's scale, for each fish's size on screen. */
-  function view(): View {
+  /** Every fish drawn with its full skin from now on, whatever its size on screen (films). */
+  function drawEveryFishNear(): void {
+    everyFishNear = true;
+  }
+
+  /** The eye and the image's scale, for each fish's size on screen; none for a film. */
+  function view(): View | undefined {
+    if (everyFishNear) return undefined;
     camera.updateMatrixWorld();
     const eye = camera.getWorldPosition(new Vector3());
     lodEye.copy(eye);
@@ -129,14 +138,22 @@ export function createWorld(state: PageState, ui: Ui, showBanner: (text: string,
   function render(cameraToTarget: number, time?: number): void {
     caustics.time.value = time ?? performance.now() / 1000;
     updateFog(scene, cameraToTarget, state.scene.info.visibility);
-    // A film (its `time` given) chooses again whenever the eye moved since the frame came, so
-    // that what it draws does not depend on the clock.
-    const moved = camera.position.distanceTo(lodEye);
-    const again = time === undefined ? performance.now() - lodAt > 250 && moved > 0.02 * Math.max(cameraToTarget, 0.1) : moved > 0;
-    if (state.frame && again) {
-      fishes.update(state.frame, state.header, view());
+    if (state.frame && !everyFishNear && performance.now() - lodAt > 250) {
+      if (camera.position.distanceTo(lodEye) > 0.02 * Math.max(cameraToTarget, 0.1)) fishes.update(state.frame, state.header, view());
     }
     renderer?.render(scene, camera);
+  }
+
+  // The camera of the last draw, to tell whether it has moved since.
+  const drawnEye = new Vector3(Infinity, 0, 0);
+  const drawnLook = new Quaternion();
+
+  /** Whether the camera moved or turned since the last draw (which then records it). */
+  function cameraMoved(): boolean {
+    const moved = !camera.position.equals(drawnEye) || !camera.quaternion.equals(drawnLook);
+    drawnEye.copy(camera.position);
+    drawnLook.copy(camera.quaternion);
+    return moved;
   }
 
   /** Where fish `id`'s centre is on screen, CSS pixels of the viewport; null when off screen or absent. */
@@ -159,6 +176,8 @@ export function createWorld(state: PageState, ui: Ui, showBanner: (text: string,
     applyFrame,
     toggleWireframe,
     render,
+    cameraMoved,
+    drawEveryFishNear,
     fishScreenPosition,
   };
 }

@@ -1,7 +1,7 @@
 import { describe, expect, it } from "vitest";
 import { parseHeader, parseInspect, parseStatus } from "../src/protocol";
 import { DEFAULT_SCENE } from "../src/scene";
-import { bodyLength, createPageState, isReplay, meanFrameMs, recordDrawnFrame } from "../src/state";
+import { bodyLength, createPageState, DrawPacer, isReplay, meanFrameMs, recordDrawnFrame } from "../src/state";
 import { fixtureText } from "./fixtures";
 
 describe("the page's state", () => {
@@ -69,5 +69,32 @@ describe("the page's state", () => {
     expect(bodyLength(s, 0)).toBe(0.42);
     s.pick.inspect = parseInspect('{"fish":3}');
     expect(bodyLength(s, 1)).toBe(species[1]);
+  });
+});
+
+describe("drawing on demand", () => {
+  it("draws every animation frame while they come fast", () => {
+    const p = new DrawPacer();
+    let drawn = 0;
+    for (let t = 16; t < 1000; t += 16) {
+      p.tick(t);
+      if (p.due(t, false, false)) drawn++;
+    }
+    expect(p.interval).toBeCloseTo(16, 5);
+    expect(drawn).toBe(62);
+  });
+
+  it("when they come slowly, draws only for a new frame, a moved camera, or once a second", () => {
+    const p = new DrawPacer();
+    const draws: number[] = [];
+    for (let t = 200; t <= 5000; t += 200) {
+      p.tick(t);
+      // A new frame at 2 s, the camera moved at 3.4 s.
+      if (p.due(t, t === 2000, t === 3400)) draws.push(t);
+    }
+    expect(p.interval).toBeCloseTo(200, 5);
+    // The first (before any interval is known), then once a second from the last draw, and
+    // for the frame and the camera.
+    expect(draws).toEqual([200, 1200, 2000, 3000, 3400, 4400]);
   });
 });
