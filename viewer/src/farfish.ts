@@ -47,14 +47,14 @@ export function writeFarFish(p: Float32Array, o: number, pos: Float32Array, v0: 
   for (let k = o; k < o + 3 * FAR_VERTS; k++) pos[k + d] = p[k];
 }
 
-/** Hides the far fish at vertex `v0` (its near copy is drawn): every vertex on the snout, so
- * that each triangle has no area and is neither rasterized nor hit by a ray. */
-export function hideFarFish(p: Float32Array, pos: Float32Array, v0: number): void {
-  const o = 3 * v0;
+/** Hides the far fish at vertex `v0` (its near copy is drawn): every vertex on the snout
+ * `p[o…]`, so that each triangle has no area and is neither rasterized nor hit by a ray. */
+export function hideFarFish(p: Float32Array, o: number, pos: Float32Array, v0: number): void {
+  const d = 3 * v0;
   for (let k = 0; k < FAR_VERTS; k++) {
-    pos[o + 3 * k] = p[0];
-    pos[o + 3 * k + 1] = p[1];
-    pos[o + 3 * k + 2] = p[2];
+    pos[d + 3 * k] = p[o];
+    pos[d + 3 * k + 1] = p[o + 1];
+    pos[d + 3 * k + 2] = p[o + 2];
   }
 }
 

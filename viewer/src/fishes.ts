@@ -117,22 +117,7 @@ export class FishSchool {
   /** Room for `n` near fishes. */
   private grow(n: number): void {
     const cap = Math.max(n, this.capacity * 2);
-    const pos = new Float32Array(3 * VERTS_PER_FISH * cap);
-    const nrm = new Float32Array(3 * VERTS_PER_FISH * cap);
-    const col = new Float32Array(3 * VERTS_PER_FISH * cap);
-    const old = this.geometry.getAttribute("position") as BufferAttribute | undefined;
-    if (old) {
-      pos.set(old.array as Float32Array);
-      nrm.set(this.geometry.getAttribute("normal").array as Float32Array);
-      col.set(this.geometry.getAttribute("color").array as Float32Array);
-    }
-    const idx = new Uint32Array(3 * TRIS_PER_FISH * cap);
-    for (let i = 0; i < cap; i++) fishIndices(idx, 3 * TRIS_PER_FISH * i, VERTS_PER_FISH * i);
-    this.geometry.dispose();
-    this.geometry.setAttribute("position", dynamic(pos));
-    this.geometry.setAttribute("normal", dynamic(nrm));
-    this.geometry.setAttribute("color", dynamic(col));
-    this.geometry.setIndex(new BufferAttribute(idx, 1));
+    regrow(this.geometry, ["position", "normal", "color"], VERTS_PER_FISH, TRIS_PER_FISH, fishIndices, cap);
     const nearFish = new Int32Array(cap);
     nearFish.set(this.nearFish);
     this.nearFish = nearFish;
@@ -143,19 +128,7 @@ export class FishSchool {
   /** Room for `n` fishes in all: the far mesh, the springs and the per-fish scratch. */
   private growFar(n: number): void {
     const cap = Math.max(n, this.farCapacity * 2);
-    const pos = new Float32Array(3 * FAR_VERTS * cap);
-    const col = new Float32Array(3 * FAR_VERTS * cap);
-    const old = this.farGeometry.getAttribute("position") as BufferAttribute | undefined;
-    if (old) {
-      pos.set(old.array as Float32Array);
-      col.set(this.farGeometry.getAttribute("color").array as Float32Array);
-    }
-    const idx = new Uint32Array(3 * FAR_TRIS * cap);
-    for (let i = 0; i < cap; i++) farIndices(idx, 3 * FAR_TRIS * i, FAR_VERTS * i);
-    this.farGeometry.dispose();
-    this.farGeometry.setAttribute("position", dynamic(pos));
-    this.farGeometry.setAttribute("color", dynamic(col));
-    this.farGeometry.setIndex(new BufferAttribute(idx, 1));
+    regrow(this.farGeometry, ["position", "color"], FAR_VERTS, FAR_TRIS, farIndices, cap);
 
     const wpos = new Float32Array(3 * 2 * SPRINGS.length * cap);
     const wcol = new Float32Array(3 * 2 * SPRINGS.length * cap);
@@ -238,40 +211,33 @@ export class FishSchool {
       this.ids[i] = f.id;
       this.species[i] = f.species;
       const sp = header?.species[f.species];
-      if (size[i] < cut && !showWire) {
-        writeFarFish(all, 3 * FISH_NODES * i, fposA, i * FAR_VERTS);
-        if (changeKey(this.farKeys, i, f)) {
-          writeFarColors(fcolA, i * FAR_VERTS, sp?.colors ?? []);
-          farColorsChanged = true;
-        }
-        continue;
-      }
-      const p = all.subarray(3 * FISH_NODES * i, 3 * FISH_NODES * (i + 1));
+      const o = 3 * FISH_NODES * i;
       if (size[i] >= cut) {
-        writeFish(p, posA, nrmA, j * VERTS_PER_FISH);
+        writeFish(all.subarray(o, o + 3 * FISH_NODES), posA, nrmA, j * VERTS_PER_FISH);
         if (changeKey(this.keys, j, f)) {
           writeFishColors(colA, j * VERTS_PER_FISH, sp?.colors ?? [], sp?.pattern ?? "plain", f.id);
           colorsChanged = true;
         }
-        hideFarFish(p, fposA, i * FAR_VERTS);
+        hideFarFish(all, o, fposA, i * FAR_VERTS);
         this.nearFish[j++] = i;
       } else {
-        writeFarFish(all, 3 * FISH_NODES * i, fposA, i * FAR_VERTS);
+        writeFarFish(all, o, fposA, i * FAR_VERTS);
       }
       if (changeKey(this.farKeys, i, f)) {
         writeFarColors(fcolA, i * FAR_VERTS, sp?.colors ?? []);
         farColorsChanged = true;
       }
       if (showWire) {
-        nA.set(p, 3 * FISH_NODES * i);
-        let o = 6 * SPRINGS.length * i;
+        const p = all.subarray(o, o + 3 * FISH_NODES);
+        nA.set(p, o);
+        let w = 6 * SPRINGS.length * i;
         for (const s of SPRINGS) {
-          wA[o++] = p[3 * s.a];
-          wA[o++] = p[3 * s.a + 1];
-          wA[o++] = p[3 * s.a + 2];
-          wA[o++] = p[3 * s.b];
-          wA[o++] = p[3 * s.b + 1];
-          wA[o++] = p[3 * s.b + 2];
+          wA[w++] = p[3 * s.a];
+          wA[w++] = p[3 * s.a + 1];
+          wA[w++] = p[3 * s.a + 2];
+          wA[w++] = p[3 * s.b];
+          wA[w++] = p[3 * s.b + 1];
+          wA[w++] = p[3 * s.b + 2];
         }
       }
     }
@@ -429,6 +395,29 @@ function changeKey(keys: Float64Array, i: number, f: { id: number; generation: n
   keys[o + 1] = f.generation;
   keys[o + 2] = f.species;
   return true;
+}
+
+/** Gives `g` room for `cap` fishes of `verts` vertices and `tris` triangles: its attributes
+ * `names` (3 floats a vertex) lengthened with their contents kept, and its index rebuilt. */
+function regrow(
+  g: BufferGeometry,
+  names: string[],
+  verts: number,
+  tris: number,
+  indices: (out: Uint32Array, o: number, base: number) => void,
+  cap: number,
+): void {
+  const kept = names.map((name) => {
+    const a = new Float32Array(3 * verts * cap);
+    const old = g.getAttribute(name) as BufferAttribute | undefined;
+    if (old) a.set(old.array as Float32Array);
+    return a;
+  });
+  const idx = new Uint32Array(3 * tris * cap);
+  for (let i = 0; i < cap; i++) indices(idx, 3 * tris * i, verts * i);
+  g.dispose();
+  names.forEach((name, k) => g.setAttribute(name, dynamic(kept[k])));
+  g.setIndex(new BufferAttribute(idx, 1));
 }
 
 /** `a` lengthened to `n`, the new room filled with `fill`. */
