@@ -15,6 +15,7 @@ import { createInterface } from "node:readline";
 import { fileURLToPath } from "node:url";
 import { chromium } from "playwright-core";
 import { CHROMIUM_ARGS } from "../film/chromium.mjs";
+import { countStream as countStreamIn } from "../e2e/stream.mjs";
 
 const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), "../..");
 const SHOAL = process.env.SHOAL_BIN ?? join(ROOT, "target/release/shoal");
@@ -52,41 +53,12 @@ const context = await chromium.launchPersistentContext(profile, {
   args: CHROMIUM_ARGS,
 });
 
-/** What a client receives in `seconds` from the first frame on, after `commands`; from a page
- * of the server's origin whose viewer script is kept from running. */
+/** What a client receives in `seconds` of the stream (viewer/e2e/stream.mjs). */
 async function countStream(url, seconds, commands) {
-  const page = await context.newPage();
-  await page.route(/\.js(\?.*)?$/, (r) => r.abort());
-  await page.goto(url);
-  const m = await page.evaluate(
-    async ([seconds, commands]) => {
-      const ws = new WebSocket(`ws://${location.host}/ws`, ["shoal.v1"]);
-      ws.binaryType = "arraybuffer";
-      const r = { bytes: 0, frames: 0, status: null };
-      let t0 = 0;
-      await new Promise((ok) => {
-        ws.onopen = () => commands.forEach((c) => ws.send(JSON.stringify(c)));
-        ws.onmessage = (e) => {
-          const b = new Uint8Array(e.data);
-          if (b[0] === 2 && t0 === 0) t0 = performance.now();
-          if (t0 === 0) return;
-          r.bytes += b.length;
-          if (b[0] === 2) r.frames++;
-          else if (b[0] === 3) r.status = JSON.parse(new TextDecoder().decode(b.subarray(1)));
-          if (performance.now() - t0 >= seconds * 1000) ok();
-        };
-        setTimeout(ok, (seconds + 120) * 1000);
-      });
-      r.seconds = t0 ? (performance.now() - t0) / 1000 : 0;
-      ws.close();
-      return r;
-    },
-    [seconds, commands],
-  );
-  await page.close();
+  const m = await countStreamIn(context, url, seconds, commands, 120);
   return {
-    frames_per_s: m.frames / m.seconds,
-    mb_per_s: m.bytes / m.seconds / 1e6,
+    frames_per_s: m.framesPerSecond,
+    mb_per_s: m.bytesPerSecond / 1e6,
     kb_per_frame: m.bytes / m.frames / 1e3,
     server_steps_per_s: m.status?.steps_per_s ?? null,
     server_frames_per_s: m.status?.frames_per_s ?? null,
