@@ -457,7 +457,7 @@ fn mate_choice_by_species_proximity_and_for_females_size() {
     let choose =
         |me: &SelfView, percepts: Vec<Percept>, current: Option<Target>, court: &courtship::Courtship| {
             let senses = Senses { percepts, ..Senses::default() };
-            let world = Surroundings { senses: &senses, species: &species, tank: &tank, males: &males };
+            let world = Surroundings { senses: senses.view(), species: &species, tank: &tank, males: &males };
             focus::mate(me, &habits, &world, &males, current, court).map(|(t, _)| t)
         };
     let t = |i: u32| Some(Target::Fish { index: i, generation: 0 });

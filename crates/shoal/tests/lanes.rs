@@ -69,8 +69,7 @@ fn batched_forces_and_steps_are_bit_for_bit_the_scalar_ones() {
             {
                 let refs: Vec<&BodyState> = batched.iter().collect();
                 let currents: [DVec3; LANES] = std::array::from_fn(|k| start[k.min(n - 1)].1);
-                let mut outs: Vec<&mut External> = exts.iter_mut().collect();
-                add_face_forces_lanes(&sp.body, &refs, &currents, dt, &mut outs);
+                add_face_forces_lanes(&sp.body, &refs, &currents, dt, &mut exts);
             }
             for (k, (e, st)) in exts.iter_mut().zip(&batched).enumerate() {
                 let frame = BodyFrame::of(&sp.body, st);

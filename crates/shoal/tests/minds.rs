@@ -611,8 +611,8 @@ fn fishes_think_every_kth_step_staggered_and_a_school_still_forms_at_a_quarter_r
     let want: Vec<bool> = (0..n).map(|i| i % 3 == 0).collect();
     assert_eq!(perceived(&w), want, "after step 0 only the slots 0, 3, 6, … have perceived");
     w.step();
-    let want: Vec<bool> = (0..n).map(|i| i % 3 != 1).collect();
-    assert_eq!(perceived(&w), want, "after step 1 the slots 2, 5, 8, … have too");
+    let want: Vec<bool> = (0..n).map(|i| i % 3 == 2).collect();
+    assert_eq!(perceived(&w), want, "at step 1 only the slots 2, 5, 8, … perceive");
 
     // Polarization (length of the mean unit heading) over the second half of a minute.
     let mut means = Vec::new();
@@ -666,7 +666,9 @@ fn a_fish_attends_to_its_nearest_schoolmates_and_every_predator() {
             continue;
         }
         let fishes = |w: &World| -> Vec<(f32, u32, usize)> {
-            w.state().senses[i]
+            w.state()
+                .senses
+                .get(i)
                 .percepts
                 .iter()
                 .filter(|p| p.kind == shoal::senses::PerceptKind::Fish)

@@ -40,7 +40,9 @@ fn seen_at(angle_deg: f64, dist: f64, rocks: Vec<Rock>) -> bool {
     let shift = target - com;
     w.translate_fish(other, shift).unwrap();
     w.step();
-    w.state().senses[me.index as usize]
+    w.state()
+        .senses
+        .get(me.index as usize)
         .percepts
         .iter()
         .any(|p| p.kind == PerceptKind::Fish && p.index == other.index)
@@ -95,7 +97,7 @@ fn temperature_is_read_at_the_body_centre_and_light_is_lower_in_shade() {
         let f = w.fish(id).unwrap();
         let com = BodyFrame::of(&w.species()[0].body, f.body()).com;
         let expect = w.model().temperature.at(com, w.model().tank.depth());
-        let sensed = &w.state().senses[id.index as usize];
+        let sensed = w.state().senses.get(id.index as usize);
         assert!(
             (sensed.temperature - expect).abs() < 1e-12,
             "sensor {} field {}",
@@ -103,7 +105,7 @@ fn temperature_is_read_at_the_body_centre_and_light_is_lower_in_shade() {
             expect
         );
     }
-    let sensed = |id: FishId| &w.state().senses[id.index as usize];
+    let sensed = |id: FishId| w.state().senses.get(id.index as usize);
     assert!(sensed(warm).temperature > sensed(open).temperature + 3.0);
     let (lo, ls) = (sensed(open).light, sensed(shaded).light);
     assert!(ls < 0.5 * lo, "shade {ls:.3} vs open {lo:.3} at the same depth");

@@ -355,39 +355,24 @@ thread_local! {
     static SCRATCH: std::cell::RefCell<(Option<Box<super::lanes::LaneScratch>>, StepScratch)> = Default::default();
 }
 
-/// The integrate stage (§2.1): [`step`] of every body whose model `model_of(slot)` gives
-/// (`None`: an empty slot, left alone), under its forces of this step.
-///
-/// The bodies of each model are stepped [`LANES`](super::lanes::LANES) at a time by the
-/// batched kernel ([`super::lanes`]), in slot order, batches in parallel (a batch of at most
-/// [`SCALAR_BELOW`] by the scalar step). Each body's step reads only its own state and is
-/// bit for bit the scalar [`step`], so the result depends neither on the thread count nor on
-/// which bodies share a batch.
-pub fn integrate_all<'m>(
-    bodies: &mut [BodyState],
-    forces: &[External],
-    model_of: impl Fn(usize) -> Option<&'m BodyModel> + Sync,
-) {
-    use super::lanes::{step_lanes, take_slots, Groups, LaneScratch, LANES};
-    use rayon::prelude::*;
-    let groups = Groups::of(bodies.len(), model_of);
-    let mut b = take_slots(bodies, &groups.order);
-    let e: Vec<&External> = groups.order.iter().map(|&i| &forces[i]).collect();
-    for (m, r) in &groups.ranges {
-        b[r.clone()].par_chunks_mut(LANES).zip(e[r.clone()].par_chunks(LANES)).for_each(|(b, e)| {
-            SCRATCH.with_borrow_mut(|(lanes, scalar)| {
-                if b.len() <= SCALAR_BELOW {
-                    for (b, e) in b.iter_mut().zip(e) {
-                        step(m, b, e, scalar);
-                    }
-                } else {
-                    // The lanes' scratch (16 KB) is made once per worker, where it first meets
-                    // a batch.
-                    step_lanes(m, b, e, lanes.get_or_insert_with(Box::<LaneScratch>::default));
-                }
-            })
-        });
-    }
+/// Steps one batch of at most [`LANES`](super::lanes::LANES) bodies of `model` under their
+/// forces `exts` (one each, in order): [`step`] for a batch of [`SCALAR_BELOW`] or fewer, the
+/// four-lane kernel ([`super::lanes::step_lanes`], bit for bit the same) otherwise, with the
+/// calling worker's scratch (made once per worker, where it first meets a batch).
+pub fn step_batch(model: &BodyModel, bodies: &mut [&mut BodyState], exts: &[External]) {
+    SCRATCH.with_borrow_mut(|(lanes, scalar)| {
+        if bodies.len() <= SCALAR_BELOW {
+            for (b, e) in bodies.iter_mut().zip(exts) {
+                step(model, b, e, scalar);
+            }
+        } else {
+            let refs: [&External; super::lanes::LANES] =
+                std::array::from_fn(|k| &exts[k.min(exts.len() - 1)]);
+            // The lanes' scratch (16 KB).
+            let sc = lanes.get_or_insert_with(Box::<super::lanes::LaneScratch>::default);
+            super::lanes::step_lanes(model, bodies, &refs[..bodies.len()], sc);
+        }
+    })
 }
 
 /// The reference integrator: symplectic Euler with `substeps` sub-steps per `dt`, all forces

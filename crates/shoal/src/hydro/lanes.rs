@@ -18,7 +18,7 @@ pub fn add_face_forces_lanes(
     bodies: &[&BodyState],
     current: &[DVec3; LANES],
     h: f64,
-    out: &mut [&mut External],
+    out: &mut [External],
 ) {
     let n = bodies.len();
     assert!((1..=LANES).contains(&n) && out.len() == n, "a batch holds one to four bodies");

@@ -297,62 +297,98 @@ pub(crate) fn add_to_head(model: &BodyModel, f: DVec3, nodes: &mut [DVec3; NODES
     }
 }
 
-/// The forces stage (§2.2, §2.4, §6.1): for each body that `model_of(slot)` gives, its
-/// water face forces in the current (sampled at the centre of mass: the current varies over
-/// metres, a body is a fraction of one), its fins, the suction `pulls` on it (sorted by
-/// prey slot) or their reaction on it as the predator, and the `tie`, into its [`External`] for this step. Parallel over bodies.
-pub fn forces_stage<'m>(
-    forces: &mut [External],
-    bodies: &[BodyState],
+/// Seconds of work the [`physics_stage`] did, summed over its workers: the forces' part and
+/// the integration's (the world divides the stage's wall time between them by these).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PhysicsTimes {
+    /// Computing the forces, seconds.
+    pub forces: f64,
+    /// Integrating, seconds.
+    pub integrate: f64,
+}
+
+/// The forces and integrate stages in one pass over the bodies (§2.1, §2.2, §2.4, §6.1). For
+/// each body that `model_of(slot)` gives: its water face forces in the current (sampled at
+/// the centre of mass: the current varies over metres, a body is a fraction of one), its
+/// fins, the suction `pulls` on it (sorted by prey slot) or their reaction on it as the
+/// predator, and the `tie`, into its [`External`] for this step; then the prefactored
+/// implicit step of the body under them ([`crate::body::integrate::step`] and its four-lane
+/// batch, [`crate::body::lanes::step_lanes`]).
+///
+/// The bodies of each model go [`LANES`](crate::body::lanes::LANES) at a time, in parallel
+/// over batches; a batch's forces live on its worker's stack from the moment they are
+/// computed until its bodies are stepped, so no body's forces are kept between steps (1.2 KB
+/// a fish less, and the body is still in cache when it is stepped). Each body's forces and
+/// step depend on that body alone, so the result is the same for any thread count, and bit for
+/// bit what the two stages gave one after the other.
+pub fn physics_stage<'m>(
+    bodies: &mut [BodyState],
     fins: &[FinCommand],
     current: impl Fn(DVec3) -> DVec3 + Sync,
     pulls: &[suction::Pull],
     tie: Option<&Tie>,
     model_of: impl Fn(usize) -> Option<&'m BodyModel> + Sync,
-) {
+) -> PhysicsTimes {
+    use crate::body::integrate::{step_batch, SCALAR_BELOW};
     use crate::body::lanes::{take_slots, Groups, LANES};
-    let groups = Groups::of(forces.len(), &model_of);
-    let mut outs = take_slots(forces, &groups.order);
+    use std::time::Instant;
+    let groups = Groups::of(bodies.len(), &model_of);
+    let mut all = take_slots(bodies, &groups.order);
+    let mut times = PhysicsTimes::default();
     for (model, r) in &groups.ranges {
         let slots = &groups.order[r.clone()];
-        outs[r.clone()].par_chunks_mut(LANES).zip(slots.par_chunks(LANES)).for_each(|(outs, slots)| {
-            let n = slots.len();
-            let sts: [&BodyState; LANES] = std::array::from_fn(|k| &bodies[slots[k.min(n - 1)]]);
-            // Frames and currents of the batch's own bodies only; the padding lanes of a short
-            // batch copy the first (the kernel drops their results).
-            let mut frames = [BodyFrame::of(model, sts[0]); LANES];
-            let mut currents = [current(frames[0].com); LANES];
-            for k in 1..n {
-                frames[k] = BodyFrame::of(model, sts[k]);
-                currents[k] = current(frames[k].com);
-            }
-            for out in outs.iter_mut() {
-                **out = External::default();
-            }
-            if n <= crate::body::integrate::SCALAR_BELOW {
-                // A batch of one or two: the scalar law, bit for bit the lanes', and cheaper.
-                for (k, out) in outs.iter_mut().enumerate() {
-                    add_face_forces(model, sts[k], |_| currents[k], Some(model.integrator.dt), out);
+        let (tf, ti) = all[r.clone()]
+            .par_chunks_mut(LANES)
+            .zip(slots.par_chunks(LANES))
+            .map(|(batch, slots)| {
+                let clock = Instant::now();
+                let n = slots.len();
+                let mut ext = [External::default(); LANES];
+                {
+                    let sts: [&BodyState; LANES] = std::array::from_fn(|k| &*batch[k.min(n - 1)]);
+                    // Frames and currents of the batch's own bodies only; the padding lanes of
+                    // a short batch copy the first (the kernel drops their results).
+                    let mut frames = [BodyFrame::of(model, sts[0]); LANES];
+                    let mut currents = [current(frames[0].com); LANES];
+                    for k in 1..n {
+                        frames[k] = BodyFrame::of(model, sts[k]);
+                        currents[k] = current(frames[k].com);
+                    }
+                    let outs = &mut ext[..n];
+                    if n <= SCALAR_BELOW {
+                        // A batch of one or two: the scalar law, bit for bit the lanes', and
+                        // cheaper.
+                        for (k, out) in outs.iter_mut().enumerate() {
+                            add_face_forces(model, sts[k], |_| currents[k], Some(model.integrator.dt), out);
+                        }
+                    } else {
+                        lanes::add_face_forces_lanes(model, &sts[..n], &currents, model.integrator.dt, outs);
+                    }
+                    for (k, (out, &i)) in outs.iter_mut().zip(slots).enumerate() {
+                        let st = sts[k];
+                        let vrel = crate::body::frame::com_velocity(model, st) - currents[k];
+                        add_fin_forces(model, &frames[k], vrel, &fins[i], &mut out.fins);
+                        let from = pulls.partition_point(|p| (p.prey as usize) < i);
+                        for p in pulls[from..].iter().take_while(|p| p.prey as usize == i) {
+                            suction::apply(p, model, st, out);
+                        }
+                        // The reaction of its own suction on a predator (few pulls a step: a
+                        // scan).
+                        for p in pulls.iter().filter(|p| p.predator as usize == i) {
+                            suction::apply_reaction(p, model, out);
+                        }
+                        if let Some(t) = tie.filter(|t| t.slot == i) {
+                            add_tie_force(model, st, t, out);
+                        }
+                    }
                 }
-            } else {
-                lanes::add_face_forces_lanes(model, &sts[..n], &currents, model.integrator.dt, outs);
-            }
-            for (k, (out, &i)) in outs.iter_mut().zip(slots).enumerate() {
-                let st = sts[k];
-                let vrel = crate::body::frame::com_velocity(model, st) - currents[k];
-                add_fin_forces(model, &frames[k], vrel, &fins[i], &mut out.fins);
-                let from = pulls.partition_point(|p| (p.prey as usize) < i);
-                for p in pulls[from..].iter().take_while(|p| p.prey as usize == i) {
-                    suction::apply(p, model, st, out);
-                }
-                // The reaction of its own suction on a predator (few pulls a step: a scan).
-                for p in pulls.iter().filter(|p| p.predator as usize == i) {
-                    suction::apply_reaction(p, model, out);
-                }
-                if let Some(t) = tie.filter(|t| t.slot == i) {
-                    add_tie_force(model, st, t, out);
-                }
-            }
-        });
+                let forced = clock.elapsed().as_secs_f64();
+                step_batch(model, batch, &ext[..n]);
+                (forced, clock.elapsed().as_secs_f64() - forced)
+            })
+            .reduce(|| (0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+        times.forces += tf;
+        times.integrate += ti;
     }
+    times
 }

@@ -10,7 +10,7 @@ use glam::{DVec2, DVec3};
 use serde::{Deserialize, Serialize};
 
 use super::{Focus, Intention, MindState, SelfView, Target};
-use crate::senses::{PerceptKind, Senses};
+use crate::senses::{PerceptKind, Senses, SensesView};
 
 /// What the courtship signal needs to know of each fish slot: whether it lives, its handle's
 /// generation and its sex.
@@ -179,7 +179,7 @@ impl Courtship {
     /// the female he perceives, a circling female's own heading. While she is out of sight
     /// the last bearing is kept, and the turn made meanwhile is counted on sight again (as
     /// the smallest angle between the two bearings).
-    pub fn observe(&mut self, me: &SelfView, senses: &Senses) {
+    pub fn observe(&mut self, me: &SelfView, senses: SensesView) {
         self.male = me.male;
         if self.male && self.stage == Stage::Looping {
             let Some(t) = self.partner else { return };
@@ -223,13 +223,13 @@ impl Courtship {
 
     /// While nuzzling, what the collision check is to see: `senses` less the fishes outside
     /// [`TIGHT_BOX`] (rocks, walls, seabed and surface keep the full box); else none.
-    pub fn tight_senses(&self, me: &SelfView, senses: &Senses) -> Option<Senses> {
+    pub fn tight_senses(&self, me: &SelfView, senses: SensesView) -> Option<Senses> {
         if self.stage != Stage::Nuzzling {
             return None;
         }
         let f = me.frame;
         let [bx, by, bz] = TIGHT_BOX.map(|b| b * me.length);
-        let mut s = senses.clone();
+        let mut s = senses.to_owned();
         s.percepts.retain(|p| {
             if p.kind != PerceptKind::Fish {
                 return true;

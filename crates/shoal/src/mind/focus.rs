@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::courtship::{Courtship, Stage};
 use super::{FishHabits, SelfView, Surroundings, Target, BETA1, BETA2};
-use crate::senses::{Percept, PerceptKind, Senses};
+use crate::senses::{Percept, PerceptKind, Senses, SensesView};
 use crate::species::Kind;
 
 /// Seconds of travel at the current speed added in front of the sensitivity box for static
@@ -197,8 +197,8 @@ pub fn locate(world: &Surroundings, target: Target, mate: bool) -> Option<Focus>
 
 /// The senses less the fishes a hunting predator may eat (§6.1: it does not steer clear of
 /// prey, it means to suck them in): those of any other kind.
-pub fn without_prey(senses: &Senses, world: &Surroundings) -> Senses {
-    let mut s = senses.clone();
+pub fn without_prey(senses: SensesView, world: &Surroundings) -> Senses {
+    let mut s = senses.to_owned();
     let predator =
         |p: &Percept| world.species.get(p.species as usize).is_some_and(|s| s.mind.kind == Kind::Predator);
     s.percepts.retain(|p| !is_fish(p) || predator(p));

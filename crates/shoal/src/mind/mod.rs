@@ -36,7 +36,7 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use crate::body::BodyFrame;
-use crate::senses::{PerceptKind, Senses};
+use crate::senses::{PerceptKind, SensesView};
 pub use crate::species::SpeciesMind;
 use crate::species::{Habits, Kind, LightHabit, MindConstants as Constants, Species, TemperatureHabit};
 use crate::world::water::Tank;
@@ -404,7 +404,7 @@ pub struct SelfView<'a> {
 #[derive(Debug, Clone, Copy)]
 pub struct Surroundings<'a> {
     /// This fish's percepts and sensor readings of this step (§3).
-    pub senses: &'a Senses,
+    pub senses: SensesView<'a>,
     /// Minds of every species of the world, by species index.
     pub species: &'a [Species],
     /// The water volume's bounds.
@@ -478,12 +478,12 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
     st.courtship.observe(me, world.senses);
     st.courtship.headroom = world.tank.size.z - me.frame.com.z;
     let tight = st.courtship.tight_senses(me, world.senses);
-    let seen = &Surroundings { senses: tight.as_ref().unwrap_or(world.senses), ..*world };
+    let seen = &Surroundings { senses: tight.as_ref().map_or(world.senses, |t| t.view()), ..*world };
     // A hunting predator does not steer clear of prey (§6.1: it means to suck them in).
     let hunting = previous == Intention::Eat && matches!(previous_target, Some(Target::Fish { .. }))
         || matches!(st.memory, Some(Memory { intention: Intention::Eat, target: Target::Fish { .. } }));
     let hunted = (hunting && kind == Kind::Predator).then(|| focus::without_prey(seen.senses, world));
-    let seen = &Surroundings { senses: hunted.as_ref().unwrap_or(seen.senses), ..*seen };
+    let seen = &Surroundings { senses: hunted.as_ref().map_or(seen.senses, |t| t.view()), ..*seen };
     let avoid = focus::collision(me, &st.habits, seen, in_formation);
     // ...and strikes at a prey nearer than the rock or wall it would turn from: the prey it
     // hunted, or, while it turns from an obstacle, the prey it remembers hunting (so that a

@@ -8,7 +8,7 @@ use super::{think, Intention, MindState, SelfView, Surroundings};
 use crate::body::topology::SNOUT;
 use crate::body::{frame::com_velocity, BodyFrame, BodyState};
 use crate::fish::Fish;
-use crate::senses::Senses;
+use crate::senses::SensesTable;
 use crate::species::Species;
 use crate::world::water::Tank;
 
@@ -31,7 +31,7 @@ pub fn think_stage(
     minds: &mut [MindState],
     fish: &[Fish],
     bodies: &[BodyState],
-    senses: &[Senses],
+    senses: &SensesTable,
     species: &[Species],
     tank: &Tank,
     thinking: &[bool],
@@ -56,7 +56,7 @@ pub fn think_stage(
             male: f.male,
             species: sp.kin(f.species),
         };
-        let around = Surroundings { senses: &senses[i], species, tank, males: &males };
+        let around = Surroundings { senses: senses.get(i), species, tank, males: &males };
         think(st, &me, &sp.mind, &around, dt);
     });
     minds

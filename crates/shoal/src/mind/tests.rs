@@ -2,7 +2,7 @@ use glam::{DVec3, Vec3};
 
 use super::*;
 use crate::scene::species::builtin_mind;
-use crate::senses::{ObstaclePercept, Percept, Sensed};
+use crate::senses::{ObstaclePercept, Percept, Sensed, Senses};
 
 const PREY: usize = 0;
 const PREDATOR: usize = 1;
@@ -58,7 +58,7 @@ fn food_at(index: u32, at: DVec3, eye: DVec3) -> Percept {
 fn run(st: &mut MindState, me: &SelfView, senses: &Senses, sm: &[Species]) {
     let tank = Tank::default();
     let males = vec![true, false, false, false, false, false, false, false];
-    let w = Surroundings { senses, species: sm, tank: &tank, males: &males };
+    let w = Surroundings { senses: senses.view(), species: sm, tank: &tank, males: &males };
     think(st, me, &sm[me.species].mind, &w, 1.0 / 60.0);
 }
 
@@ -257,7 +257,7 @@ fn pacifists_neither_flee_nor_school_and_predators_neither_fear_nor_mate() {
     senses.percepts.push(fish_at(7, PREY, m.snout + DVec3::new(-1.8, 0.0, 0.0), m.snout));
     let w_tank = Tank::default();
     let males = [false; 8];
-    let w = Surroundings { senses: &senses, species: &sm, tank: &w_tank, males: &males };
+    let w = Surroundings { senses: senses.view(), species: &sm, tank: &w_tank, males: &males };
     let c5 = focus::prey_cost(&m, &senses.percepts[1], &senses.percepts);
     let c7 = focus::prey_cost(&m, &senses.percepts[3], &senses.percepts);
     assert!((c5 - 2.0 * 1.5).abs() < 1e-6, "in a school, ahead: {c5}");

@@ -99,7 +99,9 @@ pub struct ObstaclePercept {
     pub direction: DVec3,
 }
 
-/// Everything a fish sensed this step. Written by the perceive stage.
+/// Everything a fish sensed, owned: what a caller builds to think with (the minds' tests, the
+/// senses a mind narrows for one routine). The world keeps its fishes' senses in a
+/// [`SensesTable`]; [`Senses::view`] reads this one as the minds read those.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Senses {
     /// The fishes seen and the food and bait seen or smelled.
@@ -110,6 +112,132 @@ pub struct Senses {
     pub temperature: f64,
     /// Ambient light at the eye, in [0, 1].
     pub light: f64,
+}
+
+impl Senses {
+    /// These senses as the minds read them.
+    pub fn view(&self) -> SensesView<'_> {
+        SensesView {
+            percepts: &self.percepts,
+            obstacles: &self.obstacles,
+            temperature: self.temperature,
+            light: self.light,
+        }
+    }
+}
+
+/// Everything a fish sensed at a step, borrowed (from a [`SensesTable`] or a [`Senses`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SensesView<'a> {
+    /// The fishes seen and the food and bait seen or smelled.
+    pub percepts: &'a [Percept],
+    /// The rocks whose surface is within the vision radius (in any direction).
+    pub obstacles: &'a [ObstaclePercept],
+    /// Water temperature at the body's centre, °C (0 where nothing was sensed).
+    pub temperature: f64,
+    /// Ambient light at the eye, in [0, 1] (0 where nothing was sensed).
+    pub light: f64,
+}
+
+impl SensesView<'_> {
+    /// An owned copy.
+    pub fn to_owned(&self) -> Senses {
+        Senses {
+            percepts: self.percepts.to_vec(),
+            obstacles: self.obstacles.to_vec(),
+            temperature: self.temperature,
+            light: self.light,
+        }
+    }
+}
+
+/// Fishes whose senses share one shard of a [`SensesTable`]: that many consecutive eyes of the
+/// perceive stage's order (the fish grid's), filled by one worker.
+pub const SHARD: usize = 64;
+
+/// Where one fish's senses are in its shard, and its two readings.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct Entry {
+    pub(crate) p: u32,
+    pub(crate) np: u32,
+    pub(crate) o: u32,
+    pub(crate) no: u32,
+    pub(crate) temperature: f64,
+    pub(crate) light: f64,
+}
+
+/// The percepts and obstacles of one shard's fishes, one after another.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub(crate) struct Shard {
+    pub(crate) percepts: Vec<Percept>,
+    pub(crate) obstacles: Vec<ObstaclePercept>,
+}
+
+/// What every fish sensed at this step, by slot ([`SensesTable::get`]). Written by the
+/// perceive stage; a fish that did not perceive this step (not alive, or not its turn under
+/// `world.think_every`) has empty senses.
+///
+/// Stored as one list of percepts and one of obstacles per [`SHARD`] fishes, grown a little at
+/// a time and kept across steps, rather than a list per fish: a fish holds a dozen percepts
+/// on the reef but up to `3 × world.attend + 8`, and a list per fish kept room for the most
+/// (5.8 KB a fish at the default attention) so that its memory stayed flat; a shard's lists
+/// hold what its 64 fishes see, which varies far less than what one fish sees, so they stay
+/// flat with a tenth of the room (`benches/results/speed.md`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SensesTable {
+    pub(crate) shards: Vec<Shard>,
+    pub(crate) entries: Vec<Entry>,
+    /// Each fish slot's entry, or `u32::MAX` for none.
+    pub(crate) entry_of: Vec<u32>,
+}
+
+impl SensesTable {
+    /// The number of fish slots.
+    pub fn len(&self) -> usize {
+        self.entry_of.len()
+    }
+
+    /// True when there are no fish slots.
+    pub fn is_empty(&self) -> bool {
+        self.entry_of.is_empty()
+    }
+
+    /// What the fish in `slot` sensed at this step (empty if it did not perceive). Panics if
+    /// `slot` is out of range, as indexing does.
+    pub fn get(&self, slot: usize) -> SensesView<'_> {
+        let e = self.entry_of[slot];
+        if e == u32::MAX {
+            return SensesView::default();
+        }
+        let (shard, e) = (&self.shards[e as usize / SHARD], &self.entries[e as usize]);
+        SensesView {
+            percepts: &shard.percepts[e.p as usize..(e.p + e.np) as usize],
+            obstacles: &shard.obstacles[e.o as usize..(e.o + e.no) as usize],
+            temperature: e.temperature,
+            light: e.light,
+        }
+    }
+
+    /// Every slot's senses, in slot order.
+    pub fn iter(&self) -> impl Iterator<Item = SensesView<'_>> + '_ {
+        (0..self.len()).map(|i| self.get(i))
+    }
+
+    /// Makes room for `n` fish slots, each with nothing sensed.
+    pub(crate) fn reset(&mut self, n: usize) {
+        self.entry_of.clear();
+        self.entry_of.resize(n, u32::MAX);
+    }
+
+    /// Adds a slot with nothing sensed.
+    pub(crate) fn push(&mut self) {
+        self.entry_of.push(u32::MAX);
+    }
+
+    /// Forgets what the fish in `slot` sensed.
+    pub(crate) fn forget(&mut self, slot: usize) {
+        self.entry_of[slot] = u32::MAX;
+    }
 }
 
 /// The geometry of one looking fish.

@@ -9,7 +9,10 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::{light_at, Eye, ObstaclePercept, Percept, PerceptKind, Sensed, Senses, SpatialGrid};
+use super::{
+    light_at, Entry, Eye, ObstaclePercept, Percept, PerceptKind, Sensed, SensesTable, Shard, SpatialGrid,
+    SHARD,
+};
 use crate::body::topology::{ring, SNOUT, TAIL_BOTTOM, TAIL_TOP};
 use crate::body::{frame::com_velocity, BodyFrame, BodyState};
 use crate::fish::Fish;
@@ -85,13 +88,11 @@ pub struct Index {
 }
 
 /// The perceive stage's lists, kept across steps so that it allocates nothing once they have
-/// grown to the world's size: points to bin, the looks in the grid's order, and each fish's
-/// senses taken out while its eye fills them.
+/// grown to the world's size: points to bin, the looks in the grid's order.
 #[derive(Debug, Clone, Default)]
 struct Lists {
     points: Vec<DVec3>,
     sorted: Vec<Look>,
-    taken: Vec<(usize, Senses)>,
 }
 
 /// One worker thread's lists for the eyes it fills (fishes near, rock ids, rocks in sight,
@@ -110,12 +111,11 @@ thread_local! {
     static EYE_LISTS: std::cell::RefCell<EyeLists> = Default::default();
 }
 
-/// Gives back a percept list's spare room once it is more than twice what the list holds,
-/// keeping half again as much, but never less than `floor`: a fish that once saw a crowd does
-/// not keep room for it for the rest of the run, so a long run's memory follows what the
-/// fishes see now instead of ratcheting up to the most each one ever saw, and a list holding
-/// what attention allows is not freed and grown again step after step (capacity only:
-/// nothing seen changes).
+/// Gives back a list's spare room once it is more than twice what the list holds, keeping
+/// half again as much, but never less than `floor`: a shard whose fishes once saw a crowd
+/// does not keep room for it for the rest of the run, so a long run's memory follows what the
+/// fishes see now instead of ratcheting up to the most they ever saw (capacity only: nothing
+/// seen changes).
 fn trim<T>(v: &mut Vec<T>, floor: usize) {
     let n = v.len();
     if v.capacity() > (2 * n + 16).max(floor) {
@@ -171,8 +171,8 @@ pub struct Surroundings<'a> {
 }
 
 /// The perceive stage: rebuilds `index` and fills the `senses` of each live fish whose
-/// `thinking[slot]` is set (by slot; the others keep what they last perceived).
-pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut [Senses], thinking: &[bool]) {
+/// `thinking[slot]` is set (by slot; the others' senses are empty for this step).
+pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut SensesTable, thinking: &[bool]) {
     let max_r = w.species.iter().map(|s| s.sight(w.visibility)).fold(0.5, f64::max);
     let mut lists = std::mem::take(&mut index.lists);
     lists.points.clear();
@@ -195,37 +195,52 @@ pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut [Senses], thin
     let sorted = &lists.sorted;
     let (food_grid, rock_index) = (&index.food, &index.rocks);
     let max_bl = crate::species::max_body_length(w.species);
-    // Room for what attention keeps (three classes, a few predators and baits), held from the
-    // first step so that the percept lists' memory is flat however the schools gather.
-    let room = (3 * w.attend.max(1) + 8).min(256);
-    // Each fish's senses are taken out, filled and put back, keeping their allocations.
-    lists.taken.clear();
-    lists
-        .taken
-        .extend(grid.slot_order().iter().map(|&i| (i as usize, std::mem::take(&mut senses[i as usize]))));
-    lists
-        .taken
-        .par_iter_mut()
-        .enumerate()
-        .filter(|(slot, (i, _))| sorted[*slot].alive && thinking[*i])
-        .for_each(|(my_slot, (i, senses))| {
-            EYE_LISTS.with_borrow_mut(|eye_lists| {
-                let me = &sorted[my_slot];
-                look_around(
-                    w,
-                    me,
-                    *i,
-                    senses,
-                    eye_lists,
-                    (grid, sorted, food_grid, rock_index),
-                    max_bl,
-                    room,
-                );
-            })
-        });
-    for (i, s) in lists.taken.drain(..) {
-        senses[i] = s;
+    // The eyes in the grid's order, SHARD at a time: each shard's percepts and obstacles go
+    // one after another into its own lists (kept across steps), each fish's entry says where.
+    let order = grid.slot_order();
+    let n = order.len();
+    senses.shards.resize_with(n.div_ceil(SHARD), Shard::default);
+    senses.entries.resize(n, Entry::default());
+    senses.entry_of.clear();
+    senses.entry_of.resize(w.fish.len(), u32::MAX);
+    for (slot, &i) in order.iter().enumerate() {
+        senses.entry_of[i as usize] = slot as u32;
     }
+    senses.shards.par_iter_mut().zip(senses.entries.par_chunks_mut(SHARD)).enumerate().for_each(
+        |(s, (shard, entries))| {
+            shard.percepts.clear();
+            shard.obstacles.clear();
+            EYE_LISTS.with_borrow_mut(|eye_lists| {
+                for (k, e) in entries.iter_mut().enumerate() {
+                    let slot = s * SHARD + k;
+                    let i = order[slot] as usize;
+                    *e = Entry {
+                        p: shard.percepts.len() as u32,
+                        o: shard.obstacles.len() as u32,
+                        ..Entry::default()
+                    };
+                    if !(sorted[slot].alive && thinking[i]) {
+                        continue;
+                    }
+                    let (temperature, light) = look_around(
+                        w,
+                        &sorted[slot],
+                        i,
+                        shard,
+                        eye_lists,
+                        (grid, sorted, food_grid, rock_index),
+                        max_bl,
+                    );
+                    e.np = shard.percepts.len() as u32 - e.p;
+                    e.no = shard.obstacles.len() as u32 - e.o;
+                    e.temperature = temperature;
+                    e.light = light;
+                }
+            });
+            trim(&mut shard.percepts, 0);
+            trim(&mut shard.obstacles, 0);
+        },
+    );
     index.lists = lists;
 }
 
@@ -233,18 +248,18 @@ pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut [Senses], thin
 /// rocks' index.
 type Indexes<'a> = (&'a SpatialGrid, &'a [Look], &'a SpatialGrid, &'a RockIndex);
 
-/// Fills the senses of fish `i`, whose look is `me`, with what its eye sees and smells.
+/// Adds to `out` what the eye of fish `i`, whose look is `me`, sees and smells (its percepts,
+/// then the rocks in sight); returns the temperature and the light it senses.
 #[allow(clippy::too_many_arguments)]
 fn look_around(
     w: &Surroundings,
     me: &Look,
     i: usize,
-    senses: &mut Senses,
+    out: &mut Shard,
     lists: &mut EyeLists,
     (grid, sorted, food_grid, rock_index): Indexes,
     max_bl: f64,
-    room: usize,
-) {
+) -> (f64, f64) {
     let EyeLists { near, rock_ids, rocks, keys, seen, above } = lists;
     let depth = w.size.z;
     let sp = &w.species[me.species];
@@ -261,9 +276,8 @@ fn look_around(
     rocks.extend(rock_ids.iter().map(|&r| w.rocks[r as usize]));
     let rocks: &[Rock] = rocks;
     // What the eye sees goes to the worker's list first; attention then copies what it keeps
-    // into the fish's own (whose room is held at `room`).
+    // into the shard's.
     seen.clear();
-    senses.obstacles.clear();
     near.clear();
     // Fish centres within the radius plus a body length, so a fish whose centre is
     // just out of range but whose snout is in range is still considered.
@@ -327,22 +341,29 @@ fn look_around(
         PerceptKind::Food => Some(2),
         _ => None,
     });
-    senses.percepts.clear();
-    senses.percepts.reserve(room);
-    senses.percepts.extend_from_slice(seen);
+    grow_for(&mut out.percepts, seen.len());
+    out.percepts.extend_from_slice(seen);
+    grow_for(&mut out.obstacles, rock_ids.len());
     for (&ri, r) in rock_ids.iter().zip(rocks) {
         let (d, n) = r.distance(eye.pos);
         if d <= eye.radius {
-            senses.obstacles.push(ObstaclePercept { rock: ri, distance: d, direction: -n });
+            out.obstacles.push(ObstaclePercept { rock: ri, distance: d, direction: -n });
         }
     }
-    senses.temperature = w.temperature.at(me.com, depth);
+    let temperature = w.temperature.at(me.com, depth);
     // Shade: the rocks over the eye's column (any height), from the same index.
     rock_ids.clear();
     rock_index.near(eye.pos.x, eye.pos.y, 0.0, rock_ids);
     above.clear();
     above.extend(rock_ids.iter().map(|&r| w.rocks[r as usize]));
-    senses.light = light_at(w.light, above, eye.pos, depth);
-    trim(&mut senses.percepts, room);
-    trim(&mut senses.obstacles, 0);
+    (temperature, light_at(w.light, above, eye.pos, depth))
+}
+
+/// Makes room in `v` for `more` items, growing it by an eighth at a time rather than doubling:
+/// a shard's lists grow to what its fishes see and then hardly move, so doubling would leave
+/// them up to half empty for the rest of the run.
+fn grow_for<T>(v: &mut Vec<T>, more: usize) {
+    if v.len() + more > v.capacity() {
+        v.reserve_exact(more.max(v.capacity() / 8 + 8));
+    }
 }

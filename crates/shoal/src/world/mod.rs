@@ -34,13 +34,12 @@ pub use state::{Health, WorldEvent, WorldState};
 pub use view::{Command, FishView};
 
 use crate::behavior::{self, courtship::Notice};
-use crate::body::integrate::{integrate_all, External};
 use crate::body::{BodyFrame, EnergyLedger};
 use crate::hydro::{self, FinCommand, Tie};
 use crate::mind::{self, FishHabits, MindState};
 use crate::motor::{self, Drive, MotorState};
 use crate::senses::perceive::{self, Index};
-use crate::senses::{self, Senses};
+use crate::senses::{self, SensesTable};
 use crate::species::SpeciesMind;
 use environment::Fishes;
 use food::{Food, FoodConfig};
@@ -125,8 +124,7 @@ impl World {
             bodies: Vec::new(),
             motors: Vec::new(),
             fins: Vec::new(),
-            forces: Vec::new(),
-            senses: Vec::new(),
+            senses: SensesTable::default(),
             minds: Vec::new(),
             free: Vec::new(),
             plants: Vec::new(),
@@ -282,8 +280,7 @@ impl World {
             s.bodies.push(body);
             s.motors.push(MotorState::default());
             s.fins.push(FinCommand::default());
-            s.forces.push(External::default());
-            s.senses.push(Senses::default());
+            s.senses.push();
             s.minds.push(mind);
         } else {
             let old = s.bodies[slot].energy;
@@ -292,8 +289,7 @@ impl World {
             s.bodies[slot] = body;
             s.motors[slot] = MotorState::default();
             s.fins[slot] = FinCommand::default();
-            s.forces[slot] = External::default();
-            s.senses[slot] = Senses::default();
+            s.senses.forget(slot);
             s.minds[slot] = mind;
         }
         self.index.looks.clear();
@@ -418,10 +414,11 @@ impl World {
     ///    become events;
     /// 5. **motor** (§2.3, §2.4, [`crate::motor::motor_stage`]): controllers → muscle
     ///    contractions and fin angles (or the caller's own, under direct control);
-    /// 6. **forces** (§2.2, §2.4, §6.1, [`crate::hydro::forces_stage`]): face forces in the
+    /// 6. **forces** (§2.2, §2.4, §6.1, [`crate::hydro::physics_stage`]): face forces in the
     ///    current, pectoral fins, suction of open predator mouths on prey, the hook's tie;
-    /// 7. **integrate** (§2.1, [`crate::body::integrate::integrate_all`]): the prefactored
-    ///    implicit step of every body;
+    /// 7. **integrate** (§2.1, [`crate::hydro::physics_stage`]): the prefactored implicit
+    ///    step of every body. Forces and integrate are one pass over the bodies, a batch of
+    ///    bodies stepped as soon as its forces are known, timed as two stages;
     /// 8. **resolve** ([`contacts`]): contacts with seabed, surface, walls and rocks;
     ///    non-finite bodies reset; overlaps counted; eating, hooking, swallowing; then meals
     ///    into the eaters' stomachs;
@@ -580,19 +577,19 @@ impl World {
         });
         let (time, current) = (s.time, &m.current);
         let model_of = |i: usize| fish[i].alive.then(|| &m.species[fish[i].species].body);
-        hydro::forces_stage(
-            &mut s.forces,
-            &s.bodies,
+        let work = hydro::physics_stage(
+            &mut s.bodies,
             &s.fins,
             |p| current.at(p, time),
             pulls,
             tie.as_ref(),
             model_of,
         );
-        self.stage_times.forces += clock.lap();
-
-        integrate_all(&mut s.bodies, &s.forces, model_of);
-        self.stage_times.integrate += clock.lap();
+        // One pass, timed as its two stages: the wall time divided as the workers' time was.
+        let wall = clock.lap();
+        let share = work.forces / (work.forces + work.integrate).max(1e-300);
+        self.stage_times.forces += wall * share;
+        self.stage_times.integrate += wall * (1.0 - share);
 
         if full {
             contacts::resolve(m, s, &mut self.index, &mut buf.resolve);
@@ -640,8 +637,6 @@ impl World {
             ("bodies", state.bodies.len()),
             ("motors", state.motors.len()),
             ("fins", state.fins.len()),
-            ("forces", state.forces.len()),
-            ("senses", state.senses.len()),
             ("minds", state.minds.len()),
         ];
         if let Some((what, len)) = lens.iter().find(|(_, l)| *l != n) {
@@ -656,6 +651,7 @@ impl World {
             return Err(WorldError::Restore(format!("free slot {slot} is not an empty slot")));
         }
         self.state = state;
+        self.state.senses.reset(n);
         self.index = Index::default();
         Ok(())
     }
@@ -678,7 +674,7 @@ pub(crate) fn remove_slot(s: &mut WorldState, i: usize) {
     s.free.push(i as u32);
     // Nobody reads a removed fish's senses; dropped, so that a long run in which many fishes
     // are eaten does not keep each one's last percepts.
-    s.senses[i] = Default::default();
+    s.senses.forget(i);
 }
 
 /// Meals of this step into the eaters' stomachs (nₑ of §4.2), in event order.

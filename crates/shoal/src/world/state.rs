@@ -1,5 +1,5 @@
 //! The world's state (MuJoCo's `mjData`): everything that changes while the world runs, and
-//! what a snapshot stores. The bodies, motor controllers, fin commands and forces of all
+//! what a snapshot stores. The bodies, motor controllers and fin commands of all
 //! fishes are contiguous arrays indexed by slot ([`FishId::index`]); per-fish identity and
 //! control are in [`Fish`]; minds and senses are arrays by slot too.
 //!
@@ -15,13 +15,12 @@ use serde::{Deserialize, Serialize};
 use super::food::{Food, FoodId};
 use super::hook::HookState;
 use super::plants::PlantState;
-use crate::body::integrate::External;
 use crate::body::BodyState;
 use crate::fish::{Fish, FishId};
 use crate::hydro::FinCommand;
 use crate::mind::MindState;
 use crate::motor::MotorState;
-use crate::senses::Senses;
+use crate::senses::SensesTable;
 
 /// Something that happened during a step.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -150,7 +149,7 @@ fn is_zero(n: &u64) -> bool {
 /// [`crate::world::World::state`]; a copy is a snapshot ([`crate::world::World::snapshot`]),
 /// which [`crate::world::World::restore`] checks against the model and puts back.
 ///
-/// The per-fish arrays (`fish`, `bodies`, `motors`, `fins`, `forces`, `senses`, `minds`)
+/// The per-fish arrays (`fish`, `bodies`, `motors`, `fins`, `senses`, `minds`)
 /// all have one entry per slot; a slot whose fish was removed stays until the next fish
 /// added takes it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -165,10 +164,11 @@ pub struct WorldState {
     pub motors: Vec<MotorState>,
     /// Each slot's fin command of this step. Written by the motor stage.
     pub fins: Vec<FinCommand>,
-    /// Each slot's external forces of this step. Written by the forces stage.
-    pub forces: Vec<External>,
-    /// What each fish sensed this step. Written by the perceive stage.
-    pub senses: Vec<Senses>,
+    /// What each fish sensed this step ([`SensesTable::get`] by slot). Written by the perceive
+    /// stage. Not in a snapshot: it is what the next step's perceive stage writes afresh before
+    /// any mind reads it, so a restored world's fishes have empty senses until then.
+    #[serde(skip)]
+    pub senses: SensesTable,
     /// Each fish's mind. Written by the mind stage (mental state, intention, focus), the
     /// behavior stage (its clocks) and after resolve (meals).
     pub minds: Vec<MindState>,
