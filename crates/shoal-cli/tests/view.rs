@@ -356,7 +356,7 @@ fn evolution_scene() -> String {
 /// same way). Returns that world.
 fn assert_founder_life(v: &serde_json::Value, scene: &str) -> shoal::world::World {
     let w = shoal::scene::build_world(&shoal::scene::load(scene).unwrap());
-    let l = w.state().fish[2].life.expect("the evolution scene has life");
+    let l = w.state().fish[2].life.as_deref().copied().expect("the evolution scene has life");
     let life = &v["life"];
     assert_eq!(life["serial"], l.serial, "{v}");
     assert_eq!(life["generation"], 0, "{v}");

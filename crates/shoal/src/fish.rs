@@ -40,7 +40,10 @@ impl std::fmt::Display for FishId {
 }
 
 /// Who drives a fish's muscles and fins.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+///
+/// The direct commands are boxed, so that the fishes left to their controllers (nearly all)
+/// carry 16 bytes for it rather than 136.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[non_exhaustive]
 pub enum Control {
     /// Its motor controllers, commanded by its mind (in an autonomous world) or by the caller's
@@ -52,9 +55,9 @@ pub enum Control {
     Direct {
         /// Contraction factor of each muscle in [0, 1] (muscle order of
         /// [`crate::body::topology`]).
-        muscles: [f64; MUSCLES],
+        muscles: Box<[f64; MUSCLES]>,
         /// The pectoral fins.
-        fins: FinCommand,
+        fins: Box<FinCommand>,
     },
 }
 
@@ -78,9 +81,10 @@ pub struct Fish {
     /// Who drives its muscles and fins.
     #[serde(default)]
     pub control: Control,
-    /// Its lineage and genome, in a world with life (`crate::world::life`); none otherwise.
+    /// Its lineage and genome, in a world with life (`crate::world::life`); none otherwise
+    /// (boxed: 8 bytes a fish without it rather than 176).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub life: Option<Lineage>,
+    pub life: Option<Box<Lineage>>,
 }
 
 impl Fish {

@@ -65,7 +65,7 @@ fn run_pair(seed: u64, limit_s: f64) -> (World, Cycle) {
                 WorldEvent::Spawned { eggs, fertilized, .. } => c.spawned.push((eggs, fertilized)),
                 WorldEvent::Hatched { fish } => {
                     let i = fish.slot();
-                    let l = w.state().fish[i].life.expect("a larva has a lineage");
+                    let l = w.state().fish[i].life.as_deref().copied().expect("a larva has a lineage");
                     let base = w.species()[w.state().fish[i].species].kin(w.state().fish[i].species);
                     let adult = rest_length(&w, base) * l.genome.length_scale;
                     c.hatched.push(l.serial);
@@ -77,7 +77,7 @@ fn run_pair(seed: u64, limit_s: f64) -> (World, Cycle) {
                     assert!(s > stage[&i], "stages only go up");
                     stage.insert(i, s);
                     if s == Lineage::ADULT {
-                        let l = w.state().fish[i].life.expect("lineage");
+                        let l = w.state().fish[i].life.as_deref().copied().expect("lineage");
                         let base = w.species()[w.state().fish[i].species].kin(w.state().fish[i].species);
                         c.grown_ratio
                             .push(measured_length(&w, i) / (rest_length(&w, base) * l.genome.length_scale));
@@ -252,7 +252,7 @@ fn bad_life_values_are_errors_that_name_the_field_and_line() {
 fn founders_vary_and_express_their_genomes() {
     let (_, w) = pair(3);
     let st = w.state();
-    let l: Vec<_> = st.live().map(|i| (i, st.fish[i].life.expect("a founder has a lineage"))).collect();
+    let l: Vec<_> = st.live().map(|i| (i, st.fish[i].life.as_deref().copied().expect("a founder has a lineage"))).collect();
     assert_eq!(l.len(), 2);
     for (i, lin) in &l {
         assert_eq!((lin.generation, lin.parents), (0, None));

@@ -66,7 +66,7 @@ impl Look {
             forward: frame.forward,
             velocity: com_velocity(&sp.body, body),
             length: sp.body.length,
-            color: fish.life.map_or(sp.traits.color, |l| l.genome.rgb()),
+            color: fish.life.as_deref().map_or(sp.traits.color, |l| l.genome.rgb()),
         }
     }
 }

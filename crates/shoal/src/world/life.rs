@@ -333,7 +333,7 @@ impl World {
             death: None,
             children: 0,
         });
-        s.fish[i].life = Some(lineage);
+        s.fish[i].life = Some(Box::new(lineage));
         s.minds[i].habits = FishHabits::of_genome(&lineage.genome);
         s.minds[i].larva = !lineage.adult();
         s.motors[i].swim_gain = lineage.genome.swim_gain;
@@ -360,7 +360,7 @@ impl World {
             })
             .collect();
         for i in eaten {
-            if let Some(l) = self.state.fish[i].life {
+            if let Some(l) = self.state.fish[i].life.as_deref().copied() {
                 self.died(l.serial, now, Death::Eaten);
             }
         }
@@ -425,7 +425,7 @@ impl World {
         // 4. Growth.
         let live: Vec<usize> = self.state.live().collect();
         for i in live {
-            let Some(l) = self.state.fish[i].life else { continue };
+            let Some(l) = self.state.fish[i].life.as_deref().copied() else { continue };
             if l.adult() {
                 continue;
             }
@@ -456,7 +456,7 @@ impl World {
         let mut c = Census { time: s.time, ..Census::default() };
         let mut generations = 0.0;
         for i in s.live() {
-            match s.fish[i].life {
+            match s.fish[i].life.as_deref().copied() {
                 Some(l) => {
                     c.alive += 1;
                     c.larvae += u32::from(!l.adult());
@@ -495,7 +495,7 @@ impl World {
     /// him.
     fn spawn(&mut self, lm: &LifeModel, m: usize, f: usize, now: f64) {
         let s = &self.state;
-        let (Some(mother), Some(father)) = (s.fish[f].life, s.fish[m].life) else { return };
+        let (Some(mother), Some(father)) = (s.fish[f].life.as_deref().copied(), s.fish[m].life.as_deref().copied()) else { return };
         if !(s.fish[f].alive && s.fish[m].alive && mother.adult() && father.adult()) {
             return;
         }

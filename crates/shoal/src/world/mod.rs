@@ -552,10 +552,10 @@ impl World {
         motor::motor_stage(&mut s.bodies, &mut s.motors, &mut s.fins, m.dt, |i| {
             let f = &fish[i];
             let sp = &m.species[f.species];
-            match f.control {
+            match &f.control {
                 _ if !f.alive => Drive::Off,
                 Control::Controllers => Drive::Controllers(&sp.motor, &sp.body),
-                Control::Direct { muscles, fins } => Drive::Direct(muscles, fins),
+                Control::Direct { muscles, fins } => Drive::Direct(**muscles, **fins),
             }
         });
         self.stage_times.motor += clock.lap();

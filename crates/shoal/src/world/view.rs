@@ -215,8 +215,8 @@ impl World {
         let sp = &self.model.species[self.state.fish[i].species];
         let (f, ms, mind) = (&mut self.state.fish[i], &mut self.state.motors[i], &mut self.state.minds[i]);
         mind.enabled = false;
-        let direct = match f.control {
-            Control::Direct { muscles, fins } => (muscles, fins),
+        let direct = match &f.control {
+            Control::Direct { muscles, fins } => (**muscles, **fins),
             Control::Controllers => (self.state.bodies[i].contraction, FinCommand::default()),
         };
         match command {
@@ -224,8 +224,12 @@ impl World {
             Command::Turn { degrees } => ms.request_turn(&sp.motor, degrees),
             Command::Pitch { amount } => ms.pitch = amount.clamp(-1.0, 1.0),
             Command::Brake { amount } => ms.brake = amount.clamp(0.0, 1.0),
-            Command::Muscles(muscles) => f.control = Control::Direct { muscles, fins: direct.1 },
-            Command::Fins(fins) => f.control = Control::Direct { muscles: direct.0, fins },
+            Command::Muscles(muscles) => {
+                f.control = Control::Direct { muscles: Box::new(muscles), fins: Box::new(direct.1) }
+            }
+            Command::Fins(fins) => {
+                f.control = Control::Direct { muscles: Box::new(direct.0), fins: Box::new(fins) }
+            }
             Command::Mouth { open } => f.mouth_open = open,
         }
         Ok(())
