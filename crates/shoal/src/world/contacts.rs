@@ -70,11 +70,12 @@ pub fn suction_pulls(m: &WorldModel, s: &WorldState, index: &Index, out: &mut Ve
 }
 
 /// The resolve stage's index of the rocks and its list of each fish's outcome (rock contacts,
-/// nodes inside a rock, reset; its look), kept across steps so the stage allocates nothing.
+/// nodes inside a rock, reset), kept across steps so the stage allocates nothing. The fishes'
+/// looks go straight into the perceive index's.
 #[derive(Debug, Clone, Default)]
 pub struct Buffers {
     rocks: RockIndex,
-    outcomes: Vec<(u64, u64, bool, Look)>,
+    outcomes: Vec<(u64, u64, bool)>,
 }
 
 thread_local! {
@@ -94,17 +95,22 @@ pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index, buffers: &
     let Buffers { rocks: rock_index, outcomes } = buffers;
     rock_index.update(rocks, tank.size.x, tank.size.y, 2.0 * max_bl.max(0.1));
     let rock_index = &*rock_index;
+    // Every slot's look is written in place (a look of a fish not yet seen is filled here too).
+    index.looks.resize_with(s.fish.len(), || Look::of(&species[0], &s.fish[0], &s.bodies[0]));
     s.fish
         .par_iter_mut()
         .zip(s.bodies.par_iter_mut())
-        .map(|(f, body)| {
+        .zip(index.looks.par_iter_mut())
+        .map(|((f, body), look)| {
             let sp = &species[f.species];
             if !f.alive {
-                return (0, 0, false, Look::of(sp, f, body));
+                *look = Look::of(sp, f, body);
+                return (0, 0, false);
             }
             if !finite(body) {
                 respawn(&sp.body, f.last_com, body);
-                return (0, 0, true, Look::of(sp, f, body));
+                *look = Look::of(sp, f, body);
+                return (0, 0, true);
             }
             let bl = sp.body.length;
             let margin = CONTACT_MARGIN_BL * bl;
@@ -128,12 +134,11 @@ pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index, buffers: &
             });
             f.last_com = BodyFrame::of(&sp.body, body).com;
             // What others will see of this fish next step, while its nodes are in cache.
-            (contacts, inside as u64, false, Look::of(sp, f, body))
+            *look = Look::of(sp, f, body);
+            (contacts, inside as u64, false)
         })
         .collect_into_vec(outcomes);
-    index.looks.clear();
-    for (i, (contacts, inside, reset, look)) in outcomes.drain(..).enumerate() {
-        index.looks.push(look);
+    for (i, (contacts, inside, reset)) in outcomes.drain(..).enumerate() {
         s.health.rock_contacts += contacts;
         s.health.obstacle_penetrations += u64::from(inside > 0);
         let id = s.fish[i].id(i);
