@@ -252,7 +252,10 @@ fn bad_life_values_are_errors_that_name_the_field_and_line() {
 fn founders_vary_and_express_their_genomes() {
     let (_, w) = pair(3);
     let st = w.state();
-    let l: Vec<_> = st.live().map(|i| (i, st.fish[i].life.as_deref().copied().expect("a founder has a lineage"))).collect();
+    let l: Vec<_> = st
+        .live()
+        .map(|i| (i, st.fish[i].life.as_deref().copied().expect("a founder has a lineage")))
+        .collect();
     assert_eq!(l.len(), 2);
     for (i, lin) in &l {
         assert_eq!((lin.generation, lin.parents), (0, None));

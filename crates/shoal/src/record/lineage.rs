@@ -76,7 +76,11 @@ impl LifeLog {
                 .state()
                 .live()
                 .filter_map(|i| {
-                    world.state().fish[i].life.as_deref().filter(|l| l.serial >= first).map(|l| (l.serial, i as u32))
+                    world.state().fish[i]
+                        .life
+                        .as_deref()
+                        .filter(|l| l.serial >= first)
+                        .map(|l| (l.serial, i as u32))
                 })
                 .collect();
             for r in &life.ledger[self.born..] {

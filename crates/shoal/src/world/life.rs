@@ -495,7 +495,11 @@ impl World {
     /// him.
     fn spawn(&mut self, lm: &LifeModel, m: usize, f: usize, now: f64) {
         let s = &self.state;
-        let (Some(mother), Some(father)) = (s.fish[f].life.as_deref().copied(), s.fish[m].life.as_deref().copied()) else { return };
+        let (Some(mother), Some(father)) =
+            (s.fish[f].life.as_deref().copied(), s.fish[m].life.as_deref().copied())
+        else {
+            return;
+        };
         if !(s.fish[f].alive && s.fish[m].alive && mother.adult() && father.adult()) {
             return;
         }
