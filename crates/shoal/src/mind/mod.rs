@@ -1,7 +1,7 @@
 //! The mind (paper §4, §5; DESIGN §6): habits, the mental state H, L, F, the intention
 //! generator of Fig. 5 with its single-item memory and persistence, and the focuser.
 //!
-//! Everything here is a pure function of a fish's [`Senses`], its body frame and a small
+//! Everything here is a pure function of a fish's senses ([`SensesView`]), its body frame and a small
 //! [`MindState`]; the world's mind stage calls [`think`] once per fish per step.
 //!
 //! **Units of the paper's constants.** The paper states its formulas per simulation step and
