@@ -6,7 +6,7 @@
 //! may allocate while it counts.
 
 mod memory;
-use memory::{allocated, reef, Counting};
+use memory::{allocated, live_kb, reef, Counting};
 
 use shoal::scene;
 
@@ -38,4 +38,25 @@ fn the_reef_allocates_next_to_nothing_per_step() {
     );
     assert!(calls <= 64.0, "{calls:.1} allocating calls per step");
     assert!(bytes <= 1024.0 * fish as f64, "{:.1} kB allocated per step", bytes / 1024.0);
+    drop(w);
+
+    // What a fish costs the heap (the same test: the allocator is the process's): the live
+    // heap of a reef of 1,000 fishes against one of 200, each after 300 steps, per extra fish.
+    // The reef's food, plants and grids grow with it. Measured 2026-12-19: 5.4 KB (a percept
+    // list per fish with room for 80 percepts, as before, would add about 5 KB, and forces kept
+    // per fish 1.2 KB: the limit catches either coming back).
+    let live = |n: u64| {
+        let before = live_kb();
+        let mut w = scene::build_world(&reef(n));
+        for _ in 0..300 {
+            w.step();
+        }
+        let kb = live_kb() - before;
+        drop(w);
+        kb
+    };
+    let (small, large) = (live(200), live(1000));
+    let per_fish = (large - small) as f64 * 1024.0 / 800.0;
+    eprintln!("live heap: {small} kB at 200 fishes, {large} kB at 1,000: {per_fish:.0} bytes per extra fish");
+    assert!(per_fish <= 7.0 * 1024.0, "{per_fish:.0} bytes of heap per fish");
 }
