@@ -77,8 +77,7 @@ fn batched_forces_and_steps_are_bit_for_bit_the_scalar_ones() {
                 add_fin_forces(&sp.body, &frame, vrel, &start[k].2, &mut e.fins);
             }
             let mut refs: Vec<&mut BodyState> = batched.iter_mut().collect();
-            let er: Vec<&External> = exts.iter().collect();
-            step_lanes(&sp.body, &mut refs, &er, &mut lanes);
+            step_lanes(&sp.body, &mut refs, &exts, &mut lanes);
             for k in 0..n {
                 assert_eq!(batched[k], scalar[k], "batch of {n}: body {k} differs at step {step}");
             }

@@ -366,11 +366,9 @@ pub fn step_batch(model: &BodyModel, bodies: &mut [&mut BodyState], exts: &[Exte
                 step(model, b, e, scalar);
             }
         } else {
-            let refs: [&External; super::lanes::LANES] =
-                std::array::from_fn(|k| &exts[k.min(exts.len() - 1)]);
             // The lanes' scratch (16 KB).
             let sc = lanes.get_or_insert_with(Box::<super::lanes::LaneScratch>::default);
-            super::lanes::step_lanes(model, bodies, &refs[..bodies.len()], sc);
+            super::lanes::step_lanes(model, bodies, exts, sc);
         }
     })
 }

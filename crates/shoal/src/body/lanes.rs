@@ -285,12 +285,7 @@ fn energies(model: &BodyModel, x: &[V; NODES], v: &[V; NODES], rest: &[L; SPRING
 /// [`step`](super::integrate::step) of `bodies` (one to [`LANES`] bodies, all of `model`)
 /// under `exts`, bit for bit. Lanes beyond `bodies.len()` compute a copy of the first body
 /// and are discarded.
-pub fn step_lanes(
-    model: &BodyModel,
-    bodies: &mut [&mut BodyState],
-    exts: &[&External],
-    sc: &mut LaneScratch,
-) {
+pub fn step_lanes(model: &BodyModel, bodies: &mut [&mut BodyState], exts: &[External], sc: &mut LaneScratch) {
     let n = bodies.len();
     assert!((1..=LANES).contains(&n) && exts.len() == n, "a batch holds one to four bodies");
     let lane = |k: usize| if k < n { k } else { 0 };

@@ -22,7 +22,7 @@ use crate::world::food::Food;
 use crate::world::obstacles::{Rock, RockIndex};
 
 /// What others can see of a fish: its sample points and identity.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Look {
     /// Whether the slot holds a live fish.
     pub alive: bool,
@@ -112,14 +112,13 @@ thread_local! {
 }
 
 /// Gives back a list's spare room once it is more than twice what the list holds, keeping
-/// half again as much, but never less than `floor`: a shard whose fishes once saw a crowd
-/// does not keep room for it for the rest of the run, so a long run's memory follows what the
-/// fishes see now instead of ratcheting up to the most they ever saw (capacity only: nothing
-/// seen changes).
-fn trim<T>(v: &mut Vec<T>, floor: usize) {
+/// half again as much: a shard whose fishes once saw a crowd does not keep room for it for the
+/// rest of the run, so a long run's memory follows what the fishes see now instead of
+/// ratcheting up to the most they ever saw (capacity only: nothing seen changes).
+fn trim<T>(v: &mut Vec<T>) {
     let n = v.len();
-    if v.capacity() > (2 * n + 16).max(floor) {
-        v.shrink_to((n + n / 2 + 8).max(floor));
+    if v.capacity() > 2 * n + 16 {
+        v.shrink_to(n + n / 2 + 8);
     }
 }
 
@@ -237,8 +236,8 @@ pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut SensesTable, t
                     e.light = light;
                 }
             });
-            trim(&mut shard.percepts, 0);
-            trim(&mut shard.obstacles, 0);
+            trim(&mut shard.percepts);
+            trim(&mut shard.obstacles);
         },
     );
     index.lists = lists;

@@ -95,8 +95,8 @@ pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index, buffers: &
     let Buffers { rocks: rock_index, outcomes } = buffers;
     rock_index.update(rocks, tank.size.x, tank.size.y, 2.0 * max_bl.max(0.1));
     let rock_index = &*rock_index;
-    // Every slot's look is written in place (a look of a fish not yet seen is filled here too).
-    index.looks.resize_with(s.fish.len(), || Look::of(&species[0], &s.fish[0], &s.bodies[0]));
+    // Every slot's look is written in place (a slot added since is filled here too).
+    index.looks.resize_with(s.fish.len(), Look::default);
     s.fish
         .par_iter_mut()
         .zip(s.bodies.par_iter_mut())
