@@ -446,7 +446,6 @@ fn mate_choice_by_species_proximity_and_for_females_size() {
             distance: at.distance(frame.com) as f32,
             size,
             color: [0; 3],
-            direction: (at - frame.com).normalize().as_vec3(),
             velocity: glam::Vec3::ZERO,
             position: at,
         }

@@ -40,7 +40,6 @@ fn percept(kind: PerceptKind, index: u32, species: usize, at: DVec3, eye: DVec3,
         distance: at.distance(eye) as f32,
         size,
         color: [0; 3],
-        direction: (at - eye).normalize().as_vec3(),
         velocity: Vec3::X,
         position: at,
     }

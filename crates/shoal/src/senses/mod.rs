@@ -59,9 +59,10 @@ pub enum Sensed {
 }
 
 /// One perceived object (§3: identity, kind, species, distance, direction, size, colour,
-/// velocity). Compact (single-precision direction and velocity, 72 bytes): a fish perceives
-/// tens of things every step, and at ten thousand fishes the percepts are the perceive
-/// stage's largest memory traffic.
+/// velocity; the direction is [`Percept::direction_from`] the eye, from the position kept).
+/// Compact (single-precision distance, size and velocity, 64 bytes): a fish perceives tens of
+/// things every step, and at ten thousand fishes the percepts are the perceive stage's
+/// largest memory traffic.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Percept {
     /// Fish, food or bait.
@@ -80,12 +81,17 @@ pub struct Percept {
     pub size: f32,
     /// Colour, sRGB: a fish's species colour; food and bait are green.
     pub color: [u8; 3],
-    /// Unit direction from the eye to the object's centre.
-    pub direction: Vec3,
     /// Velocity, metres per second.
     pub velocity: Vec3,
     /// The object's centre, metres.
     pub position: DVec3,
+}
+
+impl Percept {
+    /// Unit direction from `eye` to the object's centre (zero if they coincide).
+    pub fn direction_from(&self, eye: DVec3) -> DVec3 {
+        (self.position - eye).normalize_or_zero()
+    }
 }
 
 /// A rock near the fish.

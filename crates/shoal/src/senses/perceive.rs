@@ -81,18 +81,78 @@ pub struct Index {
     pub food: SpatialGrid,
     /// Rocks by seabed column.
     pub rocks: RockIndex,
-    /// What each fish slot shows the others, from the end of the last step.
-    pub looks: Vec<Look>,
+    /// What each fish shows the others, from the end of the last step, in the fish grid's
+    /// order (the order the eyes read them in, so that neighbours' looks lie together): one
+    /// copy, found by slot through [`Index::look`] and [`Index::look_mut`].
+    looks: Vec<Look>,
+    /// Each fish slot's place in `looks`.
+    look_at: Vec<u32>,
+    /// Whether `fish` and `looks` were built from the fishes as they are (by the resolve
+    /// stage at the end of the last step; anything that adds or moves a fish between steps
+    /// calls [`Index::forget_looks`]); the perceive stage rebuilds them otherwise.
+    fresh: bool,
     /// The perceive stage's working lists, kept across steps (see [`Lists`]).
     lists: Lists,
 }
 
+impl Index {
+    /// The look of fish slot `slot`, if the looks are built and hold it.
+    pub fn look(&self, slot: usize) -> Option<&Look> {
+        self.looks.get(*self.look_at.get(slot)? as usize)
+    }
+
+    /// The look of fish slot `slot` to change in place (a fish removed: `alive` cleared).
+    pub fn look_mut(&mut self, slot: usize) -> Option<&mut Look> {
+        self.looks.get_mut(*self.look_at.get(slot)? as usize)
+    }
+
+    /// Drops the looks and the fish grid's claim to be current: the next perceive stage
+    /// builds both afresh (after fishes were added, moved or restored between steps).
+    pub fn forget_looks(&mut self) {
+        self.looks.clear();
+        self.look_at.clear();
+        self.fresh = false;
+    }
+
+    /// Rebuilds the fish grid from the fishes' centres of mass (`last_com`), binned by the
+    /// farthest sight in the world, and every fish's look in the grid's order, in parallel.
+    pub fn refresh_fishes(
+        &mut self,
+        species: &[Species],
+        fish: &[Fish],
+        bodies: &[BodyState],
+        size: DVec3,
+        visibility: f64,
+    ) {
+        let points = &mut self.lists.points;
+        points.clear();
+        points.extend(fish.iter().map(|f| f.last_com));
+        self.fish.rebuild(points, DVec3::ZERO, size, fish_cell(species, visibility));
+        let order = self.fish.slot_order();
+        self.looks.resize_with(order.len(), Look::default);
+        self.looks.par_iter_mut().zip(order.par_iter()).for_each(|(look, &i)| {
+            let f = &fish[i as usize];
+            *look = Look::of(&species[f.species], f, &bodies[i as usize]);
+        });
+        self.look_at.clear();
+        self.look_at.resize(fish.len(), u32::MAX);
+        for (k, &i) in order.iter().enumerate() {
+            self.look_at[i as usize] = k as u32;
+        }
+        self.fresh = true;
+    }
+}
+
+/// The fish grid's cell: the farthest any species sees (at least 0.5 m).
+fn fish_cell(species: &[Species], visibility: f64) -> f64 {
+    species.iter().map(|s| s.sight(visibility)).fold(0.5, f64::max)
+}
+
 /// The perceive stage's lists, kept across steps so that it allocates nothing once they have
-/// grown to the world's size: points to bin, the looks in the grid's order.
+/// grown to the world's size: the points to bin.
 #[derive(Debug, Clone, Default)]
 struct Lists {
     points: Vec<DVec3>,
-    sorted: Vec<Look>,
 }
 
 /// One worker thread's lists for the eyes it fills (fishes near, rock ids, rocks in sight,
@@ -172,26 +232,21 @@ pub struct Surroundings<'a> {
 /// The perceive stage: rebuilds `index` and fills the `senses` of each live fish whose
 /// `thinking[slot]` is set (by slot; the others' senses are empty for this step).
 pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut SensesTable, thinking: &[bool]) {
-    let max_r = w.species.iter().map(|s| s.sight(w.visibility)).fold(0.5, f64::max);
-    let mut lists = std::mem::take(&mut index.lists);
-    lists.points.clear();
-    lists.points.extend(w.fish.iter().map(|f| f.last_com));
-    index.fish.rebuild(&lists.points, DVec3::ZERO, w.size, max_r);
-    lists.points.clear();
-    lists.points.extend(w.food.particles.iter().map(|p| p.pos));
-    index.food.rebuild(&lists.points, DVec3::ZERO, w.size, max_r);
+    let max_r = fish_cell(w.species, w.visibility);
+    if !(index.fresh && index.look_at.len() == w.fish.len()) {
+        // Fishes added or moved since the last resolve stage (or the first step).
+        index.refresh_fishes(w.species, w.fish, w.bodies, w.size, w.visibility);
+    }
+    // Read by this step; the next resolve stage builds them again.
+    index.fresh = false;
+    let points = &mut index.lists.points;
+    points.clear();
+    points.extend(w.food.particles.iter().map(|p| p.pos));
+    index.food.rebuild(points, DVec3::ZERO, w.size, max_r);
     index.rocks.update(w.rocks, w.size.x, w.size.y, 0.5 * max_r);
 
-    if index.looks.len() != w.fish.len() {
-        // Fishes added since the last resolve stage (or the first step).
-        index.looks.clear();
-        index.looks.extend(w.fish.iter().zip(w.bodies).map(|(f, b)| Look::of(&w.species[f.species], f, b)));
-    }
-    let looks = &index.looks;
     let grid = &index.fish;
-    lists.sorted.clear();
-    lists.sorted.extend(grid.slot_order().iter().map(|&i| looks[i as usize].clone()));
-    let sorted = &lists.sorted;
+    let sorted = &index.looks;
     let (food_grid, rock_index) = (&index.food, &index.rocks);
     let max_bl = crate::species::max_body_length(w.species);
     // The eyes in the grid's order, SHARD at a time: each shard's percepts and obstacles go
@@ -240,7 +295,6 @@ pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut SensesTable, t
             trim(&mut shard.obstacles);
         },
     );
-    index.lists = lists;
 }
 
 /// The indexes an eye reads: the fish grid, the looks in its slot order, the food grid, the
@@ -295,7 +349,6 @@ fn look_around(
                 generation: o.generation,
                 species: o.kin as u16,
                 distance: d as f32,
-                direction: (o.com - eye.pos).normalize_or_zero().as_vec3(),
                 position: o.com,
                 size: o.length as f32,
                 color: o.color,
@@ -325,7 +378,6 @@ fn look_around(
             generation: p.generation,
             species: 0,
             distance: d as f32,
-            direction: (p.pos - eye.pos).normalize_or_zero().as_vec3(),
             position: p.pos,
             size: 0.01,
             color: [120, 200, 90],

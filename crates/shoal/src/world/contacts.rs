@@ -19,7 +19,7 @@ use super::water;
 use crate::body::topology::{NODES, SNOUT};
 use crate::body::{BodyFrame, BodyModel, BodyState};
 use crate::hydro::suction::{self, Pull};
-use crate::senses::perceive::{Index, Look};
+use crate::senses::perceive::Index;
 use crate::species::Kind;
 
 /// Distance kept between a node and any surface, as a fraction of the body length.
@@ -95,21 +95,16 @@ pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index, buffers: &
     let Buffers { rocks: rock_index, outcomes } = buffers;
     rock_index.update(rocks, tank.size.x, tank.size.y, 2.0 * max_bl.max(0.1));
     let rock_index = &*rock_index;
-    // Every slot's look is written in place (a slot added since is filled here too).
-    index.looks.resize_with(s.fish.len(), Look::default);
     s.fish
         .par_iter_mut()
         .zip(s.bodies.par_iter_mut())
-        .zip(index.looks.par_iter_mut())
-        .map(|((f, body), look)| {
+        .map(|(f, body)| {
             let sp = &species[f.species];
             if !f.alive {
-                *look = Look::of(sp, f, body);
                 return (0, 0, false);
             }
             if !finite(body) {
                 respawn(&sp.body, f.last_com, body);
-                *look = Look::of(sp, f, body);
                 return (0, 0, true);
             }
             let bl = sp.body.length;
@@ -133,11 +128,13 @@ pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index, buffers: &
                 (contacts, inside)
             });
             f.last_com = BodyFrame::of(&sp.body, body).com;
-            // What others will see of this fish next step, while its nodes are in cache.
-            *look = Look::of(sp, f, body);
             (contacts, inside as u64, false)
         })
         .collect_into_vec(outcomes);
+    // The fish grid and what others will see of each fish next step, from where the fishes
+    // are now (the next perceive stage reads both; the overlaps and the suction below query
+    // them).
+    index.refresh_fishes(species, &s.fish, &s.bodies, tank.size, m.visibility);
     for (i, (contacts, inside, reset)) in outcomes.drain(..).enumerate() {
         s.health.rock_contacts += contacts;
         s.health.obstacle_penetrations += u64::from(inside > 0);
@@ -233,7 +230,7 @@ fn swallow_prey(m: &WorldModel, s: &mut WorldState, index: &mut Index) {
         }
         let (predator, prey) = (s.fish[i].id(i), s.fish[j].id(j));
         super::remove_slot(s, j);
-        if let Some(look) = index.looks.get_mut(j) {
+        if let Some(look) = index.look_mut(j) {
             look.alive = false;
         }
         s.events.push(WorldEvent::PreyEaten { predator, prey });
@@ -246,23 +243,19 @@ fn swallow_prey(m: &WorldModel, s: &mut WorldState, index: &mut Index) {
 /// index, never from all pairs.
 fn fish_contacts(m: &WorldModel, s: &mut WorldState, index: &Index) {
     let max_bl = m.max_body_length();
-    let looks = &index.looks;
     let mut now = BTreeSet::new();
     let mut near = Vec::new();
-    for i in 0..looks.len().min(s.fish.len()) {
-        let a = &looks[i];
-        if !a.alive {
+    for i in 0..s.fish.len() {
+        let Some(a) = index.look(i).filter(|a| a.alive) else {
             continue;
-        }
+        };
         near.clear();
-        // The index holds last step's centres; fishes moved far less than a body length.
         index.fish.query(a.com, 1.5 * max_bl, &mut near);
         for &j in &near {
             let j = j as usize;
-            if j <= i || j >= looks.len() || !looks[j].alive {
+            let Some(b) = index.look(j).filter(|b| j > i && b.alive) else {
                 continue;
-            }
-            let b = &looks[j];
+            };
             let r = 0.05 * (a.length + b.length);
             if a.samples.iter().any(|p| b.samples.iter().any(|q| p.distance_squared(*q) < r * r)) {
                 now.insert((i as u32, j as u32));

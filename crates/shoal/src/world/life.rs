@@ -373,7 +373,7 @@ impl World {
             if l.starving > cfg.starve_after {
                 let serial = l.serial;
                 remove_slot(&mut self.state, i);
-                if let Some(look) = self.index.looks.get_mut(i) {
+                if let Some(look) = self.index.look_mut(i) {
                     look.alive = false;
                 }
                 self.died(serial, now, Death::Starved);
@@ -589,5 +589,5 @@ fn regrow(w: &mut World, i: usize, form: usize) {
     }
     w.state.fish[i].species = form;
     w.state.fish[i].last_com = BodyFrame::of(to, &w.state.bodies[i]).com;
-    w.index.looks.clear();
+    w.index.forget_looks();
 }

@@ -292,7 +292,7 @@ impl World {
             s.senses.forget(slot);
             s.minds[slot] = mind;
         }
-        self.index.looks.clear();
+        self.index.forget_looks();
         Ok(FishId { index: slot as u32, generation })
     }
 
@@ -301,7 +301,7 @@ impl World {
     pub fn remove_fish(&mut self, id: FishId) -> Result<(), WorldError> {
         let i = self.slot(id)?;
         remove_slot(&mut self.state, i);
-        if let Some(l) = self.index.looks.get_mut(i) {
+        if let Some(l) = self.index.look_mut(i) {
             l.alive = false;
         }
         Ok(())
@@ -382,7 +382,7 @@ impl World {
         let i = self.slot(id)?;
         let sp = &self.model.species[self.state.fish[i].species];
         contacts::respawn(&sp.body, self.state.fish[i].last_com, &mut self.state.bodies[i]);
-        self.index.looks.clear();
+        self.index.forget_looks();
         Ok(())
     }
 
@@ -457,7 +457,7 @@ impl World {
             s.events.push(WorldEvent::NonFiniteReset { fish: f.id(i) });
         }
         if !buf.bad.is_empty() {
-            self.index.looks.clear();
+            self.index.forget_looks();
         }
 
         if full {

@@ -177,7 +177,7 @@ impl World {
             *x += shift;
         }
         self.state.fish[i].last_com += shift;
-        self.index.looks.clear();
+        self.index.forget_looks();
         Ok(())
     }
 
