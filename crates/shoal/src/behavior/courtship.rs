@@ -378,7 +378,7 @@ pub fn settle(minds: &mut [MindState], before: &[Stage], fish: &[Peer], events: 
         }
     }
     for i in 0..minds.len() {
-        let c = minds[i].courtship;
+        let c = *minds[i].courtship;
         if !(c.male && c.stage == Stage::Nuzzling && c.touches >= TOUCHES_TO_MATE && fish[i].alive) {
             continue;
         }

@@ -155,6 +155,136 @@ pub struct Courtship {
 }
 
 impl Courtship {
+    /// A female's courtship before it begins: stage 0, nothing counted (equal to the
+    /// `Default`).
+    pub const IDLE: Courtship = Courtship {
+        stage: Stage::None,
+        partner: None,
+        male: false,
+        loops: 0,
+        touches: 0,
+        winding: 0.0,
+        last_bearing: None,
+        sense: 0.0,
+        circled: 0.0,
+        last_heading: None,
+        timer: 0.0,
+        lost: 0.0,
+        display: 0.0,
+        backoff: 0.0,
+        rise_from: None,
+        shun: None,
+        heard: None,
+        seen: None,
+        unseen: 0.0,
+        headroom: 0.0,
+    };
+    /// A male's, the same.
+    pub const IDLE_MALE: Courtship = Courtship { male: true, ..Courtship::IDLE };
+
+    /// Whether this is an idle courtship ([`Courtship::IDLE`] or [`Courtship::IDLE_MALE`]),
+    /// whatever its headroom (which the mind writes afresh each step before it is read).
+    fn idle(&self) -> bool {
+        let idle = if self.male { Courtship::IDLE_MALE } else { Courtship::IDLE };
+        Courtship { headroom: 0.0, ..*self } == idle
+    }
+}
+
+/// A fish's [`Courtship`], held on the heap only while the fish courts (or wants to, or
+/// shuns someone): most fishes of a crowd never court, and the idle courtship they would
+/// each carry is 272 bytes. Reads see an idle courtship of the fish's sex; the first write
+/// through `DerefMut` allocates it; [`CourtshipBox::reset`] gives it back. Serialized as the
+/// plain [`Courtship`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CourtshipBox {
+    male: bool,
+    courting: Option<Box<Courtship>>,
+}
+
+impl std::ops::Deref for CourtshipBox {
+    type Target = Courtship;
+    fn deref(&self) -> &Courtship {
+        match &self.courting {
+            Some(c) => c,
+            None if self.male => &Courtship::IDLE_MALE,
+            None => &Courtship::IDLE,
+        }
+    }
+}
+
+impl std::ops::DerefMut for CourtshipBox {
+    fn deref_mut(&mut self) -> &mut Courtship {
+        let male = self.male;
+        self.courting.get_or_insert_with(|| Box::new(Courtship { male, ..Courtship::IDLE }))
+    }
+}
+
+impl From<Courtship> for CourtshipBox {
+    fn from(c: Courtship) -> Self {
+        Self { male: c.male, courting: (!c.idle()).then(|| Box::new(c)) }
+    }
+}
+
+impl Serialize for CourtshipBox {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        (**self).serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for CourtshipBox {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Courtship::deserialize(d).map(Self::from)
+    }
+}
+
+impl CourtshipBox {
+    /// Whether the courtship is held (the fish courts, wants to, or shuns someone).
+    pub fn is_held(&self) -> bool {
+        self.courting.is_some()
+    }
+
+    /// Sets the fish's sex (allocating nothing).
+    pub fn set_male(&mut self, male: bool) {
+        self.male = male;
+        if let Some(c) = self.courting.as_mut() {
+            c.male = male;
+        }
+    }
+
+    /// [`Courtship::reset`], giving the courtship back once nothing of it is left.
+    pub fn reset(&mut self) {
+        if let Some(c) = self.courting.as_mut() {
+            c.reset();
+        }
+        self.give_back_if_idle();
+    }
+
+    /// Gives the courtship back if it is idle.
+    fn give_back_if_idle(&mut self) {
+        if self.courting.as_ref().is_some_and(|c| c.idle()) {
+            self.courting = None;
+        }
+    }
+
+    /// [`Courtship::observe`], for a held courtship (an idle one counts nothing); the sex
+    /// is set in any case.
+    pub fn observe(&mut self, me: &SelfView, senses: SensesView) {
+        self.set_male(me.male);
+        if let Some(c) = self.courting.as_mut() {
+            c.observe(me, senses);
+        }
+    }
+
+    /// Sets the height to the surface of a held courtship (an idle one reads it only after a
+    /// step of the mind has set it).
+    pub fn set_headroom(&mut self, headroom: f64) {
+        if let Some(c) = self.courting.as_mut() {
+            c.headroom = headroom;
+        }
+    }
+}
+
+impl Courtship {
     /// Back to stage 0, partner forgotten (the shun and sex are kept).
     pub fn reset(&mut self) {
         *self = Courtship { shun: self.shun, male: self.male, ..Courtship::default() };
@@ -295,8 +425,10 @@ pub fn exchange(minds: &mut [MindState], fish: &[Peer]) {
         minds.iter().map(|m| (intent(m), m.courtship.stage)).collect();
     for (i, m) in minds.iter_mut().enumerate() {
         let f = &fish[i];
-        m.courtship.male = f.male;
-        m.courtship.heard = None;
+        m.courtship.set_male(f.male);
+        if m.courtship.heard.is_some() {
+            m.courtship.heard = None;
+        }
         if m.intention != Intention::Mate || !f.alive {
             continue;
         }
@@ -324,6 +456,7 @@ pub fn tick(st: &mut MindState, dt: f64) {
             c.reset();
         }
     }
+    c.give_back_if_idle();
 }
 
 /// The angle `d` wrapped into (−π, π], radians.
@@ -339,4 +472,45 @@ pub fn wrap(d: f64) -> f64 {
 /// The horizontal (x, y) part of `v`, the vertical dropped.
 pub fn horizontal(v: DVec3) -> DVec2 {
     DVec2::new(v.x, v.y)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_idle_courtship_is_not_held_and_a_reset_one_is_given_back() {
+        assert_eq!(Courtship::default(), Courtship::IDLE);
+        let mut c = CourtshipBox::default();
+        c.set_male(true);
+        c.set_headroom(3.0);
+        assert!(!c.is_held());
+        assert_eq!(*c, Courtship::IDLE_MALE);
+        c.stage = Stage::Looping;
+        c.loops = 2;
+        assert!(c.is_held() && c.male && c.loops == 2);
+        c.reset();
+        assert!(!c.is_held());
+        assert_eq!(*c, Courtship::IDLE_MALE);
+        // A shun outlives the reset, and keeps the courtship held.
+        c.shun = Some((Target::Fish { index: 1, generation: 0 }, 5.0));
+        c.reset();
+        assert!(c.is_held() && c.shun.is_some());
+    }
+
+    #[test]
+    fn a_held_or_idle_courtship_serializes_as_the_plain_one() {
+        let mut c = CourtshipBox::default();
+        c.set_male(true);
+        assert_eq!(serde_json::to_string(&c).unwrap(), serde_json::to_string(&Courtship::IDLE_MALE).unwrap());
+        c.stage = Stage::Circling;
+        c.timer = 1.5;
+        let json = serde_json::to_string(&c).unwrap();
+        assert_eq!(json, serde_json::to_string(&*c).unwrap());
+        let back: CourtshipBox = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, c);
+        let idle: CourtshipBox =
+            serde_json::from_str(&serde_json::to_string(&Courtship::IDLE).unwrap()).unwrap();
+        assert!(!idle.is_held());
+    }
 }

@@ -40,7 +40,7 @@ use crate::senses::{PerceptKind, SensesView};
 pub use crate::species::SpeciesMind;
 use crate::species::{Habits, Kind, LightHabit, MindConstants as Constants, Species, TemperatureHabit};
 use crate::world::water::Tank;
-use courtship::Courtship;
+use courtship::CourtshipBox;
 pub use focus::{Constraints, Focus};
 pub use stage::{think_stage, IntentionChange};
 
@@ -261,7 +261,7 @@ pub struct MindState {
     pub rng: u64,
     /// The courtship of §6.3 (stage, partner, loops, touches, the partner's signal).
     #[serde(default)]
-    pub courtship: Courtship,
+    pub courtship: CourtshipBox,
     /// A larva (`crate::world::life`): its mind is the simplified one of a young fish, which
     /// eats, flees and avoids but neither schools, courts nor leaves.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
@@ -291,7 +291,7 @@ impl MindState {
             behavior: 0,
             wander_timer: 0.0,
             rng: seed ^ 0x9e37_79b9_7f4a_7c15,
-            courtship: Courtship::default(),
+            courtship: CourtshipBox::default(),
             larva: false,
         }
     }
@@ -476,7 +476,7 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
     // The courtship's circuits are counted whatever the intention (§6.3); while nuzzling the
     // box is tight to the body towards fishes.
     st.courtship.observe(me, world.senses);
-    st.courtship.headroom = world.tank.size.z - me.frame.com.z;
+    st.courtship.set_headroom(world.tank.size.z - me.frame.com.z);
     let tight = st.courtship.tight_senses(me, world.senses);
     let seen = &Surroundings { senses: tight.as_ref().map_or(world.senses, |t| t.view()), ..*world };
     // A hunting predator does not steer clear of prey (§6.1: it means to suck them in).
