@@ -106,6 +106,11 @@ impl Index {
         self.looks.get_mut(*self.look_at.get(slot)? as usize)
     }
 
+    /// The looks in the fish grid's order (`fish.slot_order()` gives each one's slot).
+    pub fn looks(&self) -> &[Look] {
+        &self.looks
+    }
+
     /// Drops the looks and the fish grid's claim to be current: the next perceive stage
     /// builds both afresh (after fishes were added, moved or restored between steps).
     pub fn forget_looks(&mut self) {

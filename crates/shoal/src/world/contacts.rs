@@ -245,17 +245,20 @@ fn fish_contacts(m: &WorldModel, s: &mut WorldState, index: &Index) {
     let max_bl = m.max_body_length();
     let mut now = BTreeSet::new();
     let mut near = Vec::new();
-    for i in 0..s.fish.len() {
-        let Some(a) = index.look(i).filter(|a| a.alive) else {
+    // In the grid's order, in which the looks lie (the set of pairs is the same in any order).
+    let (looks, order) = (index.looks(), index.fish.slot_order());
+    for (a, &i) in looks.iter().zip(order) {
+        let i = i as usize;
+        if !a.alive {
             continue;
-        };
+        }
         near.clear();
-        index.fish.query(a.com, 1.5 * max_bl, &mut near);
-        for &j in &near {
-            let j = j as usize;
-            let Some(b) = index.look(j).filter(|b| j > i && b.alive) else {
+        index.fish.query_slots(a.com, 1.5 * max_bl, &mut near);
+        for &q in &near {
+            let (b, j) = (&looks[q as usize], order[q as usize] as usize);
+            if j <= i || !b.alive {
                 continue;
-            };
+            }
             let r = 0.05 * (a.length + b.length);
             if a.samples.iter().any(|p| b.samples.iter().any(|q| p.distance_squared(*q) < r * r)) {
                 now.insert((i as u32, j as u32));
