@@ -19,7 +19,7 @@ use super::water;
 use crate::body::topology::{NODES, SNOUT};
 use crate::body::{BodyFrame, BodyModel, BodyState};
 use crate::hydro::suction::{self, Pull};
-use crate::senses::perceive::Index;
+use crate::senses::perceive::{Index, Look};
 use crate::species::Kind;
 
 /// Distance kept between a node and any surface, as a fraction of the body length.
@@ -76,12 +76,16 @@ pub fn suction_pulls(m: &WorldModel, s: &WorldState, index: &Index, out: &mut Ve
 pub struct Buffers {
     rocks: RockIndex,
     outcomes: Vec<(u64, u64, bool)>,
+    /// By the fish grid's order: whether that fish overlaps one of a higher slot.
+    overlaps: Vec<bool>,
 }
 
 thread_local! {
     /// Each worker thread's lists of the rocks near the fish it resolves (ids, rocks), kept
     /// across steps.
     static NEAR_ROCKS: std::cell::RefCell<(Vec<u32>, Vec<Rock>)> = Default::default();
+    /// Each worker thread's list of the fishes near the one whose overlaps it looks for.
+    static NEAR_FISH: std::cell::RefCell<Vec<u32>> = Default::default();
 }
 
 /// The resolve stage (see the module doc), in this order: contacts and resets (parallel over
@@ -92,7 +96,7 @@ pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index, buffers: &
     let species = &m.species;
     let (tank, rocks) = (&m.tank, &m.rocks);
     let max_bl = m.max_body_length();
-    let Buffers { rocks: rock_index, outcomes } = buffers;
+    let Buffers { rocks: rock_index, outcomes, overlaps } = buffers;
     rock_index.update(rocks, tank.size.x, tank.size.y, 2.0 * max_bl.max(0.1));
     let rock_index = &*rock_index;
     s.fish
@@ -147,7 +151,7 @@ pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index, buffers: &
             s.events.push(WorldEvent::NonFiniteReset { fish: id });
         }
     }
-    fish_contacts(m, s, index);
+    fish_contacts(m, s, index, overlaps);
     eat(m, s, index);
     swallow_prey(m, s, index);
 }
@@ -240,30 +244,42 @@ fn swallow_prey(m: &WorldModel, s: &mut WorldState, index: &mut Index) {
 /// Counts fishes whose bodies overlap: two fishes are in contact when any of their sample
 /// points (snout, centres of R2 and R4, tail tip) come within a tenth of their mean body
 /// length. An event is recorded as a pair comes into contact. Pairs come from the spatial
-/// index, never from all pairs.
-fn fish_contacts(m: &WorldModel, s: &mut WorldState, index: &Index) {
+/// index, never from all pairs: first, in parallel, which fishes overlap one of a higher
+/// slot (`overlaps`, by the grid's order); then their pairs, in the grid's order (the set of
+/// pairs is the same in any order).
+fn fish_contacts(m: &WorldModel, s: &mut WorldState, index: &Index, overlaps: &mut Vec<bool>) {
     let max_bl = m.max_body_length();
+    let (looks, order) = (index.looks(), index.fish.slot_order());
+    // The fishes of a higher slot that fish `i` (at `a`) overlaps, from the grid's `near`.
+    let partners = |a: &Look, i: usize, near: &mut Vec<u32>| {
+        near.clear();
+        if a.alive {
+            index.fish.query_slots(a.com, 1.5 * max_bl, near);
+        }
+        near.retain(|&q| {
+            let (b, j) = (&looks[q as usize], order[q as usize] as usize);
+            let r = 0.05 * (a.length + b.length);
+            j > i
+                && b.alive
+                && a.samples.iter().any(|p| b.samples.iter().any(|q| p.distance_squared(*q) < r * r))
+        });
+    };
+    looks
+        .par_iter()
+        .zip(order.par_iter())
+        .map(|(a, &i)| {
+            NEAR_FISH.with_borrow_mut(|near| {
+                partners(a, i as usize, near);
+                !near.is_empty()
+            })
+        })
+        .collect_into_vec(overlaps);
     let mut now = BTreeSet::new();
     let mut near = Vec::new();
-    // In the grid's order, in which the looks lie (the set of pairs is the same in any order).
-    let (looks, order) = (index.looks(), index.fish.slot_order());
-    for (a, &i) in looks.iter().zip(order) {
-        let i = i as usize;
-        if !a.alive {
-            continue;
-        }
-        near.clear();
-        index.fish.query_slots(a.com, 1.5 * max_bl, &mut near);
-        for &q in &near {
-            let (b, j) = (&looks[q as usize], order[q as usize] as usize);
-            if j <= i || !b.alive {
-                continue;
-            }
-            let r = 0.05 * (a.length + b.length);
-            if a.samples.iter().any(|p| b.samples.iter().any(|q| p.distance_squared(*q) < r * r)) {
-                now.insert((i as u32, j as u32));
-            }
-        }
+    for (k, _) in overlaps.iter().enumerate().filter(|(_, &o)| o) {
+        let i = order[k] as usize;
+        partners(&looks[k], i, &mut near);
+        now.extend(near.iter().map(|&q| (i as u32, order[q as usize])));
     }
     for &(i, j) in now.difference(&s.fish_touching) {
         let (a, b) = (s.fish[i as usize].id(i as usize), s.fish[j as usize].id(j as usize));

@@ -29,13 +29,11 @@ pub struct Indexes {
     rocks: RockIndex,
     points: Vec<DVec3>,
     near: Vec<u32>,
-    ids: Vec<u32>,
-    near_rocks: Vec<Rock>,
 }
 
 thread_local! {
-    /// Each worker thread's lists for the plant blades it steps (rock ids, rocks within
-    /// reach, fishes near), kept across steps.
+    /// Each worker thread's lists for the plant blades and food particles it steps (rock
+    /// ids, rocks within reach, fishes near), kept across steps.
     static PLANT_SCRATCH: std::cell::RefCell<(Vec<u32>, Vec<Rock>, Vec<u32>)> = Default::default();
 }
 
@@ -78,7 +76,7 @@ pub fn food_stage(
     index: &mut Indexes,
 ) {
     food.drift(config, dt, |p| current.at(p, time));
-    let Indexes { food: food_grid, rocks: rock_index, points, near, ids, near_rocks, .. } = index;
+    let Indexes { food: food_grid, rocks: rock_index, points, near, .. } = index;
     points.clear();
     points.extend(food.particles.iter().map(|p| p.pos));
     food_grid.rebuild(points, DVec3::ZERO, tank.size, 1.0);
@@ -94,16 +92,20 @@ pub fn food_stage(
     // Each particle is kept out of the rocks near it only (a reef has a rock per 160 m²):
     // those whose footprint reaches within half a metre, in the rocks' order, which is all
     // the rocks that can touch it unless one step drives it half a metre into a rock.
+    // In parallel: each particle on its own, with its worker's lists.
     rock_index.update(rocks, tank.size.x, tank.size.y, 2.0);
-    for p in food.particles.iter_mut().filter(|p| p.alive && !p.bait) {
-        ids.clear();
-        rock_index.near(p.pos.x, p.pos.y, 0.5, ids);
-        near_rocks.clear();
-        near_rocks.extend(ids.iter().map(|&r| rocks[r as usize]));
-        let mut v = p.vel;
-        water::resolve_point(tank, near_rocks, 0.005, &mut p.pos, &mut v);
-        p.vel = v;
-    }
+    let rock_index = &*rock_index;
+    food.particles.par_iter_mut().filter(|p| p.alive && !p.bait).for_each(|p| {
+        PLANT_SCRATCH.with_borrow_mut(|(ids, near_rocks, _)| {
+            ids.clear();
+            rock_index.near(p.pos.x, p.pos.y, 0.5, ids);
+            near_rocks.clear();
+            near_rocks.extend(ids.iter().map(|&r| rocks[r as usize]));
+            let mut v = p.vel;
+            water::resolve_point(tank, near_rocks, 0.005, &mut p.pos, &mut v);
+            p.vel = v;
+        })
+    });
     food.respawn(config, dt, tank.size, rng);
 }
 

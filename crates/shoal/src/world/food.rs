@@ -4,6 +4,7 @@
 
 use glam::DVec3;
 use rand::Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::water::Region;
@@ -160,13 +161,14 @@ impl Food {
 
     /// Drift: each particle's velocity relaxes towards the water's plus its settling velocity
     /// (exactly, over the step: `v ← u + (v − u)e^{−dt/τ}`), then it moves.
-    pub fn drift(&mut self, config: &FoodConfig, dt: f64, water: impl Fn(DVec3) -> DVec3) {
+    pub fn drift(&mut self, config: &FoodConfig, dt: f64, water: impl Fn(DVec3) -> DVec3 + Sync) {
         let k = (-dt / config.response_time.max(1e-6)).exp();
-        for p in self.particles.iter_mut().filter(|p| p.alive && !p.bait) {
+        // Each particle on its own: in parallel, the same whatever the thread count.
+        self.particles.par_iter_mut().filter(|p| p.alive && !p.bait).for_each(|p| {
             let target = water(p.pos) - DVec3::Z * config.sink_speed;
             p.vel = target + (p.vel - target) * k;
             p.pos += p.vel * dt;
-        }
+        });
     }
 
     /// Suction of an open mouth (§6.1): of the particles `candidates` (slots), those within
