@@ -42,9 +42,11 @@ fn the_reef_allocates_next_to_nothing_per_step() {
 
     // What a fish costs the heap (the same test: the allocator is the process's): the live
     // heap of a reef of 1,000 fishes against one of 200, each after 300 steps, per extra fish.
-    // The reef's food, plants and grids grow with it. Measured 2026-12-19: 5.4 KB (a percept
-    // list per fish with room for 80 percepts, as before, would add about 5 KB, and forces kept
-    // per fish 1.2 KB: the limit catches either coming back).
+    // The reef's food, plants and grids grow with it. Measured 2026-12-20: 4.69 KB, the same
+    // to a few bytes run to run (2026-12-19: 5.4 KB, before the single copy of the looks and
+    // the courtship held only while courting). A percept list per fish with room for 80
+    // percepts would add about 5 KB, forces kept per fish 1.2 KB, the second copy of the looks
+    // and an idle courtship per fish together 0.47 KB: the limit catches any of them.
     let live = |n: u64| {
         let before = live_kb();
         let mut w = scene::build_world(&reef(n));
@@ -58,5 +60,5 @@ fn the_reef_allocates_next_to_nothing_per_step() {
     let (small, large) = (live(200), live(1000));
     let per_fish = (large - small) as f64 * 1024.0 / 800.0;
     eprintln!("live heap: {small} kB at 200 fishes, {large} kB at 1,000: {per_fish:.0} bytes per extra fish");
-    assert!(per_fish <= 7.0 * 1024.0, "{per_fish:.0} bytes of heap per fish");
+    assert!(per_fish <= 5.0 * 1024.0, "{per_fish:.0} bytes of heap per fish");
 }
