@@ -388,15 +388,20 @@ pub fn behave_stage(
     species: &[crate::species::Species],
     thinking: &[bool],
     dt: f64,
+    lists: &mut BehaveLists,
     notices: &mut Vec<courtship::Notice>,
 ) {
     use rayon::prelude::*;
-    let peers: Vec<courtship::Peer> = fish
-        .iter()
-        .map(|f| courtship::Peer { alive: f.alive, generation: f.generation, male: f.male })
-        .collect();
-    courtship::exchange(minds, &peers);
-    let stages: Vec<_> = minds.iter().map(|m| m.courtship.stage).collect();
+    let BehaveLists { peers, stages, said } = lists;
+    peers.clear();
+    peers.extend(fish.iter().map(|f| courtship::Peer {
+        alive: f.alive,
+        generation: f.generation,
+        male: f.male,
+    }));
+    courtship::exchange_into(minds, peers, said);
+    stages.clear();
+    stages.extend(minds.iter().map(|m| m.courtship.stage));
     fish.par_iter_mut()
         .zip(motors.par_iter_mut())
         .zip(minds.par_iter_mut())
@@ -415,5 +420,15 @@ pub fn behave_stage(
             let mut act = Actuators { params: &sp.motor, motor, mouth_open: &mut f.mouth_open };
             behave(st, &view, &sp.traits, &mut act, dt);
         });
-    courtship::settle(minds, &stages, &peers, notices);
+    courtship::settle(minds, stages, peers, notices);
+}
+
+/// The behave stage's lists (each fish as its partner sees it, the courtship stages before
+/// the routines, what each fish says), kept across steps by the caller so that the stage
+/// allocates nothing once they have grown to the world's size.
+#[derive(Debug, Clone, Default)]
+pub struct BehaveLists {
+    peers: Vec<courtship::Peer>,
+    stages: Vec<courtship::Stage>,
+    said: Vec<courtship::Said>,
 }

@@ -421,8 +421,16 @@ fn intent(m: &MindState) -> (bool, Option<Target>) {
 /// The signal (§6.3), serially between the mind and behavior stages: each fish intending to
 /// mate hears its chosen partner's intention, intended partner and stage.
 pub fn exchange(minds: &mut [MindState], fish: &[Peer]) {
-    let said: Vec<((bool, Option<Target>), Stage)> =
-        minds.iter().map(|m| (intent(m), m.courtship.stage)).collect();
+    exchange_into(minds, fish, &mut Vec::new());
+}
+
+/// What each fish says (its intention to mate, its intended partner) and its stage.
+pub(crate) type Said = ((bool, Option<Target>), Stage);
+
+/// [`exchange`], with the list of what each fish says kept by the caller across steps.
+pub(crate) fn exchange_into(minds: &mut [MindState], fish: &[Peer], said: &mut Vec<Said>) {
+    said.clear();
+    said.extend(minds.iter().map(|m| (intent(m), m.courtship.stage)));
     for (i, m) in minds.iter_mut().enumerate() {
         let f = &fish[i];
         m.courtship.set_male(f.male);

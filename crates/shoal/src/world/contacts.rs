@@ -1,7 +1,8 @@
 //! The resolve stage: contacts of every body with the seabed, the surface, the walls and the
-//! rocks; bodies gone non-finite reset at their last good position; fishes overlapping
-//! counted; food and bait at open mouths eaten or hooked; prey at open predator mouths
-//! swallowed (§6.1). Also where the suction's pulls are found ([`suction_pulls`]), which the
+//! rocks; bodies gone non-finite reset at their last good position; the fish grid and what
+//! each fish shows the others rebuilt for the next step ([`Index::refresh_fishes`]); fishes
+//! overlapping counted; food and bait at open mouths eaten or hooked; prey at open predator
+//! mouths swallowed (§6.1). Also where the suction's pulls are found ([`suction_pulls`]), which the
 //! forces stage applies ([`crate::hydro::suction`]).
 //!
 //! Who may swallow whom: a fish of a predator species, a fish of any other species shorter

@@ -103,6 +103,8 @@ struct Buffers {
     thinking: Vec<bool>,
     bad: Vec<usize>,
     pulls: Vec<hydro::suction::Pull>,
+    behave: behavior::BehaveLists,
+    notices: Vec<Notice>,
 }
 
 impl World {
@@ -524,7 +526,7 @@ impl World {
         self.stage_times.mind += clock.lap();
 
         if minds_on {
-            let mut notices = Vec::new();
+            buf.notices.clear();
             behavior::behave_stage(
                 &mut s.minds,
                 &mut s.fish,
@@ -533,9 +535,10 @@ impl World {
                 &m.species,
                 thinking,
                 think_dt,
-                &mut notices,
+                &mut buf.behave,
+                &mut buf.notices,
             );
-            for n in notices {
+            for &n in &buf.notices {
                 s.events.push(match n {
                     Notice::Stage { fish, stage } => {
                         WorldEvent::CourtshipStage { fish: s.fish[fish].id(fish), stage: stage.code() }
