@@ -275,6 +275,20 @@ impl CourtshipBox {
         }
     }
 
+    /// [`Courtship::recall`], writing nothing when nothing is chosen outside a courtship
+    /// (what it would write, the seconds unseen, is read only once a courtship has begun,
+    /// and a courtship begins on a partner chosen): a fish that wants to mate and sees no one
+    /// holds no courtship.
+    pub fn recall(&mut self, chosen: Option<(Target, Focus)>, dt: f64) -> Option<(Target, Focus)> {
+        if chosen.is_none() && self.stage == Stage::None {
+            if let Some(c) = self.courting.as_mut() {
+                c.unseen += dt;
+            }
+            return None;
+        }
+        Courtship::recall(self, chosen, dt)
+    }
+
     /// Sets the height to the surface of a held courtship (an idle one reads it only after a
     /// step of the mind has set it).
     pub fn set_headroom(&mut self, headroom: f64) {

@@ -675,6 +675,8 @@ impl World {
 pub(crate) fn remove_slot(s: &mut WorldState, i: usize) {
     s.fish[i].alive = false;
     s.free.push(i as u32);
+    // Nobody reads a removed fish's courtship either: given back.
+    s.minds[i].courtship = Default::default();
     // Nobody reads a removed fish's senses; dropped, so that a long run in which many fishes
     // are eaten does not keep each one's last percepts.
     s.senses.forget(i);
