@@ -516,3 +516,58 @@ fn stage_codes_are_the_recording_format_s() {
     assert_eq!(Stage::Ascending.code(), codes::ASCENDING);
     assert_eq!(Stage::Nuzzling.code(), codes::NUZZLING);
 }
+
+/// The courtship scene's pair in a uniform current of `bl_per_s` of their body lengths a
+/// second along +x (Shoal's: the paper's water is still).
+fn world_in_current(seed: u64, bl_per_s: f64) -> World {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/courtship.toml");
+    let mut s = scene::load(&path).unwrap();
+    s.seed = seed;
+    let probe = scene::build_world(&s);
+    let bl = probe.species()[probe.state().fish[0].species].body.length;
+    s.world.current.uniform = DVec3::new(bl_per_s * bl, 0.0, 0.0);
+    scene::build_world(&s)
+}
+
+#[test]
+fn in_a_current_the_looped_female_holds_station_and_the_pair_mates() {
+    // A hovering female that brakes, as in still water, is carried off downstream with the
+    // water to the wall, where the male's loops cannot close (docs/generalization.md):
+    // braking, seeds 1-4 carried her 0.1-5.5 BL downstream over the first 40 s of looping
+    // and no pair mated within 8 minutes. Holding station she faces into the current and
+    // swims; the turns that keep her facing it carry her 0.5-5 BL upstream instead (measured
+    // -1.0 to -4.8), and 3 of the 4 pairs mated.
+    let mut mated = 0;
+    let mut carried = Vec::new();
+    for seed in 1..=4 {
+        let mut w = world_in_current(seed, 0.2);
+        let f = (0..2).find(|&i| !w.state().fish[i].male).expect("a female");
+        let bl = w.species()[w.state().fish[f].species].body.length;
+        let mut from: Option<(f64, DVec3)> = None;
+        let mut downstream = None;
+        while w.time() < 480.0 {
+            w.step();
+            if w.events().iter().any(|e| matches!(e, WorldEvent::Mated { .. })) {
+                mated += 1;
+                break;
+            }
+            let looping = w.state().minds[f].courtship.stage == Stage::Looping;
+            match from {
+                None if looping => from = Some((w.time(), com(&w, f))),
+                Some((t0, at)) if downstream.is_none() && (!looping || w.time() - t0 >= 40.0) => {
+                    downstream = Some((com(&w, f).x - at.x) / bl);
+                }
+                _ => {}
+            }
+        }
+        carried.push(downstream.unwrap_or_else(|| panic!("seed {seed}: the pair never looped")));
+    }
+    let mean = carried.iter().sum::<f64>() / carried.len() as f64;
+    eprintln!(
+        "in a 0.2 BL/s current: the female carried downstream over the first 40 s of looping, BL: {carried:.1?} (mean {mean:.1}); matings {mated} of 4"
+    );
+    for (seed, c) in (1..).zip(&carried) {
+        assert!(*c < 1.0, "seed {seed}: the looped female was carried {c:.1} BL downstream in 40 s");
+    }
+    assert!(mated >= 2, "{mated} of 4 pairs mated within 8 minutes in the current");
+}

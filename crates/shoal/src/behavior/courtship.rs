@@ -55,6 +55,18 @@
 //! enough wins her, and the first male, now in case 2, gives up after his
 //! display time. From circling on both are committed to each other.
 //!
+//! **In a current** (Shoal's: the paper's water is still). A fish that hovers by braking is
+//! carried off with the water, and the pair ends on the downstream wall, where no loop closes
+//! (`docs/generalization.md`). Where the water at the fish flows faster than
+//! [`STILL_WATER_BL`] body lengths a second, a hovering fish holds station instead
+//! (`hold_station`: it faces into the current and swims as fast as the ground drifts past
+//! its eyes); the male's approaches go over the ground (chasing-target with a crab angle and
+//! the speed it takes against the current); circling chases the tail behind the partner's
+//! travel through the water. Every velocity they use is one a fish reads from its eyes: its
+//! own and its partner's over the ground, and the water's from the ground drifting past while
+//! it holds still in the water ([`super::BodyView::water`]). In still water all of it is the
+//! paper's ritual unchanged.
+//!
 //! **Abandonment.** A courtship whose partner is lost — not intending to mate with this fish,
 //! out of sight beyond the mind's grace, or out of step (this fish circling or later while
 //! the partner has reset) — for [`ABANDON_S`] resets to stage 0.
@@ -105,6 +117,7 @@ fn enter(c: &mut Courtship, stage: Stage) {
     if c.stage != stage {
         c.stage = stage;
         c.timer = 0.0;
+        c.station = None;
     }
 }
 
@@ -112,8 +125,12 @@ fn enter(c: &mut Courtship, stage: Stage) {
 /// swimming, braking a fast approach) within one and a half body lengths so as not to run
 /// into it.
 fn follow(b: &BodyView, a: &mut Actuators, her: DVec3) {
-    let d = chasing_target(b, a, her, 0.6);
+    let d = chase_ground(b, a, her, 0.6);
     if d < 1.5 * b.length {
+        if current(b).is_some() {
+            hold_station(b, a, None);
+            return;
+        }
         a.motor.speed = 0.0;
         if b.velocity.length() > 0.3 * b.length {
             a.motor.brake = 0.5;
@@ -238,13 +255,13 @@ fn female(
             if him.distance(b.frame.com) > 3.0 * b.length {
                 chasing_target(b, a, him, 0.4);
             } else {
-                hover(b, a);
+                hover(c, b, a);
             }
         }
         Stage::Looping => {
             // Hover and bob the head with the pectoral fins (§6.3: parameter γ).
-            hover(b, a);
-            if a.motor.brake == 0.0 {
+            hover(c, b, a);
+            if a.motor.brake == 0.0 && current(b).is_none() {
                 a.motor.pitch = (TAU * c.timer / BOB_PERIOD_S).sin();
             }
         }
@@ -268,16 +285,80 @@ fn female(
                 enter(c, Stage::Nuzzling);
             }
         }
-        Stage::Nuzzling => hover(b, a),
+        Stage::Nuzzling => hover(c, b, a),
     }
 }
 
 /// Hovering: no swimming, braking while still moving faster than a tenth of a body length
-/// per second.
-fn hover(b: &BodyView, a: &mut Actuators) {
+/// per second; in a current, [`hold_station`].
+fn hover(c: &mut Courtship, b: &BodyView, a: &mut Actuators) {
+    if current(b).is_some() {
+        let station = *c.station.get_or_insert(b.frame.com);
+        hold_station(b, a, Some(station));
+        return;
+    }
     a.motor.speed = 0.0;
     if b.velocity.length() > 0.1 * b.length {
         a.motor.brake = 1.0;
+    }
+}
+
+/// The horizontal current at the fish, when it flows faster than [`STILL_WATER_BL`] body
+/// lengths a second.
+fn current(b: &BodyView) -> Option<DVec3> {
+    let w = DVec3::new(b.water.x, b.water.y, 0.0);
+    (w.length() > STILL_WATER_BL * b.length).then_some(w)
+}
+
+/// Holding station in a current (positive rheotaxis, Shoal's: the paper's water is still, and
+/// a fish that only brakes there is carried off with the water, to the downstream wall):
+/// face into the current and swim as fast as it flows, faster by [`STATION_GAIN`] times the
+/// speed at which the ground still drifts downstream past the eyes, and by [`STATION_PULL`]
+/// per body length it has been carried downstream of `station` (where it began to hold it,
+/// if it keeps one). The swim-MC parameter is about the speed in body lengths a second
+/// (`shoal calibrate`: 0.21 at 0.2, 1.05 at 1).
+fn hold_station(b: &BodyView, a: &mut Actuators, station: Option<DVec3>) {
+    let Some(w) = current(b) else { return };
+    let up = -w.normalize();
+    let bl = b.length;
+    let err = heading_error_deg(b.frame.forward, up);
+    if err.abs() > super::TURN_THRESHOLD_DEG && !a.motor.turning() {
+        a.motor.request_turn(a.params, err);
+    }
+    let downstream = -b.velocity.dot(up) / bl;
+    let carried = station.map_or(0.0, |s| (s - b.frame.com).dot(up) / bl).clamp(-3.0, 3.0);
+    a.motor.speed = (w.length() / bl + STATION_GAIN * downstream + STATION_PULL * carried).clamp(0.0, 1.0);
+    // Level, and against any rise or fall: swimming, the fins' pitch would climb or dive.
+    let level = up - DVec3::Z * (STATION_GAIN * b.velocity.z / b.length);
+    a.motor.pitch = pitch_towards(level, b.frame.pitch());
+}
+
+/// chasing-target over the ground: in a current, the fish heads and swims so that its travel
+/// over the ground (the water's velocity plus its own through the water) goes towards
+/// `target` at about `speed` body lengths a second, heading across the current as much as it
+/// must (a crab angle) and at most at full speed; in still water, chasing-target itself.
+/// Returns the distance from the snout to `target`.
+fn chase_ground(b: &BodyView, a: &mut Actuators, target: DVec3, speed: f64) -> f64 {
+    let Some(w) = current(b) else {
+        return chasing_target(b, a, target, speed);
+    };
+    let d = target - b.snout;
+    let through = d.normalize_or_zero() * speed * b.length - w;
+    let param = (through.length() / b.length).max(speed);
+    chasing_target(b, a, b.snout + through.normalize_or_zero() * d.length(), param.min(1.0));
+    d.length()
+}
+
+/// The swim-MC parameter `speed` with, in a current, what it takes to make headway towards
+/// `towards` against it (the current's component against that direction, in body lengths a
+/// second), at most 1.
+fn headway(b: &BodyView, speed: f64, towards: DVec3) -> f64 {
+    match current(b) {
+        None => speed,
+        Some(w) => {
+            let against = (-w.dot(towards.normalize_or_zero())).max(0.0);
+            (speed + against / b.length).min(1.0).max(speed)
+        }
     }
 }
 
@@ -293,7 +374,7 @@ fn looping(c: &mut Courtship, b: &BodyView, a: &mut Actuators, her: DVec3, size:
     let phi = bearing + c.sense * LOOP_LEAD_DEG.to_radians();
     let bob = BOB_BL * size * (TAU * c.timer / BOB_PERIOD_S).sin();
     let point = her + DVec3::new(radius * phi.cos(), radius * phi.sin(), LOOP_ABOVE_BL * size + bob);
-    chasing_target(b, a, point, LOOP_SPEED);
+    chase_ground(b, a, point, LOOP_SPEED);
 }
 
 /// The partner's tail: half a body length behind its centre along its travel.
@@ -304,9 +385,11 @@ fn tail_of(her: DVec3, velocity: DVec3, size: f64, from: DVec3) -> DVec3 {
     her - DVec3::new(dir.x, dir.y, 0.0) * 0.5 * size
 }
 
-/// Circling: chase the partner's tail.
+/// Circling: chase the partner's tail, behind her direction of travel through the water (in
+/// a current her travel over the ground is mostly the water's).
 fn chase_tail(b: &BodyView, a: &mut Actuators, her: DVec3, velocity: DVec3, size: f64) {
-    let tail = tail_of(her, velocity, size, b.frame.com);
+    let through = if current(b).is_some() { velocity - b.water } else { velocity };
+    let tail = tail_of(her, through, size, b.frame.com);
     chasing_target(b, a, tail, CIRCLE_SPEED);
 }
 
@@ -318,9 +401,9 @@ fn abdomen(her: DVec3, size: f64) -> DVec3 {
 /// The spawning ascent, the male's part: follow (a point under) her abdomen.
 fn pursue_abdomen(b: &BodyView, a: &mut Actuators, her: DVec3, size: f64) {
     let p = abdomen(her, size) - DVec3::Z * BELOW_BL * b.length;
-    let d = chasing_target(b, a, p, 1.0);
+    let d = chase_ground(b, a, p, 1.0);
     if d < 1.5 * b.length {
-        a.motor.speed = 0.3;
+        a.motor.speed = headway(b, 0.3, p - b.snout);
         if b.velocity.dot(b.frame.forward) > 0.5 * b.length {
             a.motor.brake = 0.5;
         }
@@ -333,14 +416,14 @@ fn nuzzle(c: &mut Courtship, b: &BodyView, a: &mut Actuators, her: DVec3, size: 
     let belly = abdomen(her, size);
     if c.backoff > 0.0 {
         c.backoff -= dt;
-        a.motor.speed = 0.3;
+        a.motor.speed = headway(b, 0.3, b.frame.forward);
         a.motor.pitch = -1.0;
         return;
     }
     if b.snout.distance(belly) < TOUCH_BL * bl && b.snout.z < her.z {
         c.touches += 1;
         c.backoff = BACKOFF_S;
-        a.motor.speed = 0.3;
+        a.motor.speed = headway(b, 0.3, b.frame.forward);
         a.motor.pitch = -1.0;
         return;
     }
@@ -350,7 +433,7 @@ fn nuzzle(c: &mut Courtship, b: &BodyView, a: &mut Actuators, her: DVec3, size: 
     if h < 2.0 * bl && heading_error_deg(b.frame.forward, p - b.snout).abs() > 60.0 {
         // Her abdomen inside his turning circle: a turn now would only circle her. Swim on
         // out of the circle and come back round (as eating-food does for food).
-        a.motor.speed = 0.4;
+        a.motor.speed = headway(b, 0.4, b.frame.forward);
         a.motor.pitch = pitch_towards(p - b.snout, b.frame.pitch());
         return;
     }
@@ -361,7 +444,7 @@ fn nuzzle(c: &mut Courtship, b: &BodyView, a: &mut Actuators, her: DVec3, size: 
     } else {
         0.3
     };
-    let d = chasing_target(b, a, p, speed);
+    let d = chase_ground(b, a, p, speed);
     if d < 1.5 * bl && b.velocity.dot(b.frame.forward) > 0.5 * bl {
         a.motor.brake = 0.5;
     }

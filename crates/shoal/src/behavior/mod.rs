@@ -79,6 +79,10 @@ pub struct BodyView<'a> {
     pub velocity: DVec3,
     /// Body length, metres.
     pub length: f64,
+    /// The water's velocity at the centre of mass, m/s: what a fish reads from the ground
+    /// drifting past its eyes while it holds still in the water (the optomotor response).
+    /// The paper's water is still; a current is Shoal's.
+    pub water: DVec3,
 }
 
 /// The motor controllers and the mouth: everything a routine may command.
@@ -390,6 +394,7 @@ pub fn behave_stage(
     dt: f64,
     lists: &mut BehaveLists,
     notices: &mut Vec<courtship::Notice>,
+    water: &(dyn Fn(DVec3) -> DVec3 + Sync),
 ) {
     use rayon::prelude::*;
     let BehaveLists { peers, stages, said } = lists;
@@ -416,6 +421,7 @@ pub fn behave_stage(
                 snout: body.x[crate::body::topology::SNOUT],
                 velocity: crate::body::frame::com_velocity(&sp.body, body),
                 length: sp.body.length,
+                water: water(frame.com),
             };
             let mut act = Actuators { params: &sp.motor, motor, mouth_open: &mut f.mouth_open };
             behave(st, &view, &sp.traits, &mut act, dt);

@@ -53,6 +53,15 @@ pub const ABANDON_S: f64 = 20.0;
 /// How long a courting fish keeps its partner as target while not seeing it (the partner may
 /// be in the blind cone behind), seconds.
 pub const UNSEEN_S: f64 = 6.0;
+/// A current slower than this, body lengths a second, is still water to a courting fish.
+pub const STILL_WATER_BL: f64 = 0.07;
+/// How much harder than the current a fish holding station swims per body length a second at
+/// which it is still carried downstream (a choice).
+pub const STATION_GAIN: f64 = 2.0;
+/// How much harder it swims per body length it has been carried downstream of its station,
+/// body lengths a second (a choice: a slow pull back, against the few hundredths of a body
+/// length a second by which the swim-MC's speed parameter misreads the speed it gives).
+pub const STATION_PULL: f64 = 0.1;
 /// Swim-MC parameter while circling.
 pub const CIRCLE_SPEED: f64 = 0.6;
 /// The spawning ascent's rise, body lengths; it also ends [`ASCENT_HEADROOM_BL`] body
@@ -152,6 +161,9 @@ pub struct Courtship {
     pub unseen: f64,
     /// Metres from the centre of mass up to the surface (set by the mind).
     pub headroom: f64,
+    /// Where a fish holding station in a current began to hold it this stage, metres.
+    #[serde(default)]
+    pub station: Option<DVec3>,
 }
 
 impl Courtship {
@@ -178,6 +190,7 @@ impl Courtship {
         seen: None,
         unseen: 0.0,
         headroom: 0.0,
+        station: None,
     };
     /// A male's, the same.
     pub const IDLE_MALE: Courtship = Courtship { male: true, ..Courtship::IDLE };

@@ -537,6 +537,7 @@ impl World {
                 think_dt,
                 &mut buf.behave,
                 &mut buf.notices,
+                &|p| m.current.at(p, s.time),
             );
             for &n in &buf.notices {
                 s.events.push(match n {
