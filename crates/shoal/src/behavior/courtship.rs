@@ -127,8 +127,8 @@ fn enter(c: &mut Courtship, stage: Stage) {
 fn follow(b: &BodyView, a: &mut Actuators, her: DVec3) {
     let d = chase_ground(b, a, her, 0.6);
     if d < 1.5 * b.length {
-        if current(b).is_some() {
-            hold_station(b, a, None);
+        if let Some(w) = current(b) {
+            hold_station(b, a, w, None);
             return;
         }
         a.motor.speed = 0.0;
@@ -292,9 +292,9 @@ fn female(
 /// Hovering: no swimming, braking while still moving faster than a tenth of a body length
 /// per second; in a current, [`hold_station`].
 fn hover(c: &mut Courtship, b: &BodyView, a: &mut Actuators) {
-    if current(b).is_some() {
+    if let Some(w) = current(b) {
         let station = *c.station.get_or_insert(b.frame.com);
-        hold_station(b, a, Some(station));
+        hold_station(b, a, w, Some(station));
         return;
     }
     a.motor.speed = 0.0;
@@ -310,15 +310,14 @@ fn current(b: &BodyView) -> Option<DVec3> {
     (w.length() > STILL_WATER_BL * b.length).then_some(w)
 }
 
-/// Holding station in a current (positive rheotaxis, Shoal's: the paper's water is still, and
-/// a fish that only brakes there is carried off with the water, to the downstream wall):
-/// face into the current and swim as fast as it flows, faster by [`STATION_GAIN`] times the
+/// Holding station in the current `w` (positive rheotaxis, Shoal's: the paper's water is
+/// still, and a fish that only brakes there is carried off with the water, to the downstream
+/// wall): face into the current and swim as fast as it flows, faster by [`STATION_GAIN`] times the
 /// speed at which the ground still drifts downstream past the eyes, and by [`STATION_PULL`]
 /// per body length it has been carried downstream of `station` (where it began to hold it,
 /// if it keeps one). The swim-MC parameter is about the speed in body lengths a second
 /// (`shoal calibrate`: 0.21 at 0.2, 1.05 at 1).
-fn hold_station(b: &BodyView, a: &mut Actuators, station: Option<DVec3>) {
-    let Some(w) = current(b) else { return };
+fn hold_station(b: &BodyView, a: &mut Actuators, w: DVec3, station: Option<DVec3>) {
     let up = -w.normalize();
     let bl = b.length;
     let err = heading_error_deg(b.frame.forward, up);
@@ -329,7 +328,7 @@ fn hold_station(b: &BodyView, a: &mut Actuators, station: Option<DVec3>) {
     let carried = station.map_or(0.0, |s| (s - b.frame.com).dot(up) / bl).clamp(-3.0, 3.0);
     a.motor.speed = (w.length() / bl + STATION_GAIN * downstream + STATION_PULL * carried).clamp(0.0, 1.0);
     // Level, and against any rise or fall: swimming, the fins' pitch would climb or dive.
-    let level = up - DVec3::Z * (STATION_GAIN * b.velocity.z / b.length);
+    let level = up - DVec3::Z * (STATION_GAIN * b.velocity.z / bl);
     a.motor.pitch = pitch_towards(level, b.frame.pitch());
 }
 

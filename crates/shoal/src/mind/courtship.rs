@@ -59,8 +59,8 @@ pub const STILL_WATER_BL: f64 = 0.07;
 /// which it is still carried downstream (a choice).
 pub const STATION_GAIN: f64 = 2.0;
 /// How much harder it swims per body length it has been carried downstream of its station,
-/// body lengths a second (a choice: a slow pull back, against the few hundredths of a body
-/// length a second by which the swim-MC's speed parameter misreads the speed it gives).
+/// body lengths a second (a choice: a slow pull back, against the up to a tenth of a body
+/// length a second by which a low swim-MC parameter gives more speed than it reads).
 pub const STATION_PULL: f64 = 0.1;
 /// Swim-MC parameter while circling.
 pub const CIRCLE_SPEED: f64 = 0.6;
