@@ -209,8 +209,16 @@ pub fn without_prey(senses: SensesView, world: &Surroundings) -> Senses {
 /// rock or wall beyond it (a choice; the paper is silent).
 pub const STRIKE_BL: f64 = 5.0;
 
+/// Bearing from the heading within which a hunting predator strikes at its prey rather than
+/// turn from a rock or wall beyond it, degrees: anywhere in front of its mouth (a choice; the
+/// paper is silent). A prey pressed against a wall dodges beside the predator's head, and a
+/// predator that turned from the wall whenever its prey was more than 45° off (the earlier
+/// choice) gave up most such chases: on the generator's predation draws (`docs/generalization.md`)
+/// 90° passes 102 of 120 against 87 with 45° (70°–180° all gave 99–106).
+pub const STRIKE_BEARING_DEG: f64 = 90.0;
+
 /// Whether a hunting predator keeps on at its prey `target` despite the static obstacle of
-/// `avoid`: the prey is within [`STRIKE_BL`] of the mouth and within 45° of the heading, and
+/// `avoid`: the prey is within [`STRIKE_BL`] of the mouth and within [`STRIKE_BEARING_DEG`] of the heading, and
 /// the obstacle is a wall, the surface or the seabed (the prey is inside the tank, so the way
 /// to it never crosses them) or a rock farther than the prey by a body length.
 pub fn strike(me: &SelfView, avoid: &Focus, world: &Surroundings, target: Option<Target>) -> bool {
@@ -230,7 +238,7 @@ pub fn strike(me: &SelfView, avoid: &Focus, world: &Surroundings, target: Option
         || point.z >= size.z - e
         || point.z <= floor + e;
     d < STRIKE_BL * me.length
-        && me.frame.forward.angle_between(to.normalize_or_zero()) < std::f64::consts::FRAC_PI_4
+        && me.frame.forward.angle_between(to.normalize_or_zero()) < STRIKE_BEARING_DEG.to_radians()
         && (boundary || point.distance(me.snout) > d + me.length)
 }
 
