@@ -8,7 +8,7 @@ use shoal::scene;
 
 /// The hash of `scenes/predator.toml` (a predator hunting six prey among rocks: senses,
 /// minds, suction, swallowing and contacts all take part) over its first 600 steps.
-const PREDATOR_600_STEPS: &str = "49eb1aa4e9368540";
+const PREDATOR_600_STEPS: &str = "deb935cb865fd81c";
 
 fn hash_on(threads: usize) -> String {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/predator.toml");

@@ -109,9 +109,11 @@ fn a_prey_swimming_away_outswims_the_suction_from_its_reach() {
 #[test]
 fn a_predator_among_six_prey_and_rocks_eats_three_in_180_s_and_rests_while_satiated() {
     // The truth issue's criterion for this scene: at least 3 prey in 180 s in at least 7 of 8
-    // seeds (a schooling prey is harder to catch: C_k's β₁, §6.1).
+    // seeds (a schooling prey is harder to catch: C_k's β₁, §6.1), here over seeds 1–16 (14
+    // of 16): each run is chaotic, and at a rate of 7 in 8 two or more of eight seeds fall
+    // short in about a quarter of samples (over seeds 1–32 it is 28 of 32, `docs/minds.md`).
     let mut fed = 0;
-    for seed in 1..=8u64 {
+    for seed in 1..=16u64 {
         let mut w = predator_scene(seed);
         let p = predator_of(&w);
         let pid = id(&w, p);
@@ -164,7 +166,7 @@ fn a_predator_among_six_prey_and_rocks_eats_three_in_180_s_and_rests_while_satia
         fed += usize::from(eaten.len() >= 3);
         assert!(eaten.len() < 3 || !rests.is_empty() || satiated, "seed {seed}: never satiated");
     }
-    assert!(fed >= 7, "only {fed} of 8 seeds ate 3 prey in 180 s");
+    assert!(fed >= 14, "only {fed} of 16 seeds ate 3 prey in 180 s");
 }
 
 #[test]
@@ -328,7 +330,9 @@ fn a_school_scatters_as_a_predator_closes_in() {
 #[ignore]
 fn measure_predation_over_seeds() {
     let mut third = Vec::new();
-    for seed in 1..=8u64 {
+    // Seeds 1–8, or 1–N with SHOAL_MEASURE_SEEDS=N.
+    let seeds = std::env::var("SHOAL_MEASURE_SEEDS").ok().and_then(|v| v.parse().ok()).unwrap_or(8u64);
+    for seed in 1..=seeds {
         let mut w = predator_scene(seed);
         let mut eaten = Vec::new();
         for _ in 0..180 * 60 {

@@ -58,11 +58,18 @@ pub const SCHOOL_TURN_THRESHOLD_DEG: f64 = 20.0;
 pub const SCHOOL_RADIUS_BL: f64 = 1.0;
 /// Strength of a schooling fish's pull towards the school's centre, per body length beyond
 /// [`SCHOOL_RADIUS_BL`] (across the heading, at most two body lengths' worth).
-/// `docs/generalization.md` gives what 0.2 would do.
+/// This is the loose formation's, kept near a rock or with a predator in sight
+/// ([`crate::mind::MindState::close_formation`]).
 pub const SCHOOL_COHESION: f64 = 0.3;
+/// The pull of the close formation, kept in open water: at 0.3 a fish at a large school's
+/// edge steered up to 31° off the school's heading (`docs/generalization.md`).
+pub const CLOSE_SCHOOL_COHESION: f64 = 0.2;
 /// Turn of a fish with the schooling habit away from a neighbour in its collision box,
-/// degrees (30° for other fishes, too). `docs/generalization.md` gives what 10° would do.
+/// degrees (30° for other fishes, too), in the loose formation.
 pub const SCHOOL_AVOID_FISH_DEG: f64 = 30.0;
+/// The same in the close formation: in a school of fifty, turns of 30° from neighbours kept
+/// a quarter of the fishes off the school's heading (`docs/generalization.md`).
+pub const CLOSE_SCHOOL_AVOID_FISH_DEG: f64 = 10.0;
 /// Cruising swim-MC parameter of wandering.
 pub const WANDER_SPEED: f64 = 0.5;
 /// Swim-MC parameter of leaving.
@@ -174,7 +181,16 @@ pub fn behave(st: &mut MindState, b: &BodyView, traits: &SpeciesTraits, a: &mut 
             let committed =
                 !fish && st.behavior == Behavior::AvoidingStaticObstacle as u8 && a.motor.turning();
             if !committed {
-                avoiding(b, a, point, velocity, fish, st.habits.innate.schools, constraints);
+                avoiding(
+                    b,
+                    a,
+                    point,
+                    velocity,
+                    fish,
+                    st.habits.innate.schools,
+                    st.close_formation,
+                    constraints,
+                );
             } else {
                 a.motor.speed = 0.5;
                 if constraints.no_left && constraints.no_right {
@@ -200,12 +216,12 @@ pub fn behave(st: &mut MindState, b: &BodyView, traits: &SpeciesTraits, a: &mut 
             courtship::mating(st, b, a, position, velocity, size, dt);
             Behavior::Mating
         }
-        (Intention::Escape, Focus::Escape { predator, velocity }) => {
-            escaping(b, a, predator, velocity);
+        (Intention::Escape, Focus::Escape { predator, velocity, neighbour }) => {
+            escaping(b, a, predator, velocity, neighbour);
             Behavior::Escaping
         }
         (Intention::School, Focus::School { centre, heading, nearest, .. }) => {
-            schooling(b, a, centre, heading, nearest);
+            schooling(b, a, centre, heading, nearest, st.close_formation);
             Behavior::Schooling
         }
         (Intention::Leave, _) => {
@@ -240,6 +256,7 @@ pub fn avoiding(
     _velocity: DVec3,
     fish: bool,
     schools: bool,
+    close: bool,
     c: Constraints,
 ) {
     let f = b.frame;
@@ -277,7 +294,9 @@ pub fn avoiding(
     }
     // A rock or wall: 90° if ahead, 45° if beside. A fish moves on, and a large turn away from
     // a neighbour would break a school's formation: 30°.
-    let angle = if fish && schools {
+    let angle = if fish && schools && close {
+        CLOSE_SCHOOL_AVOID_FISH_DEG
+    } else if fish && schools {
         SCHOOL_AVOID_FISH_DEG
     } else if fish {
         30.0
@@ -326,7 +345,14 @@ pub fn eating_food(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, food
 /// a centre behind), and are small, so that the fishes at the edges stay parallel to the rest
 /// rather than converging on the centre: polarization is what a school is (§6.2: "all the
 /// fishes swim in generally the same direction").
-pub fn schooling(b: &BodyView, a: &mut Actuators, centre: DVec3, heading: DVec3, nearest: DVec3) {
+pub fn schooling(
+    b: &BodyView,
+    a: &mut Actuators,
+    centre: DVec3,
+    heading: DVec3,
+    nearest: DVec3,
+    close: bool,
+) {
     let bl = b.length;
     let com = b.frame.com;
     let fwd = b.frame.forward;
@@ -340,7 +366,8 @@ pub fn schooling(b: &BodyView, a: &mut Actuators, centre: DVec3, heading: DVec3,
     let mut dir = heading;
     let off = across(to_c);
     let spread = (off.length() / bl - SCHOOL_RADIUS_BL).clamp(0.0, 2.0);
-    dir += off.normalize_or_zero() * SCHOOL_COHESION * spread;
+    let cohesion = if close { CLOSE_SCHOOL_COHESION } else { SCHOOL_COHESION };
+    dir += off.normalize_or_zero() * cohesion * spread;
     if to_n.length() < 0.7 * bl {
         dir -= across(to_n).normalize_or_zero() * 0.3;
     }

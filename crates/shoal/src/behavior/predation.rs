@@ -25,6 +25,17 @@ pub const C_START_AHEAD_DEG: f64 = 45.0;
 /// Heading error to the escape direction above which a C-start is worth its cost, degrees:
 /// below it a turn-MC turns the fish round as well.
 pub const C_START_MIN_TURN_DEG: f64 = 90.0;
+/// Body lengths within which a fleeing fish's nearest schoolmate makes it dart away from that
+/// schoolmate too: the flash expansion of a school under attack (Pitcher & Parrish 1993,
+/// "Functions of shoaling behaviour in teleosts": each fish darts away from the predator and
+/// from its neighbours at once, and the school expands), which §1's "the fishes scatter in
+/// terror" asks for. A choice: two body lengths, a little beyond a school's spacing.
+pub const FLASH_NEAR_BL: f64 = 2.0;
+/// Weight of the dart away from that schoolmate against the unit direction away from the
+/// predator (a choice, measured: with 1 a school of twelve stayed aligned, polarization
+/// 0.82–0.84, in 3 of 10 attacks from the side; with 2 it fell by 0.2 or more in all ten,
+/// `docs/minds.md`).
+pub const FLASH_WEIGHT: f64 = 2.0;
 /// Largest turn a hunting predator asks of one turn-MC, degrees.
 pub const TURN_STEP_DEG: f64 = 45.0;
 
@@ -59,12 +70,13 @@ pub fn hunting(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, prey: DV
 /// [`C_START_NEAR_BL`] or within [`C_START_AHEAD_DEG`] of the heading, with more than
 /// [`C_START_MIN_TURN_DEG`] to turn, gets a C-start away from it (the fast-start reflex, at
 /// most once per the C-start's refractory time); then, or otherwise, swim at full speed away
-/// from the predator and off its line of travel, turning at once and on until heading so: turn-MCs of up to 90° one after another, each held at most
+/// from the predator, off its line of travel and, in a school, from the nearest schoolmate
+/// within [`FLASH_NEAR_BL`] (weighed [`FLASH_WEIGHT`]), turning at once and on until heading so: turn-MCs of up to 90° one after another, each held at most
 /// [`ESCAPE_HOLD_S`] before the next takes over. While the predator is within 30° of dead
 /// ahead the side of a turn under way is kept, so that a predator whose bearing flips from
 /// side to side with every tail beat is fled round one way, not by a turn that reverses each
 /// step.
-pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3, velocity: DVec3) {
+pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3, velocity: DVec3, neighbour: Option<DVec3>) {
     let com = b.frame.com;
     let from = com - predator;
     // Off the predator's line of travel as well as away from it: the fishes on either side of
@@ -72,7 +84,12 @@ pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3, velocity: DVec
     let path = velocity.normalize_or_zero();
     let off = from - path * from.dot(path);
     let off = if velocity.length() > 0.5 * b.length { off.normalize_or_zero() } else { DVec3::ZERO };
-    let away = (from.normalize_or_zero() + off).normalize_or_zero();
+    // The flash expansion: away from the nearest schoolmate within FLASH_NEAR_BL as well.
+    let spread = neighbour
+        .map(|n| com - n)
+        .filter(|d| d.length() < FLASH_NEAR_BL * b.length)
+        .map_or(DVec3::ZERO, |d| d.normalize_or_zero() * FLASH_WEIGHT);
+    let away = (from.normalize_or_zero() + off + spread).normalize_or_zero();
     let away = if away == DVec3::ZERO { b.frame.forward } else { away };
     let err = heading_error_deg(b.frame.forward, away);
     // Full speed once heading away; while the fish still travels towards the predator its

@@ -10,6 +10,7 @@ use super::courtship::{Courtship, Stage};
 use super::{FishHabits, SelfView, Surroundings, Target, BETA1, BETA2};
 use crate::senses::{Percept, PerceptKind, Senses, SensesView};
 use crate::species::Kind;
+use crate::world::water::Tank;
 
 /// Seconds of travel at the current speed added in front of the sensitivity box for static
 /// obstacles (rocks, walls, seabed, surface): a 90° turn takes about 4 s, so a box that
@@ -54,6 +55,9 @@ pub enum Focus {
         predator: DVec3,
         /// Its velocity, metres per second (zero when only remembered).
         velocity: DVec3,
+        /// The nearest schoolmate in sight, if any: a fleeing fish darts away from it too.
+        #[serde(default)]
+        neighbour: Option<DVec3>,
     },
     /// Schoolmates in sight: their mean position and mean unit heading, and the nearest.
     School {
@@ -96,17 +100,30 @@ fn local(me: &SelfView, p: DVec3) -> DVec3 {
 /// Scale of the collision sensitivity box towards other fishes for a fish in a school's
 /// formation (§6.2: "to create more compact schools, the collision sensitivity region of a
 /// schooling fish is decreased, once it gets into formation"); rocks and walls keep the
-/// full box. `docs/generalization.md` gives what 0.55 would do.
+/// full box. This is the loose formation's, kept near a rock or with a predator in sight.
 pub const FORMATION_BOX_SCALE: f64 = 0.8;
+/// The same in the close formation, kept in open water
+/// ([`crate::mind::MindState::close_formation`]).
+pub const CLOSE_FORMATION_BOX_SCALE: f64 = 0.55;
 
 /// The *avoid* focus if anything is inside the collision sensitivity box: the nearest such
 /// thing, and constraints from all of them (one off to the left forbids a left turn, below
 /// forbids diving, and so on). `in_formation`: the fish is schooling, and its box towards
-/// fishes shrinks by [`FORMATION_BOX_SCALE`].
-pub fn collision(me: &SelfView, h: &FishHabits, world: &Surroundings, in_formation: bool) -> Option<Focus> {
+/// fishes shrinks by [`FORMATION_BOX_SCALE`], or by [`CLOSE_FORMATION_BOX_SCALE`] if `close`.
+pub fn collision(
+    me: &SelfView,
+    h: &FishHabits,
+    world: &Surroundings,
+    in_formation: bool,
+    close: bool,
+) -> Option<Focus> {
     let bl = me.length;
     let [bx, by, bz] = h.sensitivity_box.map(|b| b * bl);
-    let fish_scale = if in_formation { FORMATION_BOX_SCALE } else { 1.0 };
+    let fish_scale = match (in_formation, close) {
+        (true, true) => CLOSE_FORMATION_BOX_SCALE,
+        (true, false) => FORMATION_BOX_SCALE,
+        _ => 1.0,
+    };
     let ahead = bx + me.velocity.dot(me.frame.forward).max(0.0) * LOOKAHEAD_S;
     let com = me.frame.com;
     let tank = world.tank;
@@ -376,5 +393,43 @@ pub fn school(me: &SelfView, world: &Surroundings) -> Option<Focus> {
         }
     }
     let (_, nearest) = nearest?;
-    Some(Focus::School { centre: centre / n as f64, heading: heading.normalize_or_zero(), nearest, count: n })
+    let heading = heading.normalize_or_zero();
+    let heading = turn_from_walls(me, world.tank, heading);
+    Some(Focus::School { centre: centre / n as f64, heading, nearest, count: n })
+}
+
+/// Body lengths from a side wall within which a school turns from it (a choice, measured on
+/// the generator's school draws: `docs/generalization.md`).
+pub const SCHOOL_WALL_TURN_BL: f64 = 16.0;
+
+/// The school's heading `heading`, turned from the tank's side walls as one: a wall that the
+/// heading runs into, nearer than [`SCHOOL_WALL_TURN_BL`], turns it towards the side of the
+/// tank's centre by up to 90°, the more the nearer the wall and the more squarely the heading
+/// meets it (the turn is 90° times `cos θ · (1 − d / SCHOOL_WALL_TURN_BL)` of the nearest
+/// such wall). The paper leaves walls to each fish's collision box (§6.2), which turns a fish
+/// only within a few body lengths of the wall: a large school then swims into a wall or a
+/// corner, and its fishes, each turning from the wall to its own side, lose the formation
+/// (polarization under 0.3 for 10–15 s in the failing draws). Turning the followed heading
+/// instead, every fish turns the same way, and a school rounds a wall as one. Rocks are still
+/// left to the collision box, so that a school meeting a rock parts round it and rejoins
+/// (§6.2); so are the seabed and surface, which the school's half-strength pitch keeps clear of.
+fn turn_from_walls(me: &SelfView, tank: &Tank, heading: DVec3) -> DVec3 {
+    let r = SCHOOL_WALL_TURN_BL * me.length;
+    let (com, size) = (me.frame.com, tank.size);
+    let urge = [
+        (DVec3::NEG_X, com.x),
+        (DVec3::X, size.x - com.x),
+        (DVec3::NEG_Y, com.y),
+        (DVec3::Y, size.y - com.y),
+    ]
+    .into_iter()
+    .map(|(n, d)| heading.dot(n).max(0.0) * (1.0 - d / r).max(0.0))
+    .fold(0.0, f64::max);
+    if urge <= 0.0 {
+        return heading;
+    }
+    let to_centre = DVec3::new(0.5 * size.x - com.x, 0.5 * size.y - com.y, 0.0);
+    let side = if heading.cross(to_centre).z >= 0.0 { 1.0 } else { -1.0 };
+    let (s, c) = (side * urge.min(1.0) * std::f64::consts::FRAC_PI_2).sin_cos();
+    DVec3::new(heading.x * c - heading.y * s, heading.x * s + heading.y * c, heading.z)
 }

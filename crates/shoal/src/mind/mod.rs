@@ -70,6 +70,9 @@ pub const PREY_MEAL: f64 = 1.5;
 /// would otherwise steer straight back at the rock before it has passed it (a choice: the
 /// paper does not say).
 pub const AVOID_MEMORY_S: f64 = 1.5;
+/// Body lengths from the eyes within which a rock makes a schooling fish keep the loose
+/// formation ([`MindState::close_formation`]; a choice: a rock about to be met).
+pub const CLOSE_FORMATION_CLEAR_BL: f64 = 4.0;
 /// Seconds a leaving fish keeps heading for the place it last liked before it gives up and
 /// roams (a choice).
 pub const COMFORT_MEMORY_S: f64 = 20.0;
@@ -266,6 +269,16 @@ pub struct MindState {
     /// eats, flees and avoids but neither schools, courts nor leaves.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub larva: bool,
+    /// Whether a schooling fish keeps the close formation this step (§6.2's "more compact
+    /// schools"): in formation, no predator in sight (F = 0) and no rock within
+    /// [`CLOSE_FORMATION_CLEAR_BL`]. Its box towards fishes is then
+    /// [`focus::CLOSE_FORMATION_BOX_SCALE`] of the full box, its pull to the school's centre
+    /// [`crate::behavior::CLOSE_SCHOOL_COHESION`] and its turn from a neighbour
+    /// [`crate::behavior::CLOSE_SCHOOL_AVOID_FISH_DEG`]; otherwise the loose formation's. A
+    /// tight school flows round a rock without parting, and the parting is what lets a school
+    /// pass a rock (§6.2) and scatter before a predator, so the loose one is kept there.
+    #[serde(default)]
+    pub close_formation: bool,
 }
 
 impl MindState {
@@ -293,6 +306,7 @@ impl MindState {
             rng: seed ^ 0x9e37_79b9_7f4a_7c15,
             courtship: CourtshipBox::default(),
             larva: false,
+            close_formation: false,
         }
     }
 
@@ -479,12 +493,18 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
     st.courtship.set_headroom(world.tank.size.z - me.frame.com.z);
     let tight = st.courtship.tight_senses(me, world.senses);
     let seen = &Surroundings { senses: tight.as_ref().map_or(world.senses, |t| t.view()), ..*world };
+    // The close formation in open water: no predator in sight and no rock near.
+    let close = in_formation
+        && st.habits.innate.schools
+        && f <= 0.0
+        && world.senses.obstacles.iter().all(|o| o.distance > CLOSE_FORMATION_CLEAR_BL * me.length);
+    st.close_formation = close;
     // A hunting predator does not steer clear of prey (§6.1: it means to suck them in).
     let hunting = previous == Intention::Eat && matches!(previous_target, Some(Target::Fish { .. }))
         || matches!(st.memory, Some(Memory { intention: Intention::Eat, target: Target::Fish { .. } }));
     let hunted = (hunting && kind == Kind::Predator).then(|| focus::without_prey(seen.senses, world));
     let seen = &Surroundings { senses: hunted.as_ref().map_or(seen.senses, |t| t.view()), ..*seen };
-    let avoid = focus::collision(me, &st.habits, seen, in_formation);
+    let avoid = focus::collision(me, &st.habits, seen, in_formation, close);
     // ...and strikes at a prey nearer than the rock or wall it would turn from: the prey it
     // hunted, or, while it turns from an obstacle, the prey it remembers hunting (so that a
     // turn begun at one step's swing of the head is given up as the prey comes back ahead).
@@ -538,7 +558,14 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
             }
         }
         st.intention = Intention::Escape;
-        st.focus = Focus::Escape { predator: p.position, velocity: p.velocity.as_dvec3() };
+        let neighbour = world
+            .senses
+            .percepts
+            .iter()
+            .filter(|q| q.kind == PerceptKind::Fish && q.species as usize == me.species)
+            .min_by(|a, b| a.distance.total_cmp(&b.distance))
+            .map(|q| q.position);
+        st.focus = Focus::Escape { predator: p.position, velocity: p.velocity.as_dvec3(), neighbour };
         st.threat = Some((p.position, ESCAPE_MEMORY_S));
         return;
     }
@@ -546,7 +573,7 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
         if left > dt && allows(kind, Intention::Escape) && predators.is_empty() {
             st.threat = Some((at, left - dt));
             st.intention = Intention::Escape;
-            st.focus = Focus::Escape { predator: at, velocity: DVec3::ZERO };
+            st.focus = Focus::Escape { predator: at, velocity: DVec3::ZERO, neighbour: None };
             return;
         }
     }
