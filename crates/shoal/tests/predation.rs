@@ -164,7 +164,10 @@ fn a_predator_among_six_prey_and_rocks_eats_three_in_180_s_and_rests_while_satia
             rests.join(", ")
         );
         fed += usize::from(eaten.len() >= 3);
-        assert!(eaten.len() < 3 || !rests.is_empty() || satiated, "seed {seed}: never satiated");
+        // Two prey (1.5 each of the appetite α = 3) within 20 s satiate it (H < r); three spread
+        // over minutes need not, as they are digested in between.
+        let quick = eaten.windows(2).any(|w| w[1] - w[0] < 20.0);
+        assert!(!quick || !rests.is_empty() || satiated, "seed {seed}: two prey within 20 s, never satiated");
     }
     assert!(fed >= 14, "only {fed} of 16 seeds ate 3 prey in 180 s");
 }

@@ -74,6 +74,17 @@ pub const CLOSE_SCHOOL_AVOID_FISH_DEG: f64 = 10.0;
 pub const WANDER_SPEED: f64 = 0.5;
 /// Swim-MC parameter of leaving.
 pub const LEAVE_SPEED: f64 = 0.9;
+/// Swim-MC parameter of a hungry predator's search for prey it cannot see
+/// ([`crate::mind::MindState::searching`]): as fast as leaving, with turns of at most
+/// [`SEARCH_MAX_TURN_DEG`] every [`SEARCH_PERIOD_S`] to twice that, so that it covers the
+/// water rather than meanders through it, as wandering does (0.5, 80° every 3–6 s; a
+/// choice: a predator that had caught none in sight wandered 100 s before it found the
+/// school in a generator's draw, `docs/generalization.md`).
+pub const SEARCH_SPEED: f64 = LEAVE_SPEED;
+/// Seconds between a search's random turns, at least.
+pub const SEARCH_PERIOD_S: f64 = 6.0;
+/// Largest random turn of a search, degrees.
+pub const SEARCH_MAX_TURN_DEG: f64 = 30.0;
 
 /// What a routine knows of the fish's own body.
 #[derive(Debug, Clone, Copy)]
@@ -234,6 +245,10 @@ pub fn behave(st: &mut MindState, b: &BodyView, traits: &SpeciesTraits, a: &mut 
                 None => roaming(st, a, LEAVE_SPEED, 6.0, 30.0, dt),
             }
             Behavior::Leaving
+        }
+        (Intention::Wander, _) if st.searching => {
+            roaming(st, a, SEARCH_SPEED, SEARCH_PERIOD_S, SEARCH_MAX_TURN_DEG, dt);
+            Behavior::Wandering
         }
         (Intention::Wander, _) => {
             roaming(st, a, WANDER_SPEED, 3.0, 80.0, dt);

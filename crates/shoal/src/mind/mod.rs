@@ -279,6 +279,11 @@ pub struct MindState {
     /// pass a rock (§6.2) and scatter before a predator, so the loose one is kept there.
     #[serde(default)]
     pub close_formation: bool,
+    /// A hungry predator that sees no prey: it wanders as a search, fast and straight
+    /// ([`crate::behavior::SEARCH_SPEED`]), not as the content fish's slow meander. Set with a
+    /// wander intention, read only with it.
+    #[serde(default)]
+    pub searching: bool,
 }
 
 impl MindState {
@@ -307,6 +312,7 @@ impl MindState {
             courtship: CourtshipBox::default(),
             larva: false,
             close_formation: false,
+            searching: false,
         }
     }
 
@@ -641,6 +647,9 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
     }
     st.intention = if ok || !allows(kind, Intention::Leave) { Intention::Wander } else { Intention::Leave };
     st.focus = Focus::None;
+    // A hungry predator that sees no prey searches (a choice; the paper's hungry fish that
+    // perceives no food wanders as any other).
+    st.searching = kind == Kind::Predator && st.hunger > c.r;
 }
 
 #[cfg(test)]
