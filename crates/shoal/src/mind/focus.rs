@@ -405,8 +405,8 @@ pub const SCHOOL_WALL_TURN_BL: f64 = 16.0;
 /// The school's heading `heading`, turned from the tank's side walls as one: a wall that the
 /// heading runs into, nearer than [`SCHOOL_WALL_TURN_BL`], turns it towards the side of the
 /// tank's centre by up to 90°, the more the nearer the wall and the more squarely the heading
-/// meets it (the turn is 90° times `cos θ · (1 − d / SCHOOL_WALL_TURN_BL)` of the nearest
-/// such wall). The paper leaves walls to each fish's collision box (§6.2), which turns a fish
+/// meets it (the turn is 90° times the largest `cos θ · (1 − d / SCHOOL_WALL_TURN_BL)` over
+/// the walls it runs into, at most 1). The paper leaves walls to each fish's collision box (§6.2), which turns a fish
 /// only within a few body lengths of the wall: a large school then swims into a wall or a
 /// corner, and its fishes, each turning from the wall to its own side, lose the formation
 /// (polarization under 0.3 for 10–15 s in the failing draws). Turning the followed heading
