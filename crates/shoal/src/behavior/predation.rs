@@ -32,9 +32,9 @@ pub const C_START_MIN_TURN_DEG: f64 = 90.0;
 /// terror" asks for. A choice: two body lengths, a little beyond a school's spacing.
 pub const FLASH_NEAR_BL: f64 = 2.0;
 /// Weight of the dart away from that schoolmate against the unit direction away from the
-/// predator (a choice, measured: with 1 a school of twelve stayed aligned, polarization
-/// 0.82–0.84, in 3 of 10 attacks from the side; with 2 it fell by 0.2 or more in all ten,
-/// `docs/minds.md`).
+/// predator (a choice, measured: with 1 a school of twelve attacked from the side kept its
+/// polarization within 0.2 of its schooling figure, at 0.77–0.84, in 3 of 10 attacks; with 2
+/// it fell by 0.2 or more in all ten, `docs/minds.md`).
 pub const FLASH_WEIGHT: f64 = 2.0;
 /// Largest turn a hunting predator asks of one turn-MC, degrees.
 pub const TURN_STEP_DEG: f64 = 45.0;

@@ -398,6 +398,18 @@ pub fn school(me: &SelfView, world: &Surroundings) -> Option<Focus> {
     Some(Focus::School { centre: centre / n as f64, heading, nearest, count: n })
 }
 
+/// The nearest fish of its own species in sight (by distance from the eye), for a fleeing
+/// fish's flash expansion.
+pub fn nearest_schoolmate(me: &SelfView, world: &Surroundings) -> Option<DVec3> {
+    world
+        .senses
+        .percepts
+        .iter()
+        .filter(|p| is_fish(p) && p.species as usize == me.species)
+        .min_by(|a, b| a.distance.total_cmp(&b.distance))
+        .map(|p| p.position)
+}
+
 /// Body lengths from a side wall within which a school turns from it (a choice, measured on
 /// the generator's school draws: `docs/generalization.md`).
 pub const SCHOOL_WALL_TURN_BL: f64 = 16.0;

@@ -564,13 +564,7 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
             }
         }
         st.intention = Intention::Escape;
-        let neighbour = world
-            .senses
-            .percepts
-            .iter()
-            .filter(|q| q.kind == PerceptKind::Fish && q.species as usize == me.species)
-            .min_by(|a, b| a.distance.total_cmp(&b.distance))
-            .map(|q| q.position);
+        let neighbour = focus::nearest_schoolmate(me, world);
         st.focus = Focus::Escape { predator: p.position, velocity: p.velocity.as_dvec3(), neighbour };
         st.threat = Some((p.position, ESCAPE_MEMORY_S));
         return;
