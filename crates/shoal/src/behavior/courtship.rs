@@ -64,8 +64,16 @@
 //! the speed it takes against the current); circling chases the tail behind the partner's
 //! travel through the water. Every velocity they use is one a fish reads from its eyes: its
 //! own and its partner's over the ground, and the water's from the ground drifting past while
-//! it holds still in the water ([`super::BodyView::water`]). In still water all of it is the
-//! paper's ritual unchanged.
+//! it holds still in the water ([`super::BodyView::water`]). A fish holding station that
+//! coasts upstream past its station while it does not swim brakes ([`STATION_BRAKE`]): the
+//! turns that keep it facing the current push it on, and it would coast on to the upstream
+//! wall. In still water all of it is the paper's ritual unchanged.
+//!
+//! **Room to loop** (Shoal's: the paper's tank is open water to its pair). A hovering fish
+//! (the female looped or nuzzled, or waiting) within [`WALL_CLEAR_BL`] of its body lengths
+//! of a side wall first swims clear of it, over the ground at [`CLEAR_SPEED`], and hovers or
+//! holds station once clear: held against a wall, she leaves the male no room to loop round
+//! her, and in a current the food and the pair drift into the downstream corner.
 //!
 //! **Abandonment.** A courtship whose partner is lost — not intending to mate with this fish,
 //! out of sight beyond the mind's grace, or out of step (this fish circling or later while
@@ -290,8 +298,15 @@ fn female(
 }
 
 /// Hovering: no swimming, braking while still moving faster than a tenth of a body length
-/// per second; in a current, [`hold_station`].
+/// per second; in a current, [`hold_station`]. A fish within [`WALL_CLEAR_BL`] of a side wall
+/// first swims clear of it (at [`CLEAR_SPEED`], over the ground), and holds station where it
+/// comes clear.
 fn hover(c: &mut Courtship, b: &BodyView, a: &mut Actuators) {
+    if c.room.length() > CLEAR_SLACK_BL * b.length {
+        chase_ground(b, a, b.frame.com + c.room, CLEAR_SPEED);
+        c.station = None;
+        return;
+    }
     if let Some(w) = current(b) {
         let station = *c.station.get_or_insert(b.frame.com);
         hold_station(b, a, w, Some(station));
@@ -327,6 +342,10 @@ fn hold_station(b: &BodyView, a: &mut Actuators, w: DVec3, station: Option<DVec3
     let downstream = -b.velocity.dot(up) / bl;
     let carried = station.map_or(0.0, |s| (s - b.frame.com).dot(up) / bl).clamp(-3.0, 3.0);
     a.motor.speed = (w.length() / bl + STATION_GAIN * downstream + STATION_PULL * carried).clamp(0.0, 1.0);
+    if a.motor.speed == 0.0 && -downstream > STATION_BRAKE_MIN_BL {
+        // Coasting upstream past where it should be: fins spread, the water slows it.
+        a.motor.brake = (-downstream * STATION_BRAKE).min(1.0);
+    }
     // Level, and against any rise or fall: swimming, the fins' pitch would climb or dive.
     let level = up - DVec3::Z * (STATION_GAIN * b.velocity.z / bl);
     a.motor.pitch = pitch_towards(level, b.frame.pitch());

@@ -62,6 +62,20 @@ pub const STATION_GAIN: f64 = 2.0;
 /// body lengths a second (a choice: a slow pull back, against the up to a tenth of a body
 /// length a second by which a low swim-MC parameter gives more speed than it reads).
 pub const STATION_PULL: f64 = 0.1;
+/// How hard a fish holding station brakes per body length a second at which it coasts
+/// upstream over the ground while it does not swim (a choice): the turns that keep it facing
+/// the current push it on, and with no skin friction it would coast on to the upstream wall.
+pub const STATION_BRAKE: f64 = 3.0;
+/// Coasting upstream slower than this, body lengths a second, a fish holding station does not
+/// brake.
+pub const STATION_BRAKE_MIN_BL: f64 = 0.05;
+/// A hovering courting fish keeps this many of its body lengths clear of the side walls
+/// (Shoal's: a female held against a wall leaves the male no room to loop round her).
+pub const WALL_CLEAR_BL: f64 = 4.5;
+/// Swim-MC parameter of a hovering courting fish swimming clear of a side wall.
+pub const CLEAR_SPEED: f64 = 0.5;
+/// Closer than this to the clear point, body lengths, a hovering fish hovers.
+pub const CLEAR_SLACK_BL: f64 = 0.3;
 /// Swim-MC parameter while circling.
 pub const CIRCLE_SPEED: f64 = 0.6;
 /// The spawning ascent's rise, body lengths; it also ends [`ASCENT_HEADROOM_BL`] body
@@ -164,6 +178,11 @@ pub struct Courtship {
     /// Where a fish holding station in a current began to hold it this stage, metres.
     #[serde(default)]
     pub station: Option<DVec3>,
+    /// The horizontal way, metres, from the fish's centre to the nearest point at least
+    /// [`WALL_CLEAR_BL`] body lengths from every side wall (zero where it is that clear; set
+    /// by the mind each step).
+    #[serde(default)]
+    pub room: DVec3,
 }
 
 impl Courtship {
@@ -191,6 +210,7 @@ impl Courtship {
         unseen: 0.0,
         headroom: 0.0,
         station: None,
+        room: DVec3::ZERO,
     };
     /// A male's, the same.
     pub const IDLE_MALE: Courtship = Courtship { male: true, ..Courtship::IDLE };
@@ -199,7 +219,7 @@ impl Courtship {
     /// whatever its headroom (which the mind writes afresh each step before it is read).
     fn idle(&self) -> bool {
         let idle = if self.male { Courtship::IDLE_MALE } else { Courtship::IDLE };
-        Courtship { headroom: 0.0, ..*self } == idle
+        Courtship { headroom: 0.0, room: DVec3::ZERO, ..*self } == idle
     }
 }
 
@@ -300,6 +320,22 @@ impl CourtshipBox {
             return None;
         }
         Courtship::recall(self, chosen, dt)
+    }
+
+    /// Sets [`Courtship::room`] of a held courtship (an idle one reads it only after a step
+    /// of the mind has set it) from the tank's extent `size`, the fish's centre `com` and its
+    /// body length, metres.
+    pub fn set_room(&mut self, size: DVec3, com: DVec3, length: f64) {
+        if let Some(c) = self.courting.as_mut() {
+            let clear = WALL_CLEAR_BL * length;
+            let mut room = DVec3::ZERO;
+            for k in 0..2 {
+                // In a tank narrower than twice the clearance, its middle.
+                let (lo, hi) = (clear.min(size[k] / 2.0), (size[k] - clear).max(size[k] / 2.0));
+                room[k] = com[k].clamp(lo, hi) - com[k];
+            }
+            c.room = room;
+        }
     }
 
     /// Sets the height to the surface of a held courtship (an idle one reads it only after a

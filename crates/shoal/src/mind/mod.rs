@@ -497,6 +497,7 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
     // box is tight to the body towards fishes.
     st.courtship.observe(me, world.senses);
     st.courtship.set_headroom(world.tank.size.z - me.frame.com.z);
+    st.courtship.set_room(world.tank.size, me.frame.com, me.length);
     let tight = st.courtship.tight_senses(me, world.senses);
     let seen = &Surroundings { senses: tight.as_ref().map_or(world.senses, |t| t.view()), ..*world };
     // The close formation in open water: no predator in sight and no rock near.
