@@ -570,6 +570,23 @@ mod tests {
     }
 
     #[test]
+    fn room_points_clear_of_the_side_walls() {
+        // A 1 m fish in a 20 × 7 m tank: 4.5 m clear of the x walls, the middle in y.
+        let mut c = CourtshipBox::default();
+        c.set_room(DVec3::new(20.0, 7.0, 5.0), DVec3::new(1.0, 2.0, 4.0), 1.0);
+        assert!(!c.is_held(), "an idle courtship is left idle");
+        c.stage = Stage::Looping;
+        c.set_room(DVec3::new(20.0, 7.0, 5.0), DVec3::new(1.0, 2.0, 4.0), 1.0);
+        assert!((c.room - DVec3::new(3.5, 1.5, 0.0)).length() < 1e-12, "{:?}", c.room);
+        c.set_room(DVec3::new(20.0, 7.0, 5.0), DVec3::new(17.0, 3.5, 0.5), 1.0);
+        assert!((c.room - DVec3::new(-1.5, 0.0, 0.0)).length() < 1e-12, "{:?}", c.room);
+        c.set_room(DVec3::new(20.0, 12.0, 5.0), DVec3::new(10.0, 6.0, 2.0), 1.0);
+        assert_eq!(c.room, DVec3::ZERO);
+        c.reset();
+        assert!(!c.is_held(), "the room does not keep a reset courtship held");
+    }
+
+    #[test]
     fn a_held_or_idle_courtship_serializes_as_the_plain_one() {
         let mut c = CourtshipBox::default();
         c.set_male(true);
