@@ -61,8 +61,11 @@
 //! [`STILL_WATER_BL`] body lengths a second, a hovering fish holds station instead
 //! (`hold_station`: it faces into the current and swims as fast as the ground drifts past
 //! its eyes); the male's approaches go over the ground (chasing-target with a crab angle and
-//! the speed it takes against the current); circling chases the tail behind the partner's
-//! travel through the water. Every velocity they use is one a fish reads from its eyes: its
+//! the speed it takes against the current); circling chases, over the ground too, the tail
+//! behind the partner's travel through the water, so that the pair's circle does not drift
+//! off with the water; nuzzling judges whether her abdomen is inside his turning circle
+//! against the heading through the water of his last, slowest approach ([`CREEP_SPEED`]),
+//! which faces mostly into the current as she does. Every velocity they use is one a fish reads from its eyes: its
 //! own and its partner's over the ground, and the water's from the ground drifting past while
 //! it holds still in the water ([`super::BodyView::water`]). A fish holding station that
 //! coasts upstream past its station while it does not swim brakes ([`STATION_BRAKE`]): the
@@ -357,14 +360,25 @@ fn hold_station(b: &BodyView, a: &mut Actuators, w: DVec3, station: Option<DVec3
 /// must (a crab angle) and at most at full speed; in still water, chasing-target itself.
 /// Returns the distance from the snout to `target`.
 fn chase_ground(b: &BodyView, a: &mut Actuators, target: DVec3, speed: f64) -> f64 {
-    let Some(w) = current(b) else {
+    if current(b).is_none() {
         return chasing_target(b, a, target, speed);
-    };
+    }
     let d = target - b.snout;
-    let through = d.normalize_or_zero() * speed * b.length - w;
+    let through = through_water(b, target, speed);
     let param = (through.length() / b.length).max(speed);
     chasing_target(b, a, b.snout + through.normalize_or_zero() * d.length(), param.min(1.0));
     d.length()
+}
+
+/// The velocity through the water that takes the fish (its snout) over the ground towards
+/// `target` at `speed` body lengths a second: the wanted travel less the water's velocity;
+/// in still water, the way to `target` itself.
+fn through_water(b: &BodyView, target: DVec3, speed: f64) -> DVec3 {
+    let d = target - b.snout;
+    match current(b) {
+        None => d,
+        Some(w) => d.normalize_or_zero() * speed * b.length - w,
+    }
 }
 
 /// The swim-MC parameter `speed` with, in a current, what it takes to make headway towards
@@ -404,11 +418,12 @@ fn tail_of(her: DVec3, velocity: DVec3, size: f64, from: DVec3) -> DVec3 {
 }
 
 /// Circling: chase the partner's tail, behind her direction of travel through the water (in
-/// a current her travel over the ground is mostly the water's).
+/// a current her travel over the ground is mostly the water's), over the ground: the pair's
+/// circle stays where it began instead of drifting off with the water to the downstream wall.
 fn chase_tail(b: &BodyView, a: &mut Actuators, her: DVec3, velocity: DVec3, size: f64) {
     let through = if current(b).is_some() { velocity - b.water } else { velocity };
     let tail = tail_of(her, through, size, b.frame.com);
-    chasing_target(b, a, tail, CIRCLE_SPEED);
+    chase_ground(b, a, tail, CIRCLE_SPEED);
 }
 
 /// The abdomen point below her centre.
@@ -448,7 +463,10 @@ fn nuzzle(c: &mut Courtship, b: &BodyView, a: &mut Actuators, her: DVec3, size: 
     let h = horizontal(belly - b.snout).length();
     let under = h < UNDER_BL * bl && b.snout.z < belly.z;
     let p = if under { belly } else { belly - DVec3::Z * BELOW_BL * bl };
-    if h < 2.0 * bl && heading_error_deg(b.frame.forward, p - b.snout).abs() > 60.0 {
+    // In a current the way to her abdomen is not the heading that takes him there: whether
+    // he must circle round is judged against the heading through the water of his slowest
+    // approach (the last, under her), mostly into the current, as she faces.
+    if h < 2.0 * bl && heading_error_deg(b.frame.forward, through_water(b, p, CREEP_SPEED)).abs() > 60.0 {
         // Her abdomen inside his turning circle: a turn now would only circle her. Swim on
         // out of the circle and come back round (as eating-food does for food).
         a.motor.speed = headway(b, 0.4, b.frame.forward);
@@ -456,7 +474,7 @@ fn nuzzle(c: &mut Courtship, b: &BodyView, a: &mut Actuators, her: DVec3, size: 
         return;
     }
     let speed = if under {
-        0.2
+        CREEP_SPEED
     } else if b.snout.distance(p) > 2.0 * bl {
         0.6
     } else {

@@ -93,6 +93,9 @@ pub const BELOW_BL: f64 = 0.3;
 /// Horizontal distance from the abdomen within which the nuzzling male rises to the abdomen
 /// itself, his body lengths.
 pub const UNDER_BL: f64 = 1.0;
+/// Nuzzling: the swim-MC parameter of the male's last approach, under her abdomen (about
+/// body lengths a second, over the ground in a current).
+pub const CREEP_SPEED: f64 = 0.2;
 /// A touch: the male's mouth within this many of his body lengths of her abdomen point.
 pub const TOUCH_BL: f64 = 0.2;
 /// Seconds the male backs off after a touch.
