@@ -536,10 +536,11 @@ fn in_a_current_the_looped_female_holds_station_and_the_pair_mates() {
     // braking, seeds 1-4 carried her 0.1-5.5 BL downstream over the first 40 s of looping
     // and no pair mated within 8 minutes. Holding station she faces into the current and
     // swims; the turns that keep her facing it carry her up to 5 BL upstream instead
-    // (measured -4.9 to +2.4 over seeds 1-12, mean -2.5). Pairs mated in 7 of seeds 1-12 (5
-    // before circling went over the ground, 7 before the station brake and the wall
-    // clearance, which took the generator's courtships from 129 to 181 of 240, and 193 with
-    // circling: the differences here are within a count of twelve's noise); asserted: a third.
+    // (measured -4.9 to +2.4 over seeds 1-12, mean -2.5). Pairs mated in 9 of seeds 1-12 (7
+    // before grazing, 5 before circling went over the ground, 7 before the station brake and
+    // the wall clearance; on the generator's 240 courtships those took 129 to 181, 193 and
+    // 198 matings: the differences here are within a count of twelve's noise); asserted: a
+    // third.
     let mut mated = 0;
     let mut carried = Vec::new();
     for seed in 1..=12 {

@@ -520,7 +520,18 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
         (_, Some(Memory { intention: Intention::Eat, target: t @ Target::Fish { .. } })) => Some(t),
         _ => None,
     };
-    let striking = |a: &Focus| hunting && kind == Kind::Predator && focus::strike(me, a, world, prey);
+    // A fish eating keeps on at the food it is after in the same way: food that the water
+    // carried against a wall is picked off it, as fishes graze surfaces (Shoal's: the paper
+    // is silent), instead of being turned from again and again while the fish stays hungry.
+    let food = match (previous, previous_target, st.memory) {
+        (Intention::Eat, Some(t @ Target::Food { .. }), _) => Some(t),
+        (_, _, Some(Memory { intention: Intention::Eat, target: t @ Target::Food { .. } })) => Some(t),
+        _ => None,
+    };
+    let striking = |a: &Focus| {
+        hunting && kind == Kind::Predator && focus::strike(me, a, world, prey)
+            || food.is_some() && focus::strike(me, a, world, food)
+    };
     let avoid = avoid.filter(|a| !striking(a));
     if let Some(avoid) = avoid {
         if matches!(previous, Intention::Eat | Intention::Mate) {
