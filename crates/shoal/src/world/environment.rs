@@ -7,7 +7,7 @@ use glam::DVec3;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use super::fields::CurrentField;
+use super::fields::CurrentNow;
 use super::food::{Food, FoodConfig};
 use super::hook::{Hook, HookState};
 use super::obstacles::{Rock, RockIndex};
@@ -69,13 +69,12 @@ pub fn food_stage(
     fishes: Fishes,
     tank: &Tank,
     rocks: &[Rock],
-    current: &CurrentField,
-    time: f64,
+    current: &CurrentNow,
     dt: f64,
     rng: &mut ChaCha8Rng,
     index: &mut Indexes,
 ) {
-    food.drift(config, dt, |p| current.at(p, time));
+    food.drift(config, dt, |p| current.at(p));
     let Indexes { food: food_grid, rocks: rock_index, points, near, .. } = index;
     points.clear();
     points.extend(food.particles.iter().map(|p| p.pos));
@@ -119,16 +118,14 @@ pub fn plants_stage(
     fishes: Fishes,
     tank: &Tank,
     rocks: &[Rock],
-    current: &CurrentField,
-    time: f64,
+    current: &CurrentNow,
     index: &mut Indexes,
 ) {
     index.points.clear();
     index.points.extend(fishes.fish.iter().map(|f| f.last_com));
     index.fish.rebuild(&index.points, DVec3::ZERO, tank.size, 1.0);
     index.rocks.update(rocks, tank.size.x, tank.size.y, 2.0);
-    let around =
-        Around { fishes, tank, rocks, current, time, fish_grid: &index.fish, rock_index: &index.rocks };
+    let around = Around { fishes, tank, rocks, current, fish_grid: &index.fish, rock_index: &index.rocks };
     plants
         .par_iter_mut()
         .zip(models.par_iter())
@@ -140,8 +137,7 @@ struct Around<'a> {
     fishes: Fishes<'a>,
     tank: &'a Tank,
     rocks: &'a [Rock],
-    current: &'a CurrentField,
-    time: f64,
+    current: &'a CurrentNow<'a>,
     fish_grid: &'a SpatialGrid,
     rock_index: &'a RockIndex,
 }
@@ -153,7 +149,7 @@ fn step_blade(
     w: &Around,
     (ids, near_rocks, near): &mut (Vec<u32>, Vec<Rock>, Vec<u32>),
 ) {
-    let Around { fishes, tank, rocks, current, time, fish_grid, rock_index } = *w;
+    let Around { fishes, tank, rocks, current, fish_grid, rock_index } = *w;
     let mut push = [DVec3::ZERO; PLANT_NODES];
     let reach = m.config.height;
     near.clear();
@@ -175,7 +171,7 @@ fn step_blade(
             }
         }
     }
-    m.step(st, |p| current.at(p, time), &push);
+    m.step(st, |p| current.at(p), &push);
     // The index's candidates are a superset of the rocks within reach, in rock order.
     ids.clear();
     rock_index.near(m.config.anchor.x, m.config.anchor.y, m.config.height, ids);

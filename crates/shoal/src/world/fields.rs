@@ -86,23 +86,84 @@ impl CurrentField {
     pub fn at(&self, p: DVec3, t: f64) -> DVec3 {
         let mut v = self.uniform;
         for vx in &self.vortices {
-            let a = vx.axis.try_normalize().unwrap_or(DVec3::Z);
-            let d = p - vx.center;
-            let radial = d - a * d.dot(a);
-            let rho2 = radial.length_squared();
-            if rho2 < 1e-18 || vx.core_radius <= 0.0 {
-                continue;
+            if let Some(u) = vx.now(t).velocity(p) {
+                v += u;
             }
-            let rho = rho2.sqrt();
-            let rc = vx.core_radius;
-            // Lamb–Oseen profile: solid-body rotation inside the core, 1/ρ outside; 1.566 scales
-            // its peak (≈ 0.638 at ρ ≈ 1.12 rc) to about the stated strength.
-            let profile = (rc / rho) * (1.0 - (-rho2 / (rc * rc)).exp()) * 1.566;
-            let s =
-                if vx.period > 0.0 { 1.0 + 0.5 * (std::f64::consts::TAU * t / vx.period).sin() } else { 1.0 };
-            v += a.cross(radial / rho) * (vx.strength * s * profile);
         }
         v
+    }
+
+    /// The field at time `t`, each vortex's axis and strength then written into `vortices`
+    /// (cleared first; kept by the caller so that a step allocates nothing): for the many
+    /// points a step samples at one time ([`CurrentNow::at`], the same numbers as
+    /// [`CurrentField::at`]).
+    pub fn now<'a>(&self, t: f64, vortices: &'a mut Vec<VortexNow>) -> CurrentNow<'a> {
+        vortices.clear();
+        vortices.extend(self.vortices.iter().map(|vx| vx.now(t)));
+        CurrentNow { uniform: self.uniform, vortices }
+    }
+}
+
+/// The current at one instant ([`CurrentField::now`]).
+#[derive(Debug, Clone, Copy)]
+pub struct CurrentNow<'a> {
+    uniform: DVec3,
+    vortices: &'a [VortexNow],
+}
+
+impl CurrentNow<'_> {
+    /// Water velocity at `p`, metres per second.
+    pub fn at(&self, p: DVec3) -> DVec3 {
+        let mut v = self.uniform;
+        for vx in self.vortices {
+            if let Some(u) = vx.velocity(p) {
+                v += u;
+            }
+        }
+        v
+    }
+}
+
+/// A vortex at one instant: its unit axis and its strength then.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VortexNow {
+    center: DVec3,
+    axis: DVec3,
+    core_radius: f64,
+    strength: f64,
+}
+
+impl Vortex {
+    /// This vortex at time `t`.
+    pub fn now(&self, t: f64) -> VortexNow {
+        let s =
+            if self.period > 0.0 { 1.0 + 0.5 * (std::f64::consts::TAU * t / self.period).sin() } else { 1.0 };
+        VortexNow {
+            center: self.center,
+            axis: self.axis.try_normalize().unwrap_or(DVec3::Z),
+            core_radius: self.core_radius,
+            strength: self.strength * s,
+        }
+    }
+}
+
+impl VortexNow {
+    /// Its flow at `p`, metres per second (`None` on the axis itself, or for a vortex without
+    /// a core).
+    fn velocity(&self, p: DVec3) -> Option<DVec3> {
+        let a = self.axis;
+        let d = p - self.center;
+        let radial = d - a * d.dot(a);
+        let rho2 = radial.length_squared();
+        if rho2 < 1e-18 || self.core_radius <= 0.0 {
+            return None;
+        }
+        let rho = rho2.sqrt();
+        let rc = self.core_radius;
+        // Lamb–Oseen profile: solid-body rotation inside the core, 1/ρ outside; 1.566 scales
+        // its peak (≈ 0.638 at ρ ≈ 1.12 rc) to about the stated strength.
+        let profile = (rc / rho) * (1.0 - (-rho2 / (rc * rc)).exp()) * 1.566;
+        Some(a.cross(radial / rho) * (self.strength * profile))
     }
 }
 

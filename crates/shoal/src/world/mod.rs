@@ -105,6 +105,8 @@ struct Buffers {
     pulls: Vec<hydro::suction::Pull>,
     behave: behavior::BehaveLists,
     notices: Vec<Notice>,
+    /// The current's vortices at this step's time.
+    vortices: Vec<fields::VortexNow>,
 }
 
 impl World {
@@ -462,6 +464,8 @@ impl World {
             self.index.forget_looks();
         }
 
+        // The current at this step's time, for every point the stages sample it at.
+        let current = m.current.now(s.time, &mut buf.vortices);
         if full {
             environment::hook_stage(m.hook.as_ref(), s.hook.as_mut(), &mut s.food, m.dt, m.tank.depth());
             let fishes = Fishes { species: &m.species, fish: &s.fish, bodies: &s.bodies };
@@ -471,8 +475,7 @@ impl World {
                 fishes,
                 &m.tank,
                 &m.rocks,
-                &m.current,
-                s.time,
+                &current,
                 m.dt,
                 &mut s.rng,
                 &mut buf.environment,
@@ -483,8 +486,7 @@ impl World {
                 fishes,
                 &m.tank,
                 &m.rocks,
-                &m.current,
-                s.time,
+                &current,
                 &mut buf.environment,
             );
         }
@@ -537,7 +539,7 @@ impl World {
                 think_dt,
                 &mut buf.behave,
                 &mut buf.notices,
-                &|p| m.current.at(p, s.time),
+                &|p| current.at(p),
             );
             for &n in &buf.notices {
                 s.events.push(match n {
@@ -579,16 +581,9 @@ impl World {
                 damping: hook.tie_damping,
             })
         });
-        let (time, current) = (s.time, &m.current);
         let model_of = |i: usize| fish[i].alive.then(|| &m.species[fish[i].species].body);
-        let work = hydro::physics_stage(
-            &mut s.bodies,
-            &s.fins,
-            |p| current.at(p, time),
-            pulls,
-            tie.as_ref(),
-            model_of,
-        );
+        let work =
+            hydro::physics_stage(&mut s.bodies, &s.fins, |p| current.at(p), pulls, tie.as_ref(), model_of);
         // One pass, timed as its two stages: the wall time divided as the workers' time was.
         let wall = clock.lap();
         let share = work.forces / (work.forces + work.integrate).max(1e-300);
