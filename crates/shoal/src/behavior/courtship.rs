@@ -26,8 +26,12 @@
 //!   counted one, while within [`LOOP_FAR_RADII`] circle radii of her: a real circuit around
 //!   her, which dithering near the point cannot fake. The mind counts it every step
 //!   ([`Courtship::observe`]), so that the part of a loop swum while avoiding something is
-//!   neither lost nor the other way's part dropped. At [`LOOPS_TO_CIRCLE`] (the paper's 6)
-//!   he turns to circling.
+//!   neither lost nor the other way's part dropped. In a current (she holds station, facing
+//!   into it) circuits round her cost him most of his speed on their upstream side, and he
+//!   loops the paper's way instead: the point lies [`LOOP_FRONT_BL`] of her body lengths
+//!   upstream of her, moving up and down by [`FRONT_BOB_BL`], and each time his mouth comes
+//!   within [`LOOP_REACH_BL`] of it, having been [`LOOP_REARM_BL`] away since the last, counts
+//!   a loop. At [`LOOPS_TO_CIRCLE`] (the paper's 6) he turns to circling.
 //! - *Circling*: both chase the other's tail (a point half a body length behind the partner's
 //!   centre along its direction of travel). It ends when the female's own heading has wound
 //!   [`CIRCLING_TURNS`] full turns (the paper's "fixed number of turns"; it gives no number).
@@ -129,6 +133,7 @@ fn enter(c: &mut Courtship, stage: Stage) {
         c.stage = stage;
         c.timer = 0.0;
         c.station = None;
+        c.at_point = None;
     }
 }
 
@@ -394,9 +399,27 @@ fn headway(b: &BodyView, speed: f64, towards: DVec3) -> f64 {
     }
 }
 
-/// Looping: chase the point ahead on the circle about her (the circuits are counted by
-/// [`Courtship::observe`]).
+/// Looping: in still water, chase the point ahead on the circle about her (the circuits are
+/// counted by [`Courtship::observe`]); in a current, the paper's point in front of her,
+/// each reach of it counted here.
 fn looping(c: &mut Courtship, b: &BodyView, a: &mut Actuators, her: DVec3, size: f64) {
+    if let Some(w) = current(b) {
+        // The paper's looping (§6.3): a point in front of her, upstream, moving up and down;
+        // his mouth reaching it counts (circuits round a female holding station against
+        // the current take the male most of his speed on the upstream side).
+        let up = -w.normalize();
+        let bob = FRONT_BOB_BL * size * (TAU * c.timer / BOB_PERIOD_S).sin();
+        let point = her + up * (LOOP_FRONT_BL * size) + DVec3::Z * (LOOP_ABOVE_BL * size + bob);
+        let d = chase_ground(b, a, point, LOOP_SPEED);
+        let was = c.at_point.unwrap_or(false);
+        let now = d < if was { LOOP_REARM_BL } else { LOOP_REACH_BL } * size;
+        if now && !was {
+            c.loops += 1;
+        }
+        c.at_point = Some(now);
+        return;
+    }
+    c.at_point = None;
     let rel = horizontal(b.frame.com - her);
     let radius = LOOP_RADIUS_BL * size;
     let bearing = rel.y.atan2(rel.x);

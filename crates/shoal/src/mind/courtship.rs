@@ -42,6 +42,20 @@ pub const LOOP_ABOVE_BL: f64 = 0.1;
 pub const BOB_BL: f64 = 0.2;
 /// Period of the looping point's bobbing, seconds.
 pub const BOB_PERIOD_S: f64 = 4.0;
+/// In a current, the looping point lies this many of her body lengths upstream of her centre
+/// (§6.3 puts it "in front of the female's head"; a female holding station faces into the
+/// current).
+pub const LOOP_FRONT_BL: f64 = 2.0;
+/// In a current, the amplitude of the looping point's moving up and down, her body lengths
+/// (with the period of [`BOB_PERIOD_S`]): a point that moves this much makes the male turn
+/// back for it, a loop, where one that bobs as little as in still water lets him hold
+/// station at it.
+pub const FRONT_BOB_BL: f64 = 1.0;
+/// In a current, his mouth within this many of her body lengths of the looping point counts
+/// a loop ...
+pub const LOOP_REACH_BL: f64 = 0.75;
+/// ... and the next counts only after his mouth has been this many of her body lengths from it.
+pub const LOOP_REARM_BL: f64 = 1.0;
 /// A loop's winding counts only within this many looping radii of the female.
 pub const LOOP_FAR_RADII: f64 = 2.5;
 /// How long a male displays to a female who chose another (case 2), seconds.
@@ -186,6 +200,11 @@ pub struct Courtship {
     /// by the mind each step).
     #[serde(default)]
     pub room: DVec3,
+    /// Looping in a current, the paper's way (a point in front of her head, his mouth
+    /// reaching it counted): whether his mouth is within reach of the point now; `None`
+    /// while looping round her (still water), where the mind counts circuits instead.
+    #[serde(default)]
+    pub at_point: Option<bool>,
 }
 
 impl Courtship {
@@ -214,6 +233,7 @@ impl Courtship {
         headroom: 0.0,
         station: None,
         room: DVec3::ZERO,
+        at_point: None,
     };
     /// A male's, the same.
     pub const IDLE_MALE: Courtship = Courtship { male: true, ..Courtship::IDLE };
@@ -377,7 +397,7 @@ impl Courtship {
     /// the smallest angle between the two bearings).
     pub fn observe(&mut self, me: &SelfView, senses: SensesView) {
         self.male = me.male;
-        if self.male && self.stage == Stage::Looping {
+        if self.male && self.stage == Stage::Looping && self.at_point.is_none() {
             let Some(t) = self.partner else { return };
             let Some(p) = senses.percepts.iter().find(|p| {
                 p.kind == PerceptKind::Fish && Target::Fish { index: p.index, generation: p.generation } == t
