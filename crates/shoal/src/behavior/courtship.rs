@@ -407,9 +407,9 @@ fn looping(c: &mut Courtship, b: &BodyView, a: &mut Actuators, her: DVec3, size:
         // The paper's looping (§6.3): a point in front of her, upstream, moving up and down;
         // his mouth reaching it counts (circuits round a female holding station against
         // the current take the male most of his speed on the upstream side).
-        let up = -w.normalize();
+        let upstream = -w.normalize();
         let bob = FRONT_BOB_BL * size * (TAU * c.timer / BOB_PERIOD_S).sin();
-        let point = her + up * (LOOP_FRONT_BL * size) + DVec3::Z * (LOOP_ABOVE_BL * size + bob);
+        let point = her + upstream * (LOOP_FRONT_BL * size) + DVec3::Z * (LOOP_ABOVE_BL * size + bob);
         let d = chase_ground(b, a, point, LOOP_SPEED);
         let was = c.at_point.unwrap_or(false);
         let now = d < if was { LOOP_REARM_BL } else { LOOP_REACH_BL } * size;

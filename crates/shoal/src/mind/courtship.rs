@@ -392,7 +392,9 @@ impl Courtship {
 
     /// The mind's count of the ritual's circuits, every step whatever the intention (a loop
     /// interrupted by avoiding something goes on counting): a looping male's bearing around
-    /// the female he perceives, a circling female's own heading. While she is out of sight
+    /// the female he perceives (in still water: in a current the looping routine counts his
+    /// reaches of the point in front of her, [`Courtship::at_point`]), a circling female's own
+    /// heading. While she is out of sight
     /// the last bearing is kept, and the turn made meanwhile is counted on sight again (as
     /// the smallest angle between the two bearings).
     pub fn observe(&mut self, me: &SelfView, senses: SensesView) {
