@@ -394,9 +394,8 @@ impl Courtship {
     /// interrupted by avoiding something goes on counting): a looping male's bearing around
     /// the female he perceives (in still water: in a current the looping routine counts his
     /// reaches of the point in front of her, [`Courtship::at_point`]), a circling female's own
-    /// heading. While she is out of sight
-    /// the last bearing is kept, and the turn made meanwhile is counted on sight again (as
-    /// the smallest angle between the two bearings).
+    /// heading. While she is out of sight the last bearing is kept, and the turn made
+    /// meanwhile is counted on sight again (as the smallest angle between the two bearings).
     pub fn observe(&mut self, me: &SelfView, senses: SensesView) {
         self.male = me.male;
         if self.male && self.stage == Stage::Looping && self.at_point.is_none() {

@@ -235,9 +235,10 @@ pub const STRIKE_BL: f64 = 5.0;
 pub const STRIKE_BEARING_DEG: f64 = 90.0;
 
 /// Whether a hunting predator keeps on at its prey `target` (or a fish eating, at its food
-/// particle) despite the static obstacle of `avoid`: the prey is within [`STRIKE_BL`] of the mouth and within [`STRIKE_BEARING_DEG`] of the heading, and
-/// the obstacle is a wall, the surface or the seabed (the prey is inside the tank, so the way
-/// to it never crosses them) or a rock farther than the prey by a body length.
+/// particle) despite the static obstacle of `avoid`: the prey is within [`STRIKE_BL`] of the
+/// mouth and within [`STRIKE_BEARING_DEG`] of the heading, and the obstacle is a wall, the
+/// surface or the seabed (the prey is inside the tank, so the way to it never crosses them)
+/// or a rock farther than the prey by a body length.
 pub fn strike(me: &SelfView, avoid: &Focus, world: &Surroundings, target: Option<Target>) -> bool {
     let Focus::Avoid { point, fish: false, .. } = *avoid else { return false };
     let Some(p) = target.and_then(|t| world.senses.percepts.iter().find(|p| matches(p, t))) else {
