@@ -23,9 +23,9 @@ fn tmp(name: &str) -> PathBuf {
 fn lineage_reads_a_life_runs_summary_into_generations_and_a_family_tree() {
     let summary = tmp("pair.json");
     let s = summary.to_str().unwrap();
-    // Seed 2's pair spawns at 219 s and its eggs hatch 20 s later.
+    // Seed 2's pair spawns at 257 s and its eggs hatch 20 s later.
     let out =
-        shoal(&["run", &pair_scene(), "--seed", "2", "--duration", "260", "--quiet", "--summary-json", s]);
+        shoal(&["run", &pair_scene(), "--seed", "2", "--duration", "290", "--quiet", "--summary-json", s]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     let ledger = v["life"]["ledger"].as_array().expect("the summary carries the ledger");
@@ -67,7 +67,7 @@ fn a_recording_of_a_life_run_carries_its_lineages_as_its_summary_does() {
         "--seed",
         "2",
         "--duration",
-        "260",
+        "290",
         "--quiet",
         "--summary-json",
         s,

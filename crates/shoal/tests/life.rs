@@ -220,8 +220,8 @@ fn a_run_with_life_is_the_same_on_one_and_two_threads() {
     let state_on = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         let (_, mut w) = pair(2);
-        // Past the first spawning (219 s) and hatching, into growth.
-        while w.time() < 260.0 {
+        // Past the first spawning (257 s) and hatching (277 s), into growth.
+        while w.time() < 300.0 {
             pool.install(|| w.step());
         }
         serde_json::to_string(&(w.state().bodies.clone(), w.state().life.clone())).unwrap()

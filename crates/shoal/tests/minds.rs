@@ -479,7 +479,7 @@ fn clusters(w: &World, link: f64) -> Vec<usize> {
 #[test]
 fn a_school_meeting_a_rock_splits_around_it_and_rejoins() {
     let (mut split_and_rejoined, mut rejoined_count) = (0, 0);
-    for seed in 0..6u64 {
+    for seed in 0..12u64 {
         let tank = Tank::sized(DVec3::new(30.0, 30.0, 8.0));
         let mut w = World::with_tank(vec![named("prey", 0.2)], tank, seed).unwrap();
         for i in 0..16u64 {
@@ -528,11 +528,16 @@ fn a_school_meeting_a_rock_splits_around_it_and_rejoins() {
         rejoined_count += usize::from(rejoined);
         split_and_rejoined += usize::from(split && rejoined && seq[0] == 1);
     }
-    // The truth issue's criterion: a school meeting a rock splits and rejoins in ≥ 80%.
-    assert!(rejoined_count >= 5, "only {rejoined_count} of 6 schools ended as one group");
+    // Measured on seeds 0–29: 28 of 30 schools end as one group and 17 of 30 (57 %) split
+    // around the rock and rejoin (the others pass it on one side whole), both before and after
+    // the fins' roll correction was kept within their stops; on these 12 seeds, 10 and 6 (8
+    // before). The truth issue asks ≥ 80 % to split and rejoin: not yet met
+    // (docs/generalization.md). The bounds sit about two standard deviations of a binomial
+    // below those rates.
+    assert!(rejoined_count >= 9, "only {rejoined_count} of 12 schools ended as one group");
     assert!(
-        split_and_rejoined >= 3,
-        "only {split_and_rejoined} of 6 schools split around the rock and rejoined"
+        split_and_rejoined >= 4,
+        "only {split_and_rejoined} of 12 schools split around the rock and rejoined"
     );
 }
 

@@ -96,6 +96,11 @@ impl Default for FinCommand {
     }
 }
 
+/// The pectoral fin's stops: its angle γ (π/2 neutral) turns down to this (π/4)…
+pub const FIN_GAMMA_MIN: f64 = std::f64::consts::FRAC_PI_4;
+/// …and up to this (π, across the flow); a command beyond them holds the fin on its stop.
+pub const FIN_GAMMA_MAX: f64 = std::f64::consts::PI;
+
 /// Lift slope of a pectoral fin, per radian: a thin plate's 2π reduced for a fin of aspect
 /// ratio 2 by the lifting-line factor AR/(AR + 2) (Helmbold's low-aspect-ratio form; Hoerner
 /// & Borst 1985, *Fluid-Dynamic Lift*, ch. 3).
@@ -125,7 +130,7 @@ pub fn fin_coefficients(alpha: f64) -> (f64, f64) {
 /// broadside, positive leading edge up), for its command γ, the brake and, on the side the
 /// fish yaws to, the yaw's spread.
 fn fin_plate_angle(gamma: f64, brake: f64, spread: f64) -> f64 {
-    let g = gamma.clamp(std::f64::consts::FRAC_PI_4, std::f64::consts::PI);
+    let g = gamma.clamp(FIN_GAMMA_MIN, FIN_GAMMA_MAX);
     let mut th = g - std::f64::consts::FRAC_PI_2;
     for e in [brake, spread] {
         th += e.clamp(0.0, 1.0) * (std::f64::consts::FRAC_PI_2 - th);
@@ -170,7 +175,7 @@ pub fn add_fin_forces_lateral(
     let a = model.pectoral_area;
     let r1 = crate::body::topology::ring(0);
     for (side, gamma) in [(Side::Left, cmd.left), (Side::Right, cmd.right)] {
-        let g = gamma.clamp(std::f64::consts::FRAC_PI_4, std::f64::consts::PI);
+        let g = gamma.clamp(FIN_GAMMA_MIN, FIN_GAMMA_MAX);
         // Lift acts where the fin sits: on this side's two nodes of R1, ahead of the centre
         // of mass, so that it pitches (and, unequal on the two sides, rolls) the body.
         let lift = frame.up * (-a * speed * g.cos());

@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::body::topology::{Side, MUSCLES};
 use crate::body::{BodyFrame, BodyModel, BodyState, Preset};
-use crate::hydro::FinCommand;
+use crate::hydro::{FinCommand, FIN_GAMMA_MAX, FIN_GAMMA_MIN};
 
 /// Swim-MC gait parameters: contraction amplitude (fraction of the muscle's range) and
 /// frequency (Hz) of the anterior and posterior swimming segments.
@@ -450,21 +450,28 @@ pub fn motor_step(
     }
 
     // Pectoral fins: pitch command, balance, brake.
-    let mut left = FRAC_PI_2;
-    let mut right = FRAC_PI_2;
-    let pitch_cmd = ms.pitch.clamp(-1.0, 1.0) * params.pitch_angle;
-    left += pitch_cmd;
-    right += pitch_cmd;
+    let mut common = ms.pitch.clamp(-1.0, 1.0) * params.pitch_angle;
+    let mut differ = 0.0;
     if ms.balance {
-        let roll = frame.roll();
-        left -= params.balance_roll_gain * roll;
-        right += params.balance_roll_gain * roll;
+        differ = params.balance_roll_gain * frame.roll();
         if ms.pitch == 0.0 {
-            let pc = -params.balance_pitch_gain * frame.pitch();
-            left += pc;
-            right += pc;
+            common -= params.balance_pitch_gain * frame.pitch();
         }
     }
+    // A fin turns from its neutral π/2 down to π/4 and up to π (its stops, `hydro`'s
+    // `FIN_GAMMA_MIN` and `FIN_GAMMA_MAX`): a range not symmetric about neutral. A roll correction
+    // that drives one fin onto its stop while the other still has room no longer leaves their mean
+    // where the pitch put it: with both on their stops (one at π/4, the other at π) the lift of
+    // the fully raised fin wins, and the fish pitches nose up whatever was commanded (measured: a
+    // fish pitched up 0.7 rad and turning, rolling ±0.7 rad, kept rising for 6 s under a full
+    // pitch-down command). So the common angle (pitch) comes first and the difference (roll) takes
+    // the room the common angle leaves before either fin's stop.
+    let (lo, hi) = (FIN_GAMMA_MIN - FRAC_PI_2, FIN_GAMMA_MAX - FRAC_PI_2);
+    common = common.clamp(lo, hi);
+    let room = (hi - common).min(common - lo);
+    differ = differ.clamp(-room, room);
+    let left = FRAC_PI_2 + common - differ;
+    let right = FRAC_PI_2 + common + differ;
     FinCommand { left, right, yaw, brake: ms.brake.clamp(0.0, 1.0) }
 }
 
