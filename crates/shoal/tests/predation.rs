@@ -357,7 +357,7 @@ fn measure_predation_over_seeds() {
         eprintln!("seed {seed}: {} prey, at {} s; {:?}", eaten.len(), times.join(", "), w.health());
         third.push(eaten.get(2).copied());
     }
-    eprintln!("third prey by 180 s in {} of 8 seeds", third.iter().flatten().count());
+    eprintln!("third prey by 180 s in {} of {seeds} seeds", third.iter().flatten().count());
 }
 
 /// What became of a prey charged head-on by a hunting predator.
