@@ -536,11 +536,12 @@ fn in_a_current_the_looped_female_holds_station_and_the_pair_mates() {
     // braking, seeds 1-4 carried her 0.1-5.5 BL downstream over the first 40 s of looping
     // and no pair mated within 8 minutes. Holding station she faces into the current and
     // swims; the turns that keep her facing it carry her up to 5 BL upstream instead
-    // (measured -4.5 to +2.9 over seeds 1-12, mean -2.3). Pairs mated in 10 of seeds 1-12 (9
-    // before the paper's looping in a current, 7 before grazing, 5 before circling went over
-    // the ground, 7 before the station brake and the wall clearance; on the generator's 240
-    // courtships those took 129 to 181, 193, 198 and 216 matings: the differences here are
-    // within a count of twelve's noise); asserted: a third.
+    // (measured -4.7 to +0.1 over seeds 1-12, mean -1.8). Pairs mated in 12 of seeds 1-12 (10
+    // before the fins' roll correction was kept within their stops, 9 before the paper's
+    // looping in a current, 7 before grazing, 5 before circling went over the ground, 7 before
+    // the station brake and the wall clearance; on the generator's 240 courtships those took
+    // 129 to 181, 193, 198, 216 and 230 matings: the differences here are within a count of
+    // twelve's noise); asserted: a third.
     let mut mated = 0;
     let mut carried = Vec::new();
     for seed in 1..=12 {
@@ -570,8 +571,8 @@ fn in_a_current_the_looped_female_holds_station_and_the_pair_mates() {
     eprintln!(
         "in a 0.2 BL/s current: the female carried downstream over the first 40 s of looping, BL: {carried:.1?} (mean {mean:.1}); matings {mated} of 12"
     );
-    // The water alone would carry her 8 BL in the 40 s. Seed 12's female is still coasting
-    // on from her approach as looping begins (2.9 BL downstream).
+    // The water alone would carry her 8 BL in the 40 s. A female still coasting on from her
+    // approach as looping begins is carried most (seed 12 before the fins' fix: 2.9 BL).
     for (seed, c) in (1..).zip(&carried) {
         assert!(*c < 3.0, "seed {seed}: the looped female was carried {c:.1} BL downstream in 40 s");
     }

@@ -529,9 +529,9 @@ fn a_school_meeting_a_rock_splits_around_it_and_rejoins() {
         split_and_rejoined += usize::from(split && rejoined && seq[0] == 1);
     }
     // Measured on seeds 0–29: 28 of 30 schools end as one group and 17 of 30 (57 %) split
-    // around the rock and rejoin (the others pass it on one side whole), both before and after
-    // the fins' roll correction was kept within their stops; on these 12 seeds, 10 and 6 (8
-    // before). The truth issue asks ≥ 80 % to split and rejoin: not yet met
+    // around the rock and rejoin (in the others the school turns away from the pillar whole),
+    // both before and after the fins' roll correction was kept within their stops; on these 12
+    // seeds, 10 and 6 (8 before). The truth issue asks ≥ 80 % to split and rejoin: not yet met
     // (docs/generalization.md). The bounds sit about two standard deviations of a binomial
     // below those rates.
     assert!(rejoined_count >= 9, "only {rejoined_count} of 12 schools ended as one group");
