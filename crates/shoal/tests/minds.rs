@@ -443,10 +443,9 @@ fn measure_stage_costs() {
 }
 
 /// Clusters of the live fishes of `w`: single linkage, fishes whose centres are within
-/// `link` metres in one cluster; the cluster sizes, largest first.
-fn clusters(w: &World, link: f64) -> Vec<usize> {
-    let idx: Vec<usize> = w.state().live().collect();
-    let coms: Vec<DVec3> = idx.iter().map(|&i| com(w, i)).collect();
+/// `link` metres in one cluster; each cluster's centres, largest first.
+fn clusters(w: &World, link: f64) -> Vec<Vec<DVec3>> {
+    let coms: Vec<DVec3> = w.state().live().map(|i| com(w, i)).collect();
     let mut label: Vec<usize> = (0..coms.len()).collect();
     fn root(l: &mut [usize], mut i: usize) -> usize {
         while l[i] != i {
@@ -463,82 +462,185 @@ fn clusters(w: &World, link: f64) -> Vec<usize> {
             }
         }
     }
-    let mut sizes = std::collections::BTreeMap::new();
-    for i in 0..coms.len() {
-        *sizes.entry(root(&mut label, i)).or_insert(0usize) += 1;
+    let mut members = std::collections::BTreeMap::<usize, Vec<DVec3>>::new();
+    for (i, &c) in coms.iter().enumerate() {
+        members.entry(root(&mut label, i)).or_default().push(c);
     }
-    let mut v: Vec<usize> = sizes.into_values().collect();
-    v.sort_unstable_by(|a, b| b.cmp(a));
+    let mut v: Vec<Vec<DVec3>> = members.into_values().collect();
+    v.sort_by_key(|c| std::cmp::Reverse(c.len()));
     v
+}
+
+/// One draw of the generator of schools meeting a rock: the school's size, the body length
+/// (log-uniform), the rock (a pillar: a capsule, or a box turned at random, a third of the
+/// time) and how far ahead of the school it rises, all in body lengths.
+#[derive(Debug, Clone, Copy)]
+struct RockDraw {
+    fishes: u64,
+    length: f64,
+    /// The pillar's radius (a box's half width), body lengths.
+    radius_bl: f64,
+    /// From the school's centre to the pillar's axis, body lengths.
+    ahead_bl: f64,
+    boxed: bool,
+    yaw_deg: f64,
+}
+
+/// Draw `i` of master seed `master`: 8–64 fishes of 0.05–1.5 m, a pillar of radius 1–4 body
+/// lengths rising 8–14 body lengths ahead.
+fn rock_draw(master: u64, i: u64) -> RockDraw {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(master.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ i);
+    RockDraw {
+        fishes: rng.random_range(8..=64),
+        length: rng.random_range(0.05f64.ln()..1.5f64.ln()).exp(),
+        radius_bl: rng.random_range(1.0..4.0),
+        ahead_bl: rng.random_range(8.0..14.0),
+        boxed: rng.random_bool(1.0 / 3.0),
+        yaw_deg: rng.random_range(0.0..90.0),
+    }
+}
+
+/// What a school did at a rock: the number of groups over time (each change), whether it
+/// parted round the rock and came together again past it, and the rock penetrations.
+struct RockTrial {
+    groups: Vec<usize>,
+    /// Two groups at once, one with its centroid on each side of the rock's line (the line
+    /// through its centre along the school's course before it rose): parted round the rock.
+    parted: bool,
+    /// One group again after parting, its centroid past the rock's centre.
+    rejoined: bool,
+    /// One group at the end.
+    one_at_end: bool,
+    penetrations: u64,
+}
+
+/// Groups of a school: clusters by single linkage at 3 body lengths, of at least 3 fishes;
+/// each group's centroid.
+fn groups(w: &World, bl: f64) -> Vec<DVec3> {
+    clusters(w, 3.0 * bl)
+        .into_iter()
+        .filter(|c| c.len() >= 3)
+        .map(|c| c.iter().sum::<DVec3>() / c.len() as f64)
+        .collect()
+}
+
+/// Runs draw `d` with world seed `seed`: the sated prey, on a grid 1.1 body lengths apart, form
+/// a school for 20 s (up to 40 s more, until they are one group); then the pillar rises
+/// `ahead_bl` ahead of the school's centre, across its path, and the groups are counted every
+/// half second for 60 s.
+fn rock_trial(d: &RockDraw, seed: u64) -> RockTrial {
+    let bl = d.length;
+    let size = 150.0 * bl;
+    let tank = Tank::sized(DVec3::new(size, size, 40.0 * bl));
+    let mut w = World::with_tank(vec![named("prey", bl)], tank, seed).unwrap();
+    let side = (d.fishes as f64).sqrt().ceil() as u64;
+    for i in 0..d.fishes {
+        let p = DVec3::new(
+            0.43 * size + (i % side) as f64 * 1.1 * bl,
+            0.43 * size + (i / side) as f64 * 1.1 * bl,
+            20.0 * bl + 0.2 * bl * (i % 3) as f64,
+        );
+        let f = w.add_fish(0, p, DVec3::X).unwrap();
+        w.mind_mut(f).unwrap().stomach = 10.0;
+    }
+    for k in 0..60 * 60 {
+        w.step();
+        if k >= 20 * 60 && k % 30 == 0 && groups(&w, bl).len() == 1 {
+            break;
+        }
+    }
+    let slots = w.state().fish.len();
+    let centre: DVec3 = (0..slots).map(|i| com(&w, i)).sum::<DVec3>() / slots as f64;
+    let heading: DVec3 = (0..slots).map(|i| heading_of(&w, i)).sum::<DVec3>();
+    let heading = DVec3::new(heading.x, heading.y, 0.0).normalize();
+    let at = centre + heading * d.ahead_bl * bl;
+    let r = d.radius_bl * bl;
+    let rock = if d.boxed {
+        Rock::Box {
+            center: DVec3::new(at.x, at.y, 20.0 * bl),
+            half_extents: DVec3::new(r, r, 20.0 * bl),
+            yaw_deg: d.yaw_deg,
+        }
+    } else {
+        Rock::Capsule { a: DVec3::new(at.x, at.y, 0.0), b: DVec3::new(at.x, at.y, 40.0 * bl), radius: r }
+    };
+    w.model_mut().rocks.push(rock);
+    let lat = DVec3::Z.cross(heading);
+    let (mut seq, mut parted, mut rejoined, mut n) = (Vec::new(), false, false, 0);
+    for k in 0..60 * 60 {
+        w.step();
+        if k % 30 == 0 {
+            let g = groups(&w, bl);
+            n = g.len();
+            if seq.last() != Some(&n) {
+                seq.push(n);
+            }
+            let sides = |s: f64| g.iter().any(|c| (*c - at).dot(lat) * s > 0.0);
+            parted |= n >= 2 && sides(1.0) && sides(-1.0);
+            rejoined |= parted && n == 1 && (g[0] - at).dot(heading) > 0.0;
+        }
+    }
+    RockTrial {
+        groups: seq,
+        parted,
+        rejoined,
+        one_at_end: n == 1,
+        penetrations: w.health().obstacle_penetrations,
+    }
+}
+
+/// Draws `0..count` of master seed `master`: how many schools parted round the rock and
+/// rejoined past it; asserts no rock was entered.
+fn rock_study(master: u64, count: u64) -> usize {
+    let (mut passed, mut parted, mut at_end) = (0, 0, 0);
+    for i in 0..count {
+        let d = rock_draw(master, i);
+        let t = rock_trial(&d, master ^ i);
+        let ok = t.groups.first() == Some(&1) && t.parted && t.rejoined;
+        passed += usize::from(ok);
+        parted += usize::from(t.parted);
+        at_end += usize::from(t.one_at_end);
+        eprintln!(
+            "draw {i}: {} fishes of {:.2} m, {} of radius {:.1} BL {:.1} BL ahead: groups {:?}{}{}",
+            d.fishes,
+            d.length,
+            if d.boxed { "box" } else { "pillar" },
+            d.radius_bl,
+            d.ahead_bl,
+            t.groups,
+            if t.parted { ", parted" } else { "" },
+            if ok { ", rejoined" } else { " (failed)" }
+        );
+        assert_eq!(t.penetrations, 0, "draw {i}: {d:?}");
+    }
+    eprintln!(
+        "master seed {master}: {passed} of {count} schools parted round the rock and rejoined past it \
+         ({parted} parted; {at_end} one group at the end)"
+    );
+    passed
 }
 
 /// §6.2: "When a large school encounters an obstacle, the autonomous obstacle avoidance
 /// behavior of individual fishes may cause the school to split into two groups and rejoin
-/// once the obstacle is cleared". Clusters are counted by single linkage at 3 body lengths
-/// (groups of at least 3 fishes).
+/// once the obstacle is cleared", on schools, fishes and rocks of the generator's draws
+/// ([`rock_draw`]).
 #[test]
 fn a_school_meeting_a_rock_splits_around_it_and_rejoins() {
-    let (mut split_and_rejoined, mut rejoined_count) = (0, 0);
-    for seed in 0..12u64 {
-        let tank = Tank::sized(DVec3::new(30.0, 30.0, 8.0));
-        let mut w = World::with_tank(vec![named("prey", 0.2)], tank, seed).unwrap();
-        for i in 0..16u64 {
-            let p = DVec3::new(
-                13.0 + (i % 4) as f64 * 0.22 + 0.03 * seed as f64,
-                13.0 + (i / 4) as f64 * 0.22,
-                4.0 + 0.04 * (i % 3) as f64,
-            );
-            let f = w.add_fish(0, p, DVec3::X).unwrap();
-            w.mind_mut(f).unwrap().stomach = 10.0;
-        }
-        // The school forms for 20 s; then a pillar of rock 1 m across rises 2 m ahead of it,
-        // across its path.
-        for _ in 0..20 * 60 {
-            w.step();
-        }
-        let slots = w.state().fish.len();
-        let n = slots as f64;
-        let centre: DVec3 = (0..slots).map(|i| com(&w, i)).sum::<DVec3>() / n;
-        let heading: DVec3 = (0..slots).map(|i| heading_of(&w, i)).sum::<DVec3>();
-        let heading = DVec3::new(heading.x, heading.y, 0.0).normalize();
-        let at = centre + heading * 2.0;
-        w.model_mut().rocks.push(Rock::Capsule {
-            a: DVec3::new(at.x, at.y, 0.0),
-            b: DVec3::new(at.x, at.y, 7.0),
-            radius: 0.5,
-        });
-        let mut seq: Vec<usize> = Vec::new();
-        for k in 0..60 * 60 {
-            w.step();
-            if k % 30 == 0 {
-                let n = clusters(&w, 0.6).iter().filter(|&&s| s >= 3).count();
-                if seq.last() != Some(&n) {
-                    seq.push(n);
-                }
-            }
-        }
-        let split = seq.iter().any(|&n| n >= 2);
-        let rejoined = seq.last() == Some(&1);
-        eprintln!(
-            "seed {seed}: groups over time {seq:?}; rock contacts {} (node-steps), penetrations {}",
-            w.health().rock_contacts,
-            w.health().obstacle_penetrations
-        );
-        assert_eq!(w.health().obstacle_penetrations, 0, "seed {seed}");
-        rejoined_count += usize::from(rejoined);
-        split_and_rejoined += usize::from(split && rejoined && seq[0] == 1);
-    }
-    // Measured on seeds 0–29: 28 of 30 schools end as one group and 17 of 30 (57 %) split
-    // around the rock and rejoin (in the others the school turns away from the pillar whole),
-    // both before and after the fins' roll correction was kept within their stops; on these 12
-    // seeds, 10 and 6 (8 before). The truth issue asks ≥ 80 % to split and rejoin: not yet met
-    // (docs/generalization.md). The bounds sit about two standard deviations of a binomial
-    // below those rates.
-    assert!(rejoined_count >= 9, "only {rejoined_count} of 12 schools ended as one group");
-    assert!(
-        split_and_rejoined >= 4,
-        "only {split_and_rejoined} of 12 schools split around the rock and rejoined"
-    );
+    // Measured on 80 draws (master seeds 1 and 2, `measure_schools_meeting_rocks`): 74 of 80
+    // (92.5 %) parted round the rock and rejoined past it, and 12 of these 12. The bound sits
+    // about two standard deviations of a binomial at that rate below it (docs/minds.md).
+    let passed = rock_study(1, 12);
+    assert!(passed >= 9, "only {passed} of 12 schools parted round the rock and rejoined past it");
+}
+
+/// The schools meeting rocks over more draws (a measurement): `SHOAL_MEASURE_DRAWS` draws (40)
+/// of master seed `SHOAL_MEASURE_MASTER` (1).
+#[test]
+#[ignore]
+fn measure_schools_meeting_rocks() {
+    let var = |k: &str, d: u64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
+    rock_study(var("SHOAL_MEASURE_MASTER", 1), var("SHOAL_MEASURE_DRAWS", 40));
 }
 
 /// Go Fish! (Plate 1): in the shipped scene, a fish takes the bait of the descending hook

@@ -411,6 +411,102 @@ pub fn nearest_schoolmate(me: &SelfView, world: &Surroundings) -> Option<DVec3> 
         .map(|p| p.position)
 }
 
+/// Body lengths from a rock's outline within which a schooling fish steers its course round
+/// the rock (the default vision radius: a rock in sight; a choice, measured with
+/// [`SCHOOL_ROCK_CLEAR_BL`] on the generator of schools meeting rocks, `docs/minds.md`).
+pub const SCHOOL_ROCK_AHEAD_BL: f64 = 12.0;
+/// Body lengths by which a schooling fish clears a rock's outline when it steers round it.
+pub const SCHOOL_ROCK_CLEAR_BL: f64 = 1.0;
+
+/// The heading a schooling fish follows past the rocks it sees (§6.2: "the autonomous obstacle
+/// avoidance behavior of individual fishes may cause the school to split into two groups and
+/// rejoin once the obstacle is cleared"). While the fish is calm (no predator in sight) and a
+/// rock's outline ([`crate::senses::ObstaclePercept`]) is ahead of it within
+/// [`SCHOOL_ROCK_AHEAD_BL`], or abeam, it keeps to the school's course as it was when the
+/// rock came in sight (`course`, remembered), turned round the rock (`round_rocks`); once
+/// every rock is behind it, or a predator is in sight, `course` is forgotten and the school's
+/// heading `heading` followed (a school in fear keeps to its mates, as it does in the loose
+/// formation: measured, keeping the course before a predator among rocks fed the predator
+/// of `scenes/predator.toml` three prey in 13 of seeds 1–16, against 16).
+///
+/// A choice; the paper leaves it to each fish's collision box, whose 90° turns, measured,
+/// turned most schools away from a pillar whole: the first fishes to turn carried the
+/// school's heading (the mean of its members') round with them, and the school went back the
+/// way it came. Keeping to the remembered course, each fish turns only as far as it must to
+/// pass the rock on its own side, so the school parts along the line of the rock's centre;
+/// and as both parts come back to the same course once past it, they meet again.
+pub fn past_rocks(
+    me: &SelfView,
+    world: &Surroundings,
+    heading: DVec3,
+    course: &mut Option<DVec3>,
+    calm: bool,
+) -> DVec3 {
+    let bl = me.length;
+    let com = me.frame.com;
+    let base = course.unwrap_or(heading);
+    let h = glam::DVec2::new(base.x, base.y).normalize_or_zero();
+    // A rock in sight ahead, or abeam: not yet behind the fish by its outline and the clearance.
+    let near = world.senses.obstacles.iter().any(|o| {
+        let c = glam::DVec2::new(o.outline_center.x - com.x, o.outline_center.y - com.y);
+        let r = o.outline_radius + SCHOOL_ROCK_CLEAR_BL * bl;
+        o.outline_radius > 0.0 && c.length() - o.outline_radius <= SCHOOL_ROCK_AHEAD_BL * bl && c.dot(h) > -r
+    });
+    if !(near && calm) {
+        *course = None;
+        return heading;
+    }
+    round_rocks(me, world, *course.get_or_insert(heading))
+}
+
+/// The course `course` turned round the rocks ahead: where it would carry the fish's centre
+/// of mass within [`SCHOOL_ROCK_CLEAR_BL`] of a rock's outline nearer than
+/// [`SCHOOL_ROCK_AHEAD_BL`], it is turned in the horizontal plane to the tangent that clears
+/// the outline by that much, on the side of the rock the fish is on (the rock's centre to the
+/// left of the course: pass it on the right); the largest such turn over the rocks, at most
+/// 90°. The course is the school's remembered one, so the side a fish chose stays chosen as it
+/// turns.
+fn round_rocks(me: &SelfView, world: &Surroundings, course: DVec3) -> DVec3 {
+    use glam::DVec2;
+    use std::f64::consts::{FRAC_PI_2, PI, TAU};
+    let bl = me.length;
+    let com = DVec2::new(me.frame.com.x, me.frame.com.y);
+    let h = DVec2::new(course.x, course.y);
+    if h.length_squared() < 1e-12 {
+        return course;
+    }
+    let h = h.normalize();
+    let phi_h = h.y.atan2(h.x);
+    let wrap = |a: f64| (a + PI).rem_euclid(TAU) - PI;
+    let mut turn: f64 = 0.0;
+    for o in world.senses.obstacles.iter().filter(|o| o.outline_radius > 0.0) {
+        let c = DVec2::new(o.outline_center.x, o.outline_center.y) - com;
+        let d = c.length();
+        let r = o.outline_radius + SCHOOL_ROCK_CLEAR_BL * bl;
+        if c.dot(h) <= 0.0 || d - o.outline_radius > SCHOOL_ROCK_AHEAD_BL * bl {
+            continue;
+        }
+        // The half angle of the cleared outline seen from the fish (inside it: abeam).
+        let half = if d > r { (r / d).asin() } else { FRAC_PI_2 };
+        let phi_c = c.y.atan2(c.x);
+        let a = if h.perp_dot(c) < 0.0 {
+            // The centre to the right: pass on the left.
+            wrap(phi_c + half - phi_h).max(0.0)
+        } else {
+            wrap(phi_c - half - phi_h).min(0.0)
+        }
+        .clamp(-FRAC_PI_2, FRAC_PI_2);
+        if a.abs() > turn.abs() {
+            turn = a;
+        }
+    }
+    if turn == 0.0 {
+        return course;
+    }
+    let (s, c) = turn.sin_cos();
+    DVec3::new(course.x * c - course.y * s, course.x * s + course.y * c, course.z)
+}
+
 /// Body lengths from a side wall within which a school turns from it (a choice, measured on
 /// the generator's school draws: `docs/generalization.md`).
 pub const SCHOOL_WALL_TURN_BL: f64 = 16.0;
@@ -423,9 +519,10 @@ pub const SCHOOL_WALL_TURN_BL: f64 = 16.0;
 /// only within a few body lengths of the wall: a large school then swims into a wall or a
 /// corner, and its fishes, each turning from the wall to its own side, lose the formation
 /// (polarization under 0.3 for 10–15 s in the failing draws). Turning the followed heading
-/// instead, every fish turns the same way, and a school rounds a wall as one. Rocks are still
-/// left to the collision box, so that a school meeting a rock parts round it and rejoins
-/// (§6.2); so are the seabed and surface, which the school's half-strength pitch keeps clear of.
+/// instead, every fish turns the same way, and a school rounds a wall as one. A rock each fish
+/// passes on its own side ([`past_rocks`]), so that a school meeting one parts round it and
+/// rejoins (§6.2); the seabed and surface are left to the collision box, and the school's
+/// half-strength pitch keeps clear of them.
 fn turn_from_walls(me: &SelfView, tank: &Tank, heading: DVec3) -> DVec3 {
     let r = SCHOOL_WALL_TURN_BL * me.length;
     let (com, size) = (me.frame.com, tank.size);

@@ -279,6 +279,10 @@ pub struct MindState {
     /// pass a rock (§6.2) and scatter before a predator, so the loose one is kept there.
     #[serde(default)]
     pub close_formation: bool,
+    /// The school's course as it was when a rock came in sight, which a calm schooling fish
+    /// keeps to (turned round the rock) until the rock is behind it ([`focus::past_rocks`]).
+    #[serde(default)]
+    pub course: Option<DVec3>,
     /// A hungry predator that sees no prey: it wanders as a search, fast and straight
     /// ([`crate::behavior::SEARCH_SPEED`]), not as the content fish's slow meander. Set with a
     /// wander intention, read only with it.
@@ -312,6 +316,7 @@ impl MindState {
             courtship: CourtshipBox::default(),
             larva: false,
             close_formation: false,
+            course: None,
             searching: false,
         }
     }
@@ -433,6 +438,16 @@ pub struct Surroundings<'a> {
     pub males: &'a [bool],
 }
 
+/// The school focus ([`focus::school`]) with the heading followed past rocks
+/// ([`focus::past_rocks`]).
+fn school_focus(st: &mut MindState, me: &SelfView, world: &Surroundings) -> Option<Focus> {
+    let mut f = focus::school(me, world)?;
+    if let Focus::School { heading, .. } = &mut f {
+        *heading = focus::past_rocks(me, world, *heading, &mut st.course, st.fear <= 0.0);
+    }
+    Some(f)
+}
+
 /// Which intentions a kind of fish can have (§6): predators have no fear, school, mate or
 /// leave; pacifists mate but neither school nor escape; prey do all.
 pub fn allows(kind: Kind, i: Intention) -> bool {
@@ -493,6 +508,9 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
 
     // 1. Avoid.
     let in_formation = previous == Intention::School;
+    if !matches!(previous, Intention::School | Intention::Avoid) {
+        st.course = None;
+    }
     // The courtship's circuits are counted whatever the intention (§6.3); while nuzzling the
     // box is tight to the body towards fishes.
     st.courtship.observe(me, world.senses);
@@ -569,7 +587,7 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
             }
         }
         if fm < c.f1 && st.habits.innate.schools && !larva {
-            if let Some(school) = focus::school(me, world) {
+            if let Some(school) = school_focus(st, me, world) {
                 st.intention = Intention::School;
                 st.focus = school;
                 return;
@@ -628,7 +646,7 @@ pub fn think(st: &mut MindState, me: &SelfView, sm: &SpeciesMind, world: &Surrou
 
     // 4. School with schoolmates in sight.
     if allows(kind, Intention::School) && st.habits.innate.schools {
-        if let Some(school) = focus::school(me, world) {
+        if let Some(school) = school_focus(st, me, world) {
             st.intention = Intention::School;
             st.focus = school;
             return;

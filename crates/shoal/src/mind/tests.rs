@@ -124,6 +124,8 @@ fn an_obstacle_in_the_box_means_avoid_with_constraints_and_memory() {
         rock: 0,
         distance: rock_point.distance(m.snout),
         direction: (rock_point - m.snout).normalize(),
+        outline_center: rock_point,
+        outline_radius: 0.0,
     });
     run(&mut st, &m, &senses, &sm);
     assert_eq!(st.intention, Intention::Avoid);
@@ -155,7 +157,13 @@ fn an_obstacle_in_the_box_means_avoid_with_constraints_and_memory() {
     assert_eq!(st.target, Some(Target::Food { index: 7, generation: 0 }));
     assert_eq!(st.memory, None);
     // A rock far to the side is outside the box: no avoid.
-    senses.obstacles.push(ObstaclePercept { rock: 0, distance: 1.0, direction: DVec3::Y });
+    senses.obstacles.push(ObstaclePercept {
+        rock: 0,
+        distance: 1.0,
+        direction: DVec3::Y,
+        outline_center: m.snout + DVec3::Y,
+        outline_radius: 0.0,
+    });
     run(&mut st, &m, &senses, &sm);
     assert_eq!(st.intention, Intention::Eat);
 }
@@ -220,6 +228,75 @@ fn prey_schools_while_a_predator_is_far_and_escapes_when_it_closes_in() {
     senses.percepts[1] = fish_at(2, PREDATOR, m.snout + DVec3::new(-2.3, 0.0, 0.0), m.snout);
     run(&mut st, &m, &senses, &sm);
     assert_eq!(st.intention, Intention::Escape);
+}
+
+/// A rock's outline seen from `eye`: a pillar of radius `r` with its axis at `c`.
+fn pillar(c: DVec3, r: f64, eye: DVec3) -> ObstaclePercept {
+    let centre = DVec3::new(c.x, c.y, eye.z);
+    let to = centre - eye;
+    let d = to.length() - r;
+    ObstaclePercept {
+        rock: 0,
+        distance: d,
+        direction: to.normalize(),
+        outline_center: centre,
+        outline_radius: r,
+    }
+}
+
+/// The school's heading a schooling fish follows, degrees from +x (counter-clockwise).
+fn school_heading(st: &MindState) -> f64 {
+    match st.focus {
+        Focus::School { heading, .. } => heading.y.atan2(heading.x).to_degrees(),
+        f => panic!("{f:?}"),
+    }
+}
+
+#[test]
+fn a_schooling_fish_keeps_its_course_round_a_rock_on_its_own_side() {
+    let sm = minds();
+    let mut fr = frame();
+    let mut st = fresh(&sm[PREY]);
+    st.stomach = 10.0;
+    let bl = 0.2;
+    let mut senses = Senses { light: 0.8, temperature: 20.0, ..Senses::default() };
+    // A schoolmate beside it, swimming along +x (the percept's velocity).
+    let mate = |fr: &BodyFrame| fish_at(1, PREY, fr.com + DVec3::new(0.0, 0.5, 0.0), fr.com);
+    senses.percepts.push(mate(&fr));
+    let m = me(&fr, PREY, bl);
+    run(&mut st, &m, &senses, &sm);
+    assert!(school_heading(&st).abs() < 1e-9, "no rock: the school's heading");
+    assert_eq!(st.course, None);
+    // A pillar of radius 2 BL, 8 BL ahead, its axis 0.5 BL to the left of the fish's line: pass
+    // it on the right, along the tangent clearing it by 1 BL (asin(3/8.02) + the centre's
+    // bearing: 21.96° + 3.58°).
+    let rock = fr.com + DVec3::new(8.0 * bl, 0.5 * bl, 0.0);
+    senses.obstacles.push(pillar(rock, 2.0 * bl, m.snout));
+    run(&mut st, &m, &senses, &sm);
+    let want = -((3.0f64 / 8.0156).asin().to_degrees() - (0.5f64 / 8.0).atan().to_degrees());
+    assert!((school_heading(&st) - want).abs() < 0.1, "{} vs {want}", school_heading(&st));
+    assert_eq!(st.course, Some(DVec3::X), "the course when the rock came in sight");
+    // The schoolmates turn with it (their heading now 40° to the left): the fish keeps to the
+    // remembered course, and to its side of the rock.
+    senses.percepts[0].velocity = Vec3::new(0.766, 0.643, 0.0);
+    run(&mut st, &m, &senses, &sm);
+    assert!((school_heading(&st) - want).abs() < 0.1, "{}", school_heading(&st));
+    // Beside the rock, its course clear of the outline: the course, unturned.
+    fr.com += DVec3::new(8.0 * bl, -3.5 * bl, 0.0);
+    let m = me(&fr, PREY, bl);
+    senses.percepts[0] = Percept { velocity: Vec3::new(0.766, 0.643, 0.0), ..mate(&fr) };
+    senses.obstacles[0] = pillar(rock, 2.0 * bl, m.snout);
+    run(&mut st, &m, &senses, &sm);
+    assert!(school_heading(&st).abs() < 1e-9, "{}", school_heading(&st));
+    // Past it by more than the outline and the clearance: the course is forgotten and the
+    // school's heading followed.
+    fr.com += DVec3::new(3.5 * bl, 0.0, 0.0);
+    let m = me(&fr, PREY, bl);
+    senses.percepts[0] = Percept { velocity: Vec3::new(0.766, 0.643, 0.0), ..mate(&fr) };
+    senses.obstacles[0] = pillar(rock, 2.0 * bl, m.snout);
+    run(&mut st, &m, &senses, &sm);
+    assert_eq!(st.course, None);
+    assert!((school_heading(&st) - 40.0).abs() < 0.1, "{}", school_heading(&st));
 }
 
 #[test]

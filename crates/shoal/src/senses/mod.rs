@@ -103,6 +103,11 @@ pub struct ObstaclePercept {
     pub distance: f64,
     /// Unit direction from the eye to the nearest surface point.
     pub direction: DVec3,
+    /// The centre of the rock's outline as the eye sees it in the horizontal plane, at the
+    /// eye's height, metres ([`Rock::outline`]).
+    pub outline_center: DVec3,
+    /// The radius of that outline, metres (0 if the eye is above or below the rock).
+    pub outline_radius: f64,
 }
 
 /// Everything a fish sensed, owned: what a caller builds to think with (the minds' tests, the

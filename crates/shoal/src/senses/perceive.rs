@@ -403,7 +403,14 @@ fn look_around(
     for (&ri, r) in rock_ids.iter().zip(rocks) {
         let (d, n) = r.distance(eye.pos);
         if d <= eye.radius {
-            out.obstacles.push(ObstaclePercept { rock: ri, distance: d, direction: -n });
+            let (outline_center, outline_radius) = r.outline(eye.pos);
+            out.obstacles.push(ObstaclePercept {
+                rock: ri,
+                distance: d,
+                direction: -n,
+                outline_center,
+                outline_radius,
+            });
         }
     }
     let temperature = w.temperature.at(me.com, depth);

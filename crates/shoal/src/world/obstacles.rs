@@ -136,6 +136,29 @@ impl Rock {
         }
     }
 
+    /// The rock's outline seen from `p` in the horizontal plane, as a circle: its centre at
+    /// `p`'s height and its radius, metres (radius 0 where `p` is above or below the rock).
+    /// A sphere's or capsule's is its section at that height (a capsule's axis point nearest
+    /// `p`); a box's is the circle round its footprint (it overstates a long box's width).
+    pub fn outline(&self, p: DVec3) -> (DVec3, f64) {
+        let at = |c: DVec3| DVec3::new(c.x, c.y, p.z);
+        match *self {
+            Rock::Sphere { center, radius } => {
+                let dz = p.z - center.z;
+                (at(center), (radius * radius - dz * dz).max(0.0).sqrt())
+            }
+            Rock::Capsule { a, b, radius } => {
+                let q = closest_on_segment(a, b, p);
+                let dz = p.z - q.z;
+                (at(q), (radius * radius - dz * dz).max(0.0).sqrt())
+            }
+            Rock::Box { center, half_extents, .. } => {
+                let over = (p.z - center.z).abs() > half_extents.z;
+                (at(center), if over { 0.0 } else { half_extents.x.hypot(half_extents.y) })
+            }
+        }
+    }
+
     /// True if the segment from `p` to `q` passes through the rock.
     pub fn blocks(&self, p: DVec3, q: DVec3) -> bool {
         let (c, r) = self.bounding_sphere();
