@@ -36,7 +36,17 @@ fn bench_body_step(c: &mut Criterion) {
     c.bench_function("motor: controllers", |b| {
         let mut s = cruising.clone();
         let frame = BodyFrame::of(&sp.body, &s.body);
-        b.iter(|| motor::motor_step(&sp.motor, &sp.body, &mut s.motor, &frame, dt, &mut s.body.contraction));
+        b.iter(|| {
+            motor::motor_step(
+                &sp.motor,
+                &sp.body,
+                &mut s.motor,
+                &frame,
+                dt,
+                &mut s.body.contraction,
+                &mut s.body.white,
+            )
+        });
     });
 }
 

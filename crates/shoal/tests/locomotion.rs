@@ -391,8 +391,9 @@ fn a_fish_pitched_up_while_turning_pitches_down_when_told() {
 
 #[test]
 fn the_c_start_swings_the_head_round_by_muscles_alone() {
-    // Measured: 94.3° (left) and 91.7° (right) from a cruise at half speed, 90.3° from rest,
-    // 90° reached at 0.40–0.42 s; roll ≤ 0.5°.
+    // Measured: 106.5° (left) and 112.0° (right) from a cruise at half speed, 111.7° from
+    // rest, 90° reached at 0.18–0.20 s, the C-start over at 0.22 s; roll ≤ 0.5°. The bounds
+    // are about twice the spread of the three.
     let sp = default_species();
     let runs = [
         calibrate::measure_c_start(&sp, Side::Left, 0.5),
@@ -401,12 +402,20 @@ fn the_c_start_swings_the_head_round_by_muscles_alone() {
     ];
     for c in &runs {
         eprintln!("{c:?}");
-        assert!(c.angle_deg > 85.0 && c.angle_deg < 105.0, "{c:?}");
-        assert!(c.time_to_90_s.is_some_and(|t| t < 0.45) || c.angle_deg < 90.0, "{c:?}");
-        assert!(c.duration_s < 0.45, "{c:?}");
+        assert!(c.angle_deg > 95.0 && c.angle_deg < 125.0, "{c:?}");
+        assert!(c.time_to_90_s.is_some_and(|t| t < 0.25), "{c:?}");
+        assert!(c.duration_s < 0.25, "{c:?}");
         assert!(c.max_roll_deg < 2.0, "{c:?}");
     }
-    assert!((runs[0].angle_deg - runs[1].angle_deg).abs() < 6.0, "left and right differ");
+    assert!((runs[0].angle_deg - runs[1].angle_deg).abs() < 11.0, "left and right differ");
+    // The white muscle does it: the same contractions with the red muscle springs alone
+    // turn the head about half as far (measured 52°) and never reach 90°.
+    let mut p = sp.body.params.clone();
+    p.white_muscle = 0.0;
+    let red = Species { body: BodyModel::new(p, sp.body.length, sp.body.integrator), ..sp.clone() };
+    let c = calibrate::measure_c_start(&red, Side::Left, 0.5);
+    eprintln!("red muscle alone: {c:?}");
+    assert!(c.angle_deg < 70.0 && c.time_to_90_s.is_none(), "{c:?}");
 }
 
 #[test]

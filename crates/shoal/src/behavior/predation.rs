@@ -20,8 +20,11 @@ pub const ESCAPE_HOLD_S: f64 = 0.5;
 /// (a choice: a fifth of the distance at which fear saturates for a 0.2 m prey).
 pub const C_START_NEAR_BL: f64 = 2.5;
 /// A predator within this angle of the prey's heading is ahead, degrees: a C-start then
-/// whatever its distance.
-pub const C_START_AHEAD_DEG: f64 = 45.0;
+/// whatever its distance (the startle answers a threat looming head-on; one farther off the
+/// bow is turned from by the turn-MCs). Of 20° and 45° with the white-muscle C-start, 20°
+/// gave escapes in 77 of the 91 sighted trials at twelve bearings against 66 (45° had given
+/// 74 with the red-only C-start).
+pub const C_START_AHEAD_DEG: f64 = 20.0;
 /// Heading error to the escape direction above which a C-start is worth its cost, degrees:
 /// below it a turn-MC turns the fish round as well.
 pub const C_START_MIN_TURN_DEG: f64 = 90.0;

@@ -25,8 +25,9 @@ use super::topology::NODES;
 pub struct External {
     /// Water (and later contact) force on each node, held over the step.
     pub force: [DVec3; NODES],
-    /// Pectoral fin force on each node, held over the step (kept apart from the water so
-    /// that the energy bound can treat the water as purely dissipative).
+    /// The forces whose work the energy bound allows for, on each node, held over the step:
+    /// the pectoral fins, the white muscles' tension and suction (kept apart from the water
+    /// so that the energy bound can treat the water as purely dissipative).
     pub fins: [DVec3; NODES],
     /// For each fin tip, minus the derivative of its water force with respect to its own
     /// velocity (a positive semi-definite 3 × 3 drag matrix).
@@ -242,6 +243,32 @@ pub(crate) fn muscle_work(model: &BodyModel, st: &BodyState) -> f64 {
         rise += (0.5 * s.c * (now * now - before * before)).max(0.0);
     }
     rise
+}
+
+/// Adds the white muscles' tension at the body's positions to `out` (`BodyParams::white_muscle`):
+/// along each contracted muscle, pulling its two nodes together with `white · W · c(l − l_min)
+/// · contraction`, where `white` is the body's recruitment and `W` the species' white muscle.
+/// A relaxed muscle pulls with none, so the white fibres stiffen only the contracted side.
+/// The tension is held over the step with the fins' forces, and its work is allowed for with
+/// theirs by the energy bound. A tension of its own rather than a stiffer spring: the
+/// implicit stage's matrix is factored once per species, for the red muscle springs.
+pub fn add_white_tension(model: &BodyModel, st: &BodyState, out: &mut [DVec3; NODES]) {
+    let w = st.white * model.params.white_muscle;
+    if w <= 0.0 {
+        return;
+    }
+    for m in &model.muscles {
+        let s = &model.springs[m.spring];
+        let a = st.contraction[s.muscle].clamp(0.0, 1.0);
+        let r = st.x[s.b] - st.x[s.a];
+        let len = r.length();
+        if a <= 0.0 || len <= 0.0 {
+            continue;
+        }
+        let f = r * (w * a * s.c * (s.rest - s.min) / len);
+        out[s.a] += f;
+        out[s.b] -= f;
+    }
 }
 
 /// One local/global iteration of a spring system of `N` nodes (Liu et al. 2013): project

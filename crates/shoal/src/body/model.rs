@@ -261,6 +261,7 @@ impl BodyModel {
             x,
             v: [DVec3::ZERO; NODES],
             contraction: [0.0; topology::MUSCLES],
+            white: 0.0,
             energy: EnergyLedger::default(),
         }
     }
@@ -275,6 +276,11 @@ pub struct BodyState {
     pub v: [DVec3; NODES],
     /// Muscle contraction factors in [0, 1] (§2.2), one per muscle. Written by the motor stage.
     pub contraction: [f64; topology::MUSCLES],
+    /// Recruitment of the white (fast) muscle in [0, 1]: each muscle's white fibres pull with
+    /// this fraction of [`BodyParams::white_muscle`]'s tension times its contraction. Written
+    /// by the motor stage (the C-start recruits it); 0 in every other gait.
+    #[serde(default)]
+    pub white: f64,
     /// What the muscles put into the body and what the energy bound took out, since the fish
     /// was made. Written by the integrate stage.
     #[serde(default)]

@@ -99,6 +99,11 @@ pub struct BodyParams {
     pub tail_half_height: f64,
     /// Minimum muscle length as a fraction of its rest length (contraction factor 1).
     pub muscle_min_fraction: f64,
+    /// Maximal tension of a fully recruited white (fast) muscle, as a multiple of its red
+    /// muscle spring's pull at full contraction and rest length (`c·(l − l_min)`); 0: no
+    /// white muscle. Recruited by the C-start only (`docs/physics.md`, "The white muscle").
+    #[serde(default)]
+    pub white_muscle: f64,
     /// Area of one pectoral fin (the `A` of §2.4's fin force), per unit body length³.
     pub pectoral_area: f64,
     /// The law of the pectoral fins' forces.
@@ -155,6 +160,8 @@ impl BodyParams {
             tail_axial: 1.0,
             tail_half_height: 0.12,
             muscle_min_fraction: 0.5,
+            // The paper's fish has one muscle per spring (§2.1).
+            white_muscle: 0.0,
             pectoral_area: 0.5,
             fin_law: FinLaw::Lateral,
         }
@@ -178,7 +185,11 @@ impl BodyParams {
             tail_half_height: 0.16,
             // A = w·a for two fins of a ≈ 0.015 BL² each under the body's own water law.
             pectoral_area: 24.0,
+            white_muscle: WHITE_MUSCLE,
             ..Self::paper()
         }
     }
 }
+
+/// The Shoal preset's white muscle (`BodyParams::white_muscle`): the C-start's strength.
+const WHITE_MUSCLE: f64 = 1.0;

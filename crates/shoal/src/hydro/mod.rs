@@ -246,7 +246,8 @@ pub fn add_fin_forces_plate(
     }
 }
 
-/// External forces on one body: water face forces and pectoral fins, in a uniform current.
+/// The forces on one body for a step besides its springs: water face forces, pectoral fins
+/// and the white muscles' tension, in a uniform current.
 ///
 /// `step`: the time step the forces will be held over (see [`add_face_forces`]), or
 /// `None` for the plain law.
@@ -263,6 +264,7 @@ pub fn fish_forces(
     let frame = BodyFrame::of(model, st);
     let vrel = crate::body::frame::com_velocity(model, st) - current;
     add_fin_forces(model, &frame, vrel, fins, &mut out.fins);
+    crate::body::integrate::add_white_tension(model, st, &mut out.fins);
 }
 
 /// A fish's mouth tied to a moving anchor (the hook's line, §1 of DESIGN): a spring and
@@ -373,6 +375,7 @@ pub fn physics_stage<'m>(
                         let st = sts[k];
                         let vrel = crate::body::frame::com_velocity(model, st) - currents[k];
                         add_fin_forces(model, &frames[k], vrel, &fins[i], &mut out.fins);
+                        crate::body::integrate::add_white_tension(model, st, &mut out.fins);
                         let from = pulls.partition_point(|p| (p.prey as usize) < i);
                         for p in pulls[from..].iter().take_while(|p| p.prey as usize == i) {
                             suction::apply(p, model, st, out);

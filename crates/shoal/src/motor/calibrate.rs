@@ -68,8 +68,15 @@ impl Swimmer {
         let sp = &self.species;
         let frame = BodyFrame::of(&sp.body, &self.body);
         let dt = self.dt();
-        let fins =
-            super::motor_step(&sp.motor, &sp.body, &mut self.motor, &frame, dt, &mut self.body.contraction);
+        let fins = super::motor_step(
+            &sp.motor,
+            &sp.body,
+            &mut self.motor,
+            &frame,
+            dt,
+            &mut self.body.contraction,
+            &mut self.body.white,
+        );
         let fins = if self.fins_flat { crate::hydro::FinCommand::default() } else { fins };
         match self.reference_substeps {
             None => {
@@ -77,10 +84,10 @@ impl Swimmer {
                 body::step(&sp.body, &mut self.body, &self.forces, &mut self.scratch);
             }
             Some(n) => {
-                let contraction = self.body.contraction;
+                let (contraction, white) = (self.body.contraction, self.body.white);
                 let mut ext = External::default();
                 body::step_reference(&sp.body, &mut self.body, n, |x, v, f| {
-                    let st = BodyState { x: *x, v: *v, contraction, energy: Default::default() };
+                    let st = BodyState { x: *x, v: *v, contraction, white, energy: Default::default() };
                     fish_forces(&sp.body, &st, &fins, DVec3::ZERO, None, &mut ext);
                     for i in 0..NODES {
                         f[i] = ext.force[i] + ext.fins[i];

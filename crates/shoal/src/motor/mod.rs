@@ -102,8 +102,8 @@ const SHOAL_C_START: CStartParams = CStartParams {
     counter: [0.0, 0.0, 1.0],
     keep: [1.0, 1.0, 0.0],
     rise: 0.05,
-    stage1: 0.2,
-    stage2: 0.2,
+    stage1: 0.1,
+    stage2: 0.1,
     refractory: 2.0,
 };
 
@@ -359,8 +359,9 @@ fn turn_level(r: f64, s: f64, t: f64, hold: f64, rise_all: f64, release_ratio: f
     (r - s * release_ratio * (t - release_start)).max(0.0)
 }
 
-/// The motor stage for one fish: advances the controllers by `dt` and writes the muscle
-/// contractions and fin command.
+/// The motor stage for one fish: advances the controllers by `dt`, writes the muscle
+/// contractions and the white muscle's recruitment (1 during a C-start, 0 otherwise), and
+/// returns the fin command.
 pub fn motor_step(
     params: &MotorParams,
     model: &BodyModel,
@@ -368,6 +369,7 @@ pub fn motor_step(
     frame: &BodyFrame,
     dt: f64,
     contraction: &mut [f64; MUSCLES],
+    white: &mut f64,
 ) -> FinCommand {
     let gait = params.swim_mc(ms.speed);
     let gait = Gait { r1: gait.r1 * ms.swim_gain, r2: gait.r2 * ms.swim_gain, ..gait };
@@ -384,6 +386,10 @@ pub fn motor_step(
 
     let mut yaw = 0.0;
     let c_active = ms.c_start.is_some();
+    // The fast-start is driven by the white muscle (Jayne & Lauder 1993, J Comp Physiol A
+    // 173:495: white-muscle EMG in both stages of the C-start); steady swimming and turns by
+    // the red.
+    *white = if c_active { 1.0 } else { 0.0 };
     ms.c_start_rest = (ms.c_start_rest - dt).max(0.0);
     if let Some(turn) = ms.turn.as_mut().filter(|_| !c_active) {
         if turn.t < 0.0 {
@@ -509,10 +515,11 @@ pub fn motor_stage<'m>(
             Drive::Off => {}
             Drive::Controllers(params, model) => {
                 let frame = BodyFrame::of(model, body);
-                *fin = motor_step(params, model, ms, &frame, dt, &mut body.contraction);
+                *fin = motor_step(params, model, ms, &frame, dt, &mut body.contraction, &mut body.white);
             }
             Drive::Direct(muscles, f) => {
                 body.contraction = muscles.map(|c| c.clamp(0.0, 1.0));
+                body.white = 0.0;
                 *fin = f;
             }
         },
