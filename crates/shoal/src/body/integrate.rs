@@ -26,17 +26,26 @@ pub struct External {
     /// Water (and later contact) force on each node, held over the step.
     pub force: [DVec3; NODES],
     /// The forces whose work the energy bound allows for, on each node, held over the step:
-    /// the pectoral fins, the white muscles' tension and suction (kept apart from the water
-    /// so that the energy bound can treat the water as purely dissipative).
+    /// the pectoral fins, the white muscles' tension, suction and the hook's pull (kept apart
+    /// from the water so that the energy bound can treat the water as purely dissipative).
     pub fins: [DVec3; NODES],
     /// For each fin tip, minus the derivative of its water force with respect to its own
     /// velocity (a positive semi-definite 3 × 3 drag matrix).
     pub tip_drag: [DMat3; 2],
+    /// The water's velocity at the body (the current the face forces were found in), world
+    /// units per second: the energy bound's allowance is reckoned in the water's frame, where
+    /// the water only takes energy.
+    pub current: DVec3,
 }
 
 impl Default for External {
     fn default() -> Self {
-        Self { force: [DVec3::ZERO; NODES], fins: [DVec3::ZERO; NODES], tip_drag: [DMat3::ZERO; 2] }
+        Self {
+            force: [DVec3::ZERO; NODES],
+            fins: [DVec3::ZERO; NODES],
+            tip_drag: [DMat3::ZERO; 2],
+            current: DVec3::ZERO,
+        }
     }
 }
 
@@ -124,6 +133,7 @@ pub fn step(model: &BodyModel, st: &mut BodyState, ext: &External, scratch: &mut
     let tau2 = tau * tau;
     st.energy.muscle_work += muscle_work(model, st);
     st.energy.last_contraction = st.contraction;
+    let vcm0 = start_velocity(model, st, ext);
     let mut f = ext.force;
     add_damping_forces(model, &st.x, &st.v, &mut f);
     // Energy at the start of the step with this step's muscle rest lengths: what the body
@@ -175,22 +185,70 @@ pub fn step(model: &BodyModel, st: &mut BodyState, ext: &External, scratch: &mut
         st.v[i] += a * h;
     }
     if cfg.energy_bound {
-        bound_energy(model, st, ext, &x0, e_start);
+        bound_energy(model, st, ext, &x0, e_start, vcm0);
     }
+}
+
+/// The centre of mass's velocity at the start of a step, which the energy bound's allowance
+/// needs in a current (zero, and not measured, in still water).
+pub(crate) fn start_velocity(model: &BodyModel, st: &BodyState, ext: &External) -> DVec3 {
+    if model.integrator.energy_bound && ext.current != DVec3::ZERO {
+        super::frame::com_velocity(model, st)
+    } else {
+        DVec3::ZERO
+    }
+}
+
+/// The energy bound's allowance for a step, given the energy at its start (`e_start`, ground
+/// frame), the work of the fins' bucket (`w_fins`) and of the water (`w_water`) over the
+/// nodes' displacements, the centre of mass's velocity at its start (`vcm0`) and the body at
+/// its end. Reckoned in the water's frame (velocity `u` = `ext.current`), where the water's
+/// work is never positive: the body's energy there is its ground-frame energy less
+/// `M·v_cm·u` (plus a constant), each force's work less `h·u·ΣF`, so the allowance in
+/// ground-frame terms is `e_start + M(v_cm,end − v_cm,start)·u + (w_fins − h·u·ΣF_fins) +
+/// min(0, w_water − h·u·ΣF_water)`; in still water, `e_start + w_fins + min(0, w_water)`.
+pub(crate) fn allowance(
+    model: &BodyModel,
+    st: &BodyState,
+    ext: &External,
+    e_start: f64,
+    (w_fins, w_water): (f64, f64),
+    vcm0: DVec3,
+) -> f64 {
+    let u = ext.current;
+    if u == DVec3::ZERO {
+        return e_start + w_fins + w_water.min(0.0);
+    }
+    let h = model.integrator.dt;
+    let vcm1 = super::frame::com_velocity(model, st);
+    let sum_fins: DVec3 = ext.fins.iter().sum();
+    let sum_water: DVec3 = ext.force.iter().sum();
+    e_start
+        + model.total_mass * (vcm1 - vcm0).dot(u)
+        + (w_fins - h * u.dot(sum_fins))
+        + (w_water - h * u.dot(sum_water)).min(0.0)
 }
 
 /// The energy bound (after Dinev, Liu & Kavan 2018, "Stabilizing Integrators for Real-Time
 /// Physics"): a step may not end with more kinetic + spring energy than it began with, plus
-/// the work the fins did, plus the (never positive) work of the water. Two local/global
+/// the work of the forces in `ext.fins` (the fins, the white muscles' tension, suction and
+/// the hook's pull), plus the work of the water if negative, in the water's frame (see
+/// [`allowance`]). Two local/global
 /// iterations leave the implicit stage unconverged, and an unconverged stage can gain a
 /// little energy; where it did, the velocities relative to the centre of mass are scaled
 /// down to the bound, which keeps the momentum and every position. Each clamp and the
 /// energy it removes are counted in the body's [`super::EnergyLedger`].
 ///
-/// Known approximations (`docs/physics.md`, "Energy"): the allowance is in the ground frame
-/// and drops the water's positive work, so a current's push is not allowed for; the hook's
-/// pull is in `force` and counted as water; the fin tips' implicit drag is left out.
-fn bound_energy(model: &BodyModel, st: &mut BodyState, ext: &External, x0: &[DVec3; NODES], e_start: f64) {
+/// A known approximation (`docs/physics.md`, "Energy"): the fin tips' implicit drag is left
+/// out of the allowance.
+fn bound_energy(
+    model: &BodyModel,
+    st: &mut BodyState,
+    ext: &External,
+    x0: &[DVec3; NODES],
+    e_start: f64,
+    vcm0: DVec3,
+) {
     let mut w_water = 0.0;
     let mut w_fins = 0.0;
     for i in 0..NODES {
@@ -198,7 +256,7 @@ fn bound_energy(model: &BodyModel, st: &mut BodyState, ext: &External, x0: &[DVe
         w_water += ext.force[i].dot(dx);
         w_fins += ext.fins[i].dot(dx);
     }
-    let allowed = e_start + w_fins + w_water.min(0.0);
+    let allowed = allowance(model, st, ext, e_start, (w_fins, w_water), vcm0);
     finish_energy_bound(model, st, allowed, spring_energy(model, st), kinetic_energy(model, st));
 }
 

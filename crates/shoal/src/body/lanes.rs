@@ -21,7 +21,7 @@ use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 use glam::DVec3;
 use wide::{f64x4, CmpGt, CmpLe};
 
-use super::integrate::{finish_energy_bound, muscle_work, External};
+use super::integrate::{allowance, finish_energy_bound, muscle_work, start_velocity, External};
 use super::model::{BodyModel, BodyState, TIPS};
 use super::topology::{NODES, SPRINGS};
 
@@ -294,9 +294,11 @@ pub fn step_lanes(model: &BodyModel, bodies: &mut [&mut BodyState], exts: &[Exte
     let theta = cfg.theta;
     let tau = theta * h;
     let tau2 = tau * tau;
-    for b in bodies.iter_mut() {
+    let mut vcm0 = [DVec3::ZERO; LANES];
+    for (k, b) in bodies.iter_mut().enumerate() {
         b.energy.muscle_work += muscle_work(model, b);
         b.energy.last_contraction = b.contraction;
+        vcm0[k] = start_velocity(model, b, &exts[k]);
     }
     for i in 0..NODES {
         sc.x[i] = V::load(std::array::from_fn(|k| bodies[lane(k)].x[i]));
@@ -389,7 +391,7 @@ pub fn step_lanes(model: &BodyModel, bodies: &mut [&mut BodyState], exts: &[Exte
         let (kinetic, potential) = energies(model, x, v, &sc.rest);
         for (k, b) in bodies.iter_mut().enumerate() {
             let at = |l: L| l.as_array_ref()[k];
-            let allowed = at(e_start) + at(w_fins) + at(w_water).min(0.0);
+            let allowed = allowance(model, b, &exts[k], at(e_start), (at(w_fins), at(w_water)), vcm0[k]);
             finish_energy_bound(model, b, allowed, at(potential), at(kinetic));
         }
     }

@@ -259,7 +259,7 @@ pub fn fish_forces(
     step: Option<f64>,
     out: &mut External,
 ) {
-    *out = External::default();
+    *out = External { current, ..External::default() };
     add_face_forces(model, st, |_| current, step, out);
     let frame = BodyFrame::of(model, st);
     let vrel = crate::body::frame::com_velocity(model, st) - current;
@@ -291,7 +291,8 @@ pub fn add_tie_force(model: &BodyModel, st: &BodyState, tie: &Tie, out: &mut Ext
     let d = tie.pos - st.x[SNOUT];
     let dv = tie.vel - st.v[SNOUT];
     let pull = (d * tie.stiffness + dv * tie.damping) * m;
-    add_to_head(model, pull, &mut out.force);
+    // External work, which the energy bound allows for (with the fins'), not the water's.
+    add_to_head(model, pull, &mut out.fins);
 }
 
 /// Adds the force `f` to the head's nodes (the snout and ring R1), shared in proportion to
@@ -373,6 +374,7 @@ pub fn physics_stage<'m>(
                     }
                     for (k, (out, &i)) in outs.iter_mut().zip(slots).enumerate() {
                         let st = sts[k];
+                        out.current = currents[k];
                         let vrel = crate::body::frame::com_velocity(model, st) - currents[k];
                         add_fin_forces(model, &frames[k], vrel, &fins[i], &mut out.fins);
                         crate::body::integrate::add_white_tension(model, st, &mut out.fins);
