@@ -43,7 +43,7 @@ fn bodies(sp: &Species) -> Vec<(BodyState, DVec3, FinCommand)> {
 }
 
 fn scalar_forces(sp: &Species, st: &BodyState, current: DVec3, fins: &FinCommand) -> External {
-    let mut ext = External::default();
+    let mut ext = External { current, ..External::default() };
     add_face_forces(&sp.body, st, |_| current, Some(sp.body.integrator.dt), &mut ext);
     let frame = BodyFrame::of(&sp.body, st);
     let vrel = body::frame::com_velocity(&sp.body, st) - current;
@@ -75,6 +75,8 @@ fn batched_forces_and_steps_are_bit_for_bit_the_scalar_ones() {
                 let frame = BodyFrame::of(&sp.body, st);
                 let vrel = body::frame::com_velocity(&sp.body, st) - start[k].1;
                 add_fin_forces(&sp.body, &frame, vrel, &start[k].2, &mut e.fins);
+                // The energy bound's allowance in the water's frame (its `Momenta`).
+                e.current = start[k].1;
             }
             let mut refs: Vec<&mut BodyState> = batched.iter_mut().collect();
             step_lanes(&sp.body, &mut refs, &exts, &mut lanes);

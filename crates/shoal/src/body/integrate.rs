@@ -191,7 +191,7 @@ pub fn step(model: &BodyModel, st: &mut BodyState, ext: &External, scratch: &mut
 
 /// The centre of mass's velocity at the start of a step, which the energy bound's allowance
 /// needs in a current (zero, and not measured, in still water).
-pub(crate) fn start_velocity(model: &BodyModel, st: &BodyState, ext: &External) -> DVec3 {
+fn start_velocity(model: &BodyModel, st: &BodyState, ext: &External) -> DVec3 {
     if model.integrator.energy_bound && ext.current != DVec3::ZERO {
         super::frame::com_velocity(model, st)
     } else {
@@ -199,34 +199,42 @@ pub(crate) fn start_velocity(model: &BodyModel, st: &BodyState, ext: &External) 
     }
 }
 
+/// What the energy bound's allowance needs of a step in a current: the centre of mass's
+/// velocity at the step's start and end, and the forces of `ext.fins` and `ext.force`
+/// summed over the nodes (each sum from zero, node by node, so that the four-lane kernel's
+/// is bit for bit the scalar one's).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Momenta {
+    pub vcm0: DVec3,
+    pub vcm1: DVec3,
+    pub fins: DVec3,
+    pub water: DVec3,
+}
+
 /// The energy bound's allowance for a step, given the energy at its start (`e_start`, ground
 /// frame), the work of the fins' bucket (`w_fins`) and of the water (`w_water`) over the
-/// nodes' displacements, the centre of mass's velocity at its start (`vcm0`) and the body at
-/// its end. Reckoned in the water's frame (velocity `u` = `ext.current`), where the water's
+/// nodes' displacements and, in a current `u`, the step's [`Momenta`]. Reckoned in the
+/// water's frame, where the water's
 /// work is never positive: the body's energy there is its ground-frame energy less
 /// `M·v_cm·u` (plus a constant), each force's work less `h·u·ΣF`, so the allowance in
 /// ground-frame terms is `e_start + M(v_cm,end − v_cm,start)·u + (w_fins − h·u·ΣF_fins) +
 /// min(0, w_water − h·u·ΣF_water)`; in still water, `e_start + w_fins + min(0, w_water)`.
 pub(crate) fn allowance(
     model: &BodyModel,
-    st: &BodyState,
-    ext: &External,
+    u: DVec3,
     e_start: f64,
     (w_fins, w_water): (f64, f64),
-    vcm0: DVec3,
+    m: impl FnOnce() -> Momenta,
 ) -> f64 {
-    let u = ext.current;
     if u == DVec3::ZERO {
         return e_start + w_fins + w_water.min(0.0);
     }
     let h = model.integrator.dt;
-    let vcm1 = super::frame::com_velocity(model, st);
-    let sum_fins: DVec3 = ext.fins.iter().sum();
-    let sum_water: DVec3 = ext.force.iter().sum();
+    let m = m();
     e_start
-        + model.total_mass * (vcm1 - vcm0).dot(u)
-        + (w_fins - h * u.dot(sum_fins))
-        + (w_water - h * u.dot(sum_water)).min(0.0)
+        + model.total_mass * (m.vcm1 - m.vcm0).dot(u)
+        + (w_fins - h * u.dot(m.fins))
+        + (w_water - h * u.dot(m.water)).min(0.0)
 }
 
 /// The energy bound (after Dinev, Liu & Kavan 2018, "Stabilizing Integrators for Real-Time
@@ -256,7 +264,12 @@ fn bound_energy(
         w_water += ext.force[i].dot(dx);
         w_fins += ext.fins[i].dot(dx);
     }
-    let allowed = allowance(model, st, ext, e_start, (w_fins, w_water), vcm0);
+    let allowed = allowance(model, ext.current, e_start, (w_fins, w_water), || Momenta {
+        vcm0,
+        vcm1: super::frame::com_velocity(model, st),
+        fins: ext.fins.iter().sum(),
+        water: ext.force.iter().sum(),
+    });
     finish_energy_bound(model, st, allowed, spring_energy(model, st), kinetic_energy(model, st));
 }
 

@@ -21,7 +21,7 @@ use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 use glam::DVec3;
 use wide::{f64x4, CmpGt, CmpLe};
 
-use super::integrate::{allowance, finish_energy_bound, muscle_work, start_velocity, External};
+use super::integrate::{allowance, finish_energy_bound, muscle_work, External, Momenta};
 use super::model::{BodyModel, BodyState, TIPS};
 use super::topology::{NODES, SPRINGS};
 
@@ -294,16 +294,21 @@ pub fn step_lanes(model: &BodyModel, bodies: &mut [&mut BodyState], exts: &[Exte
     let theta = cfg.theta;
     let tau = theta * h;
     let tau2 = tau * tau;
-    let mut vcm0 = [DVec3::ZERO; LANES];
-    for (k, b) in bodies.iter_mut().enumerate() {
+    for b in bodies.iter_mut() {
         b.energy.muscle_work += muscle_work(model, b);
         b.energy.last_contraction = b.contraction;
-        vcm0[k] = start_velocity(model, b, &exts[k]);
     }
+    // In a current the energy bound's allowance needs the step's momenta (`Momenta`).
+    let current = cfg.energy_bound && exts.iter().any(|e| e.current != DVec3::ZERO);
+    let (mut vcm0, mut sum_water, mut sum_fins) = (V::ZERO, V::ZERO, V::ZERO);
     for i in 0..NODES {
         sc.x[i] = V::load(std::array::from_fn(|k| bodies[lane(k)].x[i]));
         sc.v[i] = V::load(std::array::from_fn(|k| bodies[lane(k)].v[i]));
         sc.f[i] = V::load(std::array::from_fn(|k| exts[lane(k)].force[i]));
+        if current {
+            vcm0 += sc.v[i] * splat(model.mass[i]);
+            sum_water += sc.f[i];
+        }
     }
     for (r, s) in sc.rest.iter_mut().zip(&model.springs) {
         *r = if s.muscle == usize::MAX {
@@ -338,7 +343,11 @@ pub fn step_lanes(model: &BodyModel, bodies: &mut [&mut BodyState], exts: &[Exte
         L::ZERO
     };
     for i in 0..NODES {
-        f[i] += V::load(std::array::from_fn(|k| exts[lane(k)].fins[i]));
+        let fins = V::load(std::array::from_fn(|k| exts[lane(k)].fins[i]));
+        f[i] += fins;
+        if current {
+            sum_fins += fins;
+        }
     }
     let (stau, stau2) = (splat(tau), splat(tau2));
     for i in 0..NODES {
@@ -389,9 +398,22 @@ pub fn step_lanes(model: &BodyModel, bodies: &mut [&mut BodyState], exts: &[Exte
             w_fins += V::load(std::array::from_fn(|k| exts[lane(k)].fins[i])).dot(dx);
         }
         let (kinetic, potential) = energies(model, x, v, &sc.rest);
+        let total = splat(model.total_mass);
+        let vcm1 = if current {
+            (0..NODES).fold(V::ZERO, |acc, i| acc + v[i] * splat(model.mass[i])) / total
+        } else {
+            V::ZERO
+        };
+        let vcm0 = vcm0 / total;
         for (k, b) in bodies.iter_mut().enumerate() {
             let at = |l: L| l.as_array_ref()[k];
-            let allowed = allowance(model, b, &exts[k], at(e_start), (at(w_fins), at(w_water)), vcm0[k]);
+            let momenta = || Momenta {
+                vcm0: vcm0.lane(k),
+                vcm1: vcm1.lane(k),
+                fins: sum_fins.lane(k),
+                water: sum_water.lane(k),
+            };
+            let allowed = allowance(model, exts[k].current, at(e_start), (at(w_fins), at(w_water)), momenta);
             finish_energy_bound(model, b, allowed, at(potential), at(kinetic));
         }
     }
