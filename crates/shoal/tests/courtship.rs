@@ -216,7 +216,7 @@ fn a_pair_loops_circles_ascends_nuzzles_and_mates() {
 
 #[test]
 fn a_larger_rival_can_win_the_female_during_looping() {
-    let mut won = Vec::new();
+    let (mut won, mut rival_mated) = (Vec::new(), Vec::new());
     for seed in 1..=3u64 {
         let mut w = world("courtship-rival.toml", seed);
         let f = (0..3).find(|&i| !w.state().fish[i].male).unwrap();
@@ -257,8 +257,16 @@ fn a_larger_rival_can_win_the_female_during_looping() {
         if !to_larger.is_empty() {
             won.push(seed);
         }
+        // The rival is the larger of the two males.
+        let rival = (0..3).filter(|&i| w.state().fish[i].male).max_by(|&a, &b| size(&w, a).total_cmp(&size(&w, b)));
+        if mated.is_some_and(|(_, m)| Some(m as usize) == rival) {
+            rival_mated.push(seed);
+        }
     }
     assert!(!won.is_empty(), "the rival never won the female");
+    // And the female she chose him for mates with him (measured: in all three seeds she
+    // mated with the rival, in seed 1 after leaving the first male for him while looping).
+    assert!(rival_mated.len() >= 2, "the rival mated only in seeds {rival_mated:?}");
 }
 
 #[test]
