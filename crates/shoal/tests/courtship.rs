@@ -258,7 +258,8 @@ fn a_larger_rival_can_win_the_female_during_looping() {
             won.push(seed);
         }
         // The rival is the larger of the two males.
-        let rival = (0..3).filter(|&i| w.state().fish[i].male).max_by(|&a, &b| size(&w, a).total_cmp(&size(&w, b)));
+        let rival =
+            (0..3).filter(|&i| w.state().fish[i].male).max_by(|&a, &b| size(&w, a).total_cmp(&size(&w, b)));
         if mated.is_some_and(|(_, m)| Some(m as usize) == rival) {
             rival_mated.push(seed);
         }
