@@ -483,40 +483,21 @@ fn a_fish_with_a_higher_swim_gain_swims_faster_at_the_same_command() {
 /// shape was 0.02 BL from the other's.)
 #[test]
 fn the_energy_bound_clamps_a_fish_in_a_current_as_in_still_water() {
-    use shoal::body::integrate::External;
-    use shoal::body::StepScratch;
-    use shoal::hydro::fish_forces;
     let sp = default_species();
     let start = calibrate::cruising(&sp, 1.0);
     // 0.3 body lengths a second across and along its course: the generator's strongest.
     let u = DVec3::new(0.2, 0.22, 0.0) * sp.body.length;
     let mut still = start.clone();
     let mut drift = start.clone();
+    drift.current = u;
     for v in drift.body.v.iter_mut() {
         *v += u;
     }
-    let dt = sp.body.integrator.dt;
-    let step = |s: &mut Swimmer, current: DVec3, ext: &mut External, scratch: &mut StepScratch| {
-        let frame = BodyFrame::of(&sp.body, &s.body);
-        let fins = shoal::motor::motor_step(
-            &sp.motor,
-            &sp.body,
-            &mut s.motor,
-            &frame,
-            dt,
-            &mut s.body.contraction,
-            &mut s.body.white,
-        );
-        fish_forces(&sp.body, &s.body, &fins, current, Some(dt), ext);
-        shoal::body::step(&sp.body, &mut s.body, ext, scratch);
-    };
-    let (mut e1, mut e2) = (External::default(), External::default());
-    let (mut k1, mut k2) = (StepScratch::default(), StepScratch::default());
     let (c0, n0) = (still.body.energy.clamps, still.body.energy.removed);
     let mut worst: f64 = 0.0;
     for _ in 0..1200 {
-        step(&mut still, DVec3::ZERO, &mut e1, &mut k1);
-        step(&mut drift, u, &mut e2, &mut k2);
+        still.step();
+        drift.step();
         let (ca, cb) = (still.frame().com, drift.frame().com);
         for i in 0..NODES {
             worst = worst.max(((still.body.x[i] - ca) - (drift.body.x[i] - cb)).length());

@@ -214,8 +214,7 @@ pub(crate) struct Momenta {
 /// The energy bound's allowance for a step, given the energy at its start (`e_start`, ground
 /// frame), the work of the fins' bucket (`w_fins`) and of the water (`w_water`) over the
 /// nodes' displacements and, in a current `u`, the step's [`Momenta`]. Reckoned in the
-/// water's frame, where the water's
-/// work is never positive: the body's energy there is its ground-frame energy less
+/// water's frame, where the water's work is never positive: the body's energy there is its ground-frame energy less
 /// `M·v_cm·u` (plus a constant), each force's work less `h·u·ΣF`, so the allowance in
 /// ground-frame terms is `e_start + M(v_cm,end − v_cm,start)·u + (w_fins − h·u·ΣF_fins) +
 /// min(0, w_water − h·u·ΣF_water)`; in still water, `e_start + w_fins + min(0, w_water)`.
@@ -241,10 +240,9 @@ pub(crate) fn allowance(
 /// Physics"): a step may not end with more kinetic + spring energy than it began with, plus
 /// the work of the forces in `ext.fins` (the fins, the white muscles' tension, suction and
 /// the hook's pull), plus the work of the water if negative, in the water's frame (see
-/// [`allowance`]). Two local/global
-/// iterations leave the implicit stage unconverged, and an unconverged stage can gain a
-/// little energy; where it did, the velocities relative to the centre of mass are scaled
-/// down to the bound, which keeps the momentum and every position. Each clamp and the
+/// [`allowance`]). Two local/global iterations leave the implicit stage unconverged, and an
+/// unconverged stage can gain a little energy; where it did, the velocities relative to the
+/// centre of mass are scaled down to the bound, which keeps the momentum and every position. Each clamp and the
 /// energy it removes are counted in the body's [`super::EnergyLedger`].
 ///
 /// A known approximation (`docs/physics.md`, "Energy"): the fin tips' implicit drag is left

@@ -39,6 +39,9 @@ pub struct Swimmer {
     /// When set, the pectoral fins are held flat (neutral, no yaw, no brake) whatever the
     /// motor controllers command: what the muscles do alone.
     pub fins_flat: bool,
+    /// A uniform current the fish swims in, world units per second (zero: still water, as
+    /// every calibration figure is measured).
+    pub current: DVec3,
 }
 
 impl Swimmer {
@@ -55,6 +58,7 @@ impl Swimmer {
             scratch: StepScratch::default(),
             reference_substeps: None,
             fins_flat: false,
+            current: DVec3::ZERO,
         }
     }
 
@@ -80,15 +84,15 @@ impl Swimmer {
         let fins = if self.fins_flat { crate::hydro::FinCommand::default() } else { fins };
         match self.reference_substeps {
             None => {
-                fish_forces(&sp.body, &self.body, &fins, DVec3::ZERO, Some(dt), &mut self.forces);
+                fish_forces(&sp.body, &self.body, &fins, self.current, Some(dt), &mut self.forces);
                 body::step(&sp.body, &mut self.body, &self.forces, &mut self.scratch);
             }
             Some(n) => {
-                let (contraction, white) = (self.body.contraction, self.body.white);
+                let (contraction, white, current) = (self.body.contraction, self.body.white, self.current);
                 let mut ext = External::default();
                 body::step_reference(&sp.body, &mut self.body, n, |x, v, f| {
                     let st = BodyState { x: *x, v: *v, contraction, white, energy: Default::default() };
-                    fish_forces(&sp.body, &st, &fins, DVec3::ZERO, None, &mut ext);
+                    fish_forces(&sp.body, &st, &fins, current, None, &mut ext);
                     for i in 0..NODES {
                         f[i] = ext.force[i] + ext.fins[i];
                     }
