@@ -8,7 +8,7 @@ use shoal::scene;
 
 /// The hash of `scenes/predator.toml` (a predator hunting six prey among rocks: senses,
 /// minds, suction, swallowing and contacts all take part) over its first 600 steps.
-const PREDATOR_600_STEPS: &str = "3195611632e6e1b5";
+const PREDATOR_600_STEPS: &str = "69de34a3bd3206f7";
 
 fn hash_on(threads: usize) -> String {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/predator.toml");

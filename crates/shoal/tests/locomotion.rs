@@ -480,10 +480,14 @@ fn a_fish_with_a_higher_swim_gain_swims_faster_at_the_same_command() {
 /// is, to the water, the same fish swimming in still water, so the two must be clamped on
 /// the same steps and keep the same shape. (With the allowance reckoned in the ground frame,
 /// as it was, the drifting fish was clamped 127 times against 130, and after the 20 s its
-/// shape was 0.02 BL from the other's.)
+/// shape was 0.02 BL from the other's.) At two local/global iterations a step, where the
+/// bound clamps about five times a second at full speed: at the default three it clamps
+/// too rarely (none in these 20 s) for the comparison to show anything.
 #[test]
 fn the_energy_bound_clamps_a_fish_in_a_current_as_in_still_water() {
-    let sp = default_species();
+    let mut integrator = IntegratorConfig::default();
+    integrator.iterations = 2;
+    let sp = Species::from_preset("shoal", Preset::Shoal, 1.0, integrator);
     let start = calibrate::cruising(&sp, 1.0);
     // 0.3 body lengths a second across and along its course: the generator's strongest.
     let u = DVec3::new(0.2, 0.22, 0.0) * sp.body.length;

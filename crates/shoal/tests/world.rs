@@ -229,17 +229,23 @@ fn a_fish_at_top_speed_never_enters_a_rock_or_the_seabed() {
         w.command(f, Command::Swim { speed: 1.0 }).unwrap();
         w.command(f, Command::Pitch { amount: -1.0 }).unwrap();
     }
-    let mut lowest = f64::INFINITY;
+    let (mut lowest, mut deepest) = (f64::INFINITY, f64::INFINITY);
     for _ in 0..(60.0 / w.dt()) as usize {
         w.step();
         let f = w.fish(f).unwrap();
         for p in &f.body().x {
             lowest = lowest.min(p.z);
         }
+        deepest = deepest.min(BodyFrame::of(&w.species()[0].body, f.body()).com.z);
     }
+    eprintln!("lowest node {lowest:.4} m, deepest centre {deepest:.3} m");
     assert!(lowest >= 0.0, "a node went {lowest} m below the seabed");
-    let z = BodyFrame::of(&w.species()[0].body, w.fish(f).unwrap().body()).com.z;
-    assert!(z < 0.5, "the fish never reached the seabed (centre at {z:.2} m)");
+    // It reached the seabed (measured: a node within 0.003 m of it, the centre at 0.10 m, about
+    // the body's half depth; where it ends the dive depends on how it pitches off the bottom).
+    assert!(
+        lowest < 0.02 && deepest < 0.2,
+        "the fish never reached the seabed (lowest node {lowest:.3} m, centre {deepest:.2} m)"
+    );
 }
 
 #[test]

@@ -179,14 +179,22 @@ pub fn step(model: &BodyModel, st: &mut BodyState, ext: &External, scratch: &mut
     // x* solves the implicit stage; extrapolate to the end of the step.
     let inv_theta = 1.0 / theta;
     let x0 = st.x;
+    let tips_v0 = TIPS.map(|i| st.v[i]);
     for i in 0..NODES {
         let a = (xk[i] - st.x[i] - st.v[i] * tau) / tau2;
         st.x[i] += (xk[i] - st.x[i]) * inv_theta;
         st.v[i] += a * h;
     }
     if cfg.energy_bound {
-        bound_energy(model, st, ext, &x0, e_start, vcm0);
+        bound_energy(model, st, ext, (&x0, tips_v0), e_start, vcm0);
     }
+}
+
+/// The fin tips' implicit water drag over a step, `−D(v* − v₀)` with `v* = (x* − x₀)/τ =
+/// Δx/h` the stage velocity (the part of the tips' water force the local Newton steps add
+/// to the explicit one in `External::force`).
+pub(crate) fn tip_drag_force(model: &BodyModel, drag: &DMat3, dx: DVec3, v0: DVec3) -> DVec3 {
+    -(*drag * (dx / model.integrator.dt - v0))
 }
 
 /// The centre of mass's velocity at the start of a step, which the energy bound's allowance
@@ -245,13 +253,13 @@ pub(crate) fn allowance(
 /// centre of mass are scaled down to the bound, which keeps the momentum and every position. Each clamp and the
 /// energy it removes are counted in the body's [`super::EnergyLedger`].
 ///
-/// A known approximation (`docs/physics.md`, "Energy"): the fin tips' implicit drag is left
-/// out of the allowance.
+/// The water's work counts the fin tips' implicit drag (`tip_drag_force`) with the explicit
+/// face forces; `(x0, tips_v0)` are the positions and the tips' velocities at the step's start.
 fn bound_energy(
     model: &BodyModel,
     st: &mut BodyState,
     ext: &External,
-    x0: &[DVec3; NODES],
+    (x0, tips_v0): (&[DVec3; NODES], [DVec3; 2]),
     e_start: f64,
     vcm0: DVec3,
 ) {
@@ -262,11 +270,20 @@ fn bound_energy(
         w_water += ext.force[i].dot(dx);
         w_fins += ext.fins[i].dot(dx);
     }
+    let mut tips = DVec3::ZERO;
+    if model.integrator.local_newton {
+        for (t, &i) in TIPS.iter().enumerate() {
+            let dx = st.x[i] - x0[i];
+            let f = tip_drag_force(model, &ext.tip_drag[t], dx, tips_v0[t]);
+            w_water += f.dot(dx);
+            tips += f;
+        }
+    }
     let allowed = allowance(model, ext.current, e_start, (w_fins, w_water), || Momenta {
         vcm0,
         vcm1: super::frame::com_velocity(model, st),
         fins: ext.fins.iter().sum(),
-        water: ext.force.iter().sum(),
+        water: ext.force.iter().sum::<DVec3>() + tips,
     });
     finish_energy_bound(model, st, allowed, spring_energy(model, st), kinetic_energy(model, st));
 }

@@ -379,6 +379,7 @@ pub fn step_lanes(model: &BodyModel, bodies: &mut [&mut BodyState], exts: &[Exte
     let inv_theta = splat(1.0 / theta);
     let sh = splat(h);
     let x0 = *x;
+    let tips_v0 = TIPS.map(|i| v[i]);
     for i in 0..NODES {
         let a = (xk[i] - x[i] - v[i] * stau) / stau2;
         x[i] += (xk[i] - x[i]) * inv_theta;
@@ -397,6 +398,16 @@ pub fn step_lanes(model: &BodyModel, bodies: &mut [&mut BodyState], exts: &[Exte
             w_water += V::load(std::array::from_fn(|k| exts[lane(k)].force[i])).dot(dx);
             w_fins += V::load(std::array::from_fn(|k| exts[lane(k)].fins[i])).dot(dx);
         }
+        // The tips' implicit drag (the scalar `tip_drag_force`).
+        let mut tips = V::ZERO;
+        if cfg.local_newton {
+            for (t, &i) in TIPS.iter().enumerate() {
+                let dx = x[i] - x0[i];
+                let f = -tip_drag[t].mul_vec(dx / sh - tips_v0[t]);
+                w_water += f.dot(dx);
+                tips += f;
+            }
+        }
         let (kinetic, potential) = energies(model, x, v, &sc.rest);
         let total = splat(model.total_mass);
         let vcm1 = if current {
@@ -411,7 +422,7 @@ pub fn step_lanes(model: &BodyModel, bodies: &mut [&mut BodyState], exts: &[Exte
                 vcm0: vcm0.lane(k),
                 vcm1: vcm1.lane(k),
                 fins: sum_fins.lane(k),
-                water: sum_water.lane(k),
+                water: (sum_water + tips).lane(k),
             };
             let allowed = allowance(model, exts[k].current, at(e_start), (at(w_fins), at(w_water)), momenta);
             finish_energy_bound(model, b, allowed, at(potential), at(kinetic));

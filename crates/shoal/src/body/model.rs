@@ -38,7 +38,7 @@ impl IntegratorConfig {
 
 impl Default for IntegratorConfig {
     fn default() -> Self {
-        Self { dt: 1.0 / 60.0, theta: 0.6, iterations: 2, local_newton: true, energy_bound: true }
+        Self { dt: 1.0 / 60.0, theta: 0.6, iterations: 3, local_newton: true, energy_bound: true }
     }
 }
 
