@@ -332,7 +332,7 @@ fn pitch_brake_and_balance_controllers_work() {
     let mut balanced: f64 = 0.0;
     for side in [Side::Left, Side::Right] {
         let t = calibrate::measure_turn(&sp, side, 90.0);
-        // Measured 0.4°: twice that and a little.
+        // Measured 0.1° (0.4° at two iterations a step): the bound is the docs' 1°.
         assert!(t.max_roll_deg <= 1.0, "roll reached {:.1}° in a 90° turn", t.max_roll_deg);
         balanced = balanced.max(t.max_roll_deg);
     }
@@ -391,8 +391,8 @@ fn a_fish_pitched_up_while_turning_pitches_down_when_told() {
 
 #[test]
 fn the_c_start_swings_the_head_round_by_muscles_alone() {
-    // Measured: 106.5° (left) and 112.0° (right) from a cruise at half speed, 111.7° from
-    // rest, 90° reached at 0.18–0.20 s, the C-start over at 0.22 s; roll ≤ 0.5°. The bounds
+    // Measured: 107.5° (left) and 112.7° (right) from a cruise at half speed, 112.8° from
+    // rest, 90° reached at 0.18–0.20 s, the C-start over at 0.22 s; roll ≤ 0.1°. The bounds
     // are about twice the spread of the three.
     let sp = default_species();
     let runs = [
@@ -430,15 +430,15 @@ fn flat_plate_fins_lift_pay_drag_and_steer_the_plate_preset() {
     assert!(f0 > 0.0);
     let plate = Species::preset_species(Preset::Plate);
     let lateral = default_species();
-    // Drag is always paid: fins held level cost the plate fish top speed (measured 1.001
-    // against 1.052 BL/s), by no more than 10%.
+    // Drag is always paid: fins held level cost the plate fish top speed (measured 1.028
+    // against 1.074 BL/s), by no more than 10%.
     let vp = calibrate::measure_swim(&plate, 1.0).speed_bl_per_s;
     let vl = calibrate::measure_swim(&lateral, 1.0).speed_bl_per_s;
     eprintln!("top speed: plate fins {vp:.3}, lateral law {vl:.3} BL/s");
     assert!(vp < vl && vp > 0.9 * vl, "{vp} vs {vl}");
-    // Its own calibration: 90° turns within ±7° (measured 90.0° and 89.4°), pitch up and down
-    // (±0.19 BL/s), braking in under half the coasting distance (1.63 against 10.21 BL), roll
-    // in a 90° turn ≤ 2° (0.6°).
+    // Its own calibration: 90° turns within ±7° (measured 90.0° and 89.1°), pitch up and down
+    // (+0.185 and −0.195 BL/s), braking in under half the coasting distance (1.64 against
+    // 10.65 BL), roll in a 90° turn ≤ 2° (0.1°).
     for side in [Side::Left, Side::Right] {
         let t = calibrate::measure_turn(&plate, side, 90.0);
         assert!((t.achieved_deg - 90.0).abs() < 7.0, "{side:?}: {:.1}°", t.achieved_deg);

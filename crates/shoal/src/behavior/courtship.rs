@@ -339,7 +339,7 @@ fn current(b: &BodyView) -> Option<DVec3> {
 /// speed at which the ground still drifts downstream past the eyes, and by [`STATION_PULL`]
 /// per body length it has been carried downstream of `station` (where it began to hold it,
 /// if it keeps one). The swim-MC parameter is about the speed in body lengths a second
-/// (`shoal calibrate`: 0.21 at 0.2, 1.05 at 1).
+/// (`shoal calibrate`: 0.20 at 0.2, 1.07 at 1).
 fn hold_station(b: &BodyView, a: &mut Actuators, w: DVec3, station: Option<DVec3>) {
     let up = -w.normalize();
     let bl = b.length;

@@ -248,7 +248,7 @@ pub(crate) fn allowance(
 /// Physics"): a step may not end with more kinetic + spring energy than it began with, plus
 /// the work of the forces in `ext.fins` (the fins, the white muscles' tension, suction and
 /// the hook's pull), plus the work of the water if negative, in the water's frame (see
-/// [`allowance`]). Two local/global iterations leave the implicit stage unconverged, and an
+/// [`allowance`]). The local/global iterations leave the implicit stage a little unconverged, and an
 /// unconverged stage can gain a little energy; where it did, the velocities relative to the
 /// centre of mass are scaled down to the bound, which keeps the momentum and every position. Each clamp and the
 /// energy it removes are counted in the body's [`super::EnergyLedger`].
