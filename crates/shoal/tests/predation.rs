@@ -6,6 +6,7 @@ mod common;
 
 use common::{add_twelve, com, edit_state, heading_of, id, named, place, scene_world};
 use glam::DVec3;
+use shoal::body::topology::Side;
 use shoal::mind::Intention;
 use shoal::world::water::Tank;
 use shoal::world::{World, WorldEvent};
@@ -464,4 +465,37 @@ fn measure_head_on_escapes() {
         let (gained, n, eaten) = head_on_rate(100..160, c_start);
         eprintln!("C-start {c_start}: distance gained in {gained} of {n}, eaten in {eaten}");
     }
+}
+
+/// The fast-start reflex is not fired on a body that a turn-MC already bends to the C-start's
+/// side: the white fibres' pull on top of the held bend folded a 0.24 m prey onto itself for
+/// good in one of the 480 generalization scenarios (`docs/physics.md`, "Energy bound"). A
+/// turn to the other side does not hold it back, and neither does a straight body.
+#[test]
+fn the_c_start_waits_while_a_turn_bends_the_body_to_its_side() {
+    use shoal::behavior::{escaping, Actuators, BodyView};
+    use shoal::body::BodyFrame;
+    use shoal::motor::{motor_params, MotorState};
+    let sp = named("prey", 0.2);
+    let params = motor_params(shoal::body::Preset::Shoal);
+    let body = sp.body.spawn(DVec3::new(5.0, 5.0, 5.0), DVec3::X);
+    let frame = BodyFrame::of(&sp.body, &body);
+    let view =
+        BodyView { frame: &frame, snout: body.x[0], velocity: DVec3::ZERO, length: 0.2, water: DVec3::ZERO };
+    // A predator 1 m dead ahead, a little to the right, charging: the escape lies to the left.
+    let predator = frame.com + DVec3::new(1.0, -0.05, 0.0);
+    let charge = DVec3::new(-0.5, 0.0, 0.0);
+    let c_start_with = |turn: Option<f64>| {
+        let mut motor = MotorState::default();
+        if let Some(angle) = turn {
+            motor.request_turn(&params, angle);
+        }
+        let mut mouth = false;
+        let mut a = Actuators { params: &params, motor: &mut motor, mouth_open: &mut mouth };
+        escaping(&view, &mut a, predator, charge, None);
+        motor.c_start.map(|c| c.side)
+    };
+    assert_eq!(c_start_with(None), Some(Side::Left), "no C-start from a straight body");
+    assert_eq!(c_start_with(Some(-45.0)), Some(Side::Left), "a turn to the other side held it back");
+    assert_eq!(c_start_with(Some(45.0)), None, "a C-start on top of a turn to its side");
 }

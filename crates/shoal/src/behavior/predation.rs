@@ -72,7 +72,8 @@ pub fn hunting(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, prey: DV
 /// the relative position, orientation of the predator"): a predator within
 /// [`C_START_NEAR_BL`] or within [`C_START_AHEAD_DEG`] of the heading, with more than
 /// [`C_START_MIN_TURN_DEG`] to turn, gets a C-start away from it (the fast-start reflex, at
-/// most once per the C-start's refractory time); then, or otherwise, swim at full speed away
+/// most once per the C-start's refractory time, and not while a turn-MC bends the body to
+/// that side); then, or otherwise, swim at full speed away
 /// from the predator, off its line of travel and, in a school, from the nearest schoolmate
 /// within [`FLASH_NEAR_BL`] (weighed [`FLASH_WEIGHT`]), turning at once and on until heading so: turn-MCs of up to 90° one after another, each held at most
 /// [`ESCAPE_HOLD_S`] before the next takes over. While the predator is within 30° of dead
@@ -112,8 +113,15 @@ pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3, velocity: DVec
     // C-start away from it, once per refractory time.
     let bearing = heading_error_deg(b.frame.forward, predator - com).abs();
     let close = from.length() < C_START_NEAR_BL * b.length;
-    if err.abs() > C_START_MIN_TURN_DEG && (close || bearing < C_START_AHEAD_DEG) && a.motor.c_start_ready() {
-        let side = if err >= 0.0 { Side::Left } else { Side::Right };
+    let side = if err >= 0.0 { Side::Left } else { Side::Right };
+    // Not on a body a turn-MC already bends to that side: the white fibres' pull on top of a
+    // held bend folds the body onto itself.
+    let bent = a.motor.turn.is_some_and(|t| t.side == side);
+    if err.abs() > C_START_MIN_TURN_DEG
+        && (close || bearing < C_START_AHEAD_DEG)
+        && a.motor.c_start_ready()
+        && !bent
+    {
         a.motor.request_c_start(a.params, side);
         a.motor.speed = 1.0;
         return;
