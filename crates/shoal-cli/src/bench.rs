@@ -156,14 +156,19 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         rss_bytes_per_fish: peak_rss() as f64 / fish.max(1) as f64,
     };
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+        outln!("{}", serde_json::to_string_pretty(&r)?);
     } else {
-        println!(
+        outln!(
             "{} fish × {} steps on {} thread(s): {:.0} fish-steps/s, {:.0} fish at real time (dt {:.4} s)",
-            r.fish, r.steps, r.threads, r.fish_steps_per_s, r.realtime_fish, r.dt
+            r.fish,
+            r.steps,
+            r.threads,
+            r.fish_steps_per_s,
+            r.realtime_fish,
+            r.dt
         );
         let s = r.stage_us_per_fish_step;
-        println!(
+        outln!(
             "µs per fish-step: environment {:.2}, perceive {:.2}, mind {:.2}, behave {:.2}, motor {:.2}, forces {:.2}, integrate {:.2}, resolve {:.2}",
             s.environment, s.perceive, s.mind, s.behave, s.motor, s.forces, s.integrate, s.resolve
         );
@@ -253,15 +258,15 @@ fn scale(a: &Args) -> anyhow::Result<()> {
     }
     bar.finish_and_clear();
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        outln!("{}", serde_json::to_string_pretty(&rows)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "reef at fixed density, {}, {} thread(s); µs per fish-step by stage",
         if a.no_minds { "no minds" } else { "full model" },
         a.threads
     );
-    println!(
+    outln!(
         "{:>7} {:>6} {:>9} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} {:>5} {:>8} {:>8} {:>9}",
         "fishes",
         "steps",
@@ -282,7 +287,7 @@ fn scale(a: &Args) -> anyhow::Result<()> {
     );
     for r in &rows {
         let (p, s) = (&r.report, r.report.stage_us_per_fish_step);
-        println!(
+        outln!(
             "{:>7} {:>6} {:>9.0} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>5.2} {:>8.1} {:>8.0} {:>9.0}",
             p.fish,
             p.steps,

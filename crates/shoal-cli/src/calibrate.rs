@@ -30,7 +30,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let base = species.motor.turns[3];
         for k in shoal::motor::TURN_KEYS_DEG {
             let (p, got) = calibrate::tune_turn(&species, base, k);
-            println!("{k:>4}°: {}  (measured {got:.1}°)", serde_json::to_string(&p)?);
+            outln!("{k:>4}°: {}  (measured {got:.1}°)", serde_json::to_string(&p)?);
         }
         return Ok(());
     }
@@ -42,7 +42,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         eprintln!("wrote {} and {}", dir.join("speed.svg").display(), dir.join("turns.svg").display());
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_table(&report);
     }
@@ -50,22 +50,27 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 }
 
 fn print_table(r: &CalibrationReport) {
-    println!("Calibration of the {:?} preset: body length {} , dt {:.4} s", r.preset, r.body_length, r.dt);
-    println!();
-    println!("swim-MC   speed BL/s   drift BL/s   tail amp BL   tail Hz   Strouhal");
+    outln!("Calibration of the {:?} preset: body length {} , dt {:.4} s", r.preset, r.body_length, r.dt);
+    outln!();
+    outln!("swim-MC   speed BL/s   drift BL/s   tail amp BL   tail Hz   Strouhal");
     for s in &r.swim {
-        println!(
+        outln!(
             "  {:>4.1}    {:>9.3}    {:>9.3}    {:>10.3}    {:>6.2}    {:>7.2}",
-            s.param, s.speed_bl_per_s, s.drift_bl_per_s, s.tail_amp_bl, s.tail_freq_hz, s.strouhal
+            s.param,
+            s.speed_bl_per_s,
+            s.drift_bl_per_s,
+            s.tail_amp_bl,
+            s.tail_freq_hz,
+            s.strouhal
         );
     }
-    println!();
-    println!(
+    outln!();
+    outln!(
         "turn-MC   side    requested°   achieved°   fins flat°   fins' share   steps   spring-back°   max roll°   roll fins flat°"
     );
     for t in &r.turns {
         let flat = t.fins_flat_deg.unwrap_or(f64::NAN);
-        println!(
+        outln!(
             "          {:<6}  {:>9.0}   {:>9.1}   {:>10.1}   {:>10.0}%   {:>5}   {:>12.1}   {:>9.1}   {:>15.1}",
             t.side,
             t.requested_deg,
@@ -78,11 +83,11 @@ fn print_table(r: &CalibrationReport) {
             t.fins_flat_max_roll_deg.unwrap_or(f64::NAN)
         );
     }
-    println!();
-    println!("C-start   side    from swim-MC   angle°   time s   90° at s   max°   travel°   speed BL/s   max roll°");
+    outln!();
+    outln!("C-start   side    from swim-MC   angle°   time s   90° at s   max°   travel°   speed BL/s   max roll°");
     for c in &r.c_start {
         let t90 = c.time_to_90_s.map_or("never".to_string(), |t| format!("{t:.3}"));
-        println!(
+        outln!(
             "          {:<6}  {:>12.1}   {:>6.1}   {:>6.3}   {:>8}   {:>4.0}   {:>7.1}   {:>10.2}   {:>9.1}",
             c.side,
             c.from_speed,
@@ -95,17 +100,18 @@ fn print_table(r: &CalibrationReport) {
             c.max_roll_deg
         );
     }
-    println!();
+    outln!();
     for p in &r.pitch {
-        println!("pitch {:<4}  depth rate {:+.3} BL/s", p.dir, p.depth_rate_bl_per_s);
+        outln!("pitch {:<4}  depth rate {:+.3} BL/s", p.dir, p.depth_rate_bl_per_s);
     }
-    println!(
+    outln!(
         "brake       coast {:.2} BL, brake {:.2} BL",
-        r.brake.coast_distance_bl, r.brake.brake_distance_bl
+        r.brake.coast_distance_bl,
+        r.brake.brake_distance_bl
     );
-    println!("balance     max roll during a 90° turn {:.1}°", r.balance.max_roll_deg_during_90_turn);
+    outln!("balance     max roll during a 90° turn {:.1}°", r.balance.max_roll_deg_during_90_turn);
     let e = &r.energy_bound;
-    println!(
+    outln!(
         "energy      the bound clamped {:.2} times a second and removed {:.3}% of the muscles' work",
         e.clamps_per_s,
         100.0 * e.removed_fraction

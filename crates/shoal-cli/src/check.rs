@@ -25,7 +25,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for path in &args.scenes {
         match scene::load(path) {
             Ok(s) => {
-                println!("ok: {} (dt = {:.4} s, seed = {}) in {}", s.contents(), s.dt, s.seed, path.display())
+                outln!("ok: {} (dt = {:.4} s, seed = {}) in {}", s.contents(), s.dt, s.seed, path.display())
             }
             Err(e @ SceneError::Invalid(_)) => {
                 eprintln!("{e}");

@@ -81,11 +81,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.json {
         let v =
             serde_json::json!({ "counts": r.counts, "end": r.end, "census": r.census, "generations": gens });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(());
     }
     let c = r.counts;
-    println!(
+    outln!(
         "{} fishes over {:.0} s: {} spawnings, eggs {} laid / {} fertilized / {} eaten / {} hatched, {} grown; deaths: {} eaten, {} starved",
         r.ledger.len(),
         r.end,
@@ -99,24 +99,29 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         c.starved
     );
     let shown = ["length_scale", "f0", "f1", "r", "persistence", "p0", "p1", "box_forward", "schools"];
-    print!("{:>4} {:>5} {:>5} {:>5} {:>5} {:>5}", "gen", "fish", "eaten", "starv", "alive", "kids");
+    out!("{:>4} {:>5} {:>5} {:>5} {:>5} {:>5}", "gen", "fish", "eaten", "starv", "alive", "kids");
     for t in shown {
-        print!(" {t:>12}");
+        out!(" {t:>12}");
     }
-    println!();
+    outln!();
     for g in &gens {
-        print!(
+        out!(
             "{:>4} {:>5} {:>5} {:>5} {:>5} {:>5.2}",
-            g.generation, g.count, g.eaten, g.starved, g.alive, g.children
+            g.generation,
+            g.count,
+            g.eaten,
+            g.starved,
+            g.alive,
+            g.children
         );
         for t in shown {
-            print!(" {:>12.5}", g.means[t]);
+            out!(" {:>12.5}", g.means[t]);
         }
-        println!();
+        outln!();
     }
     if a.tree_lines > 0 {
-        println!("\nfamily tree (children under their mother):");
-        print!("{}", tree(&r, a.tree_lines));
+        outln!("\nfamily tree (children under their mother):");
+        out!("{}", tree(&r, a.tree_lines));
     }
     Ok(())
 }

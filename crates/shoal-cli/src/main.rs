@@ -1,5 +1,19 @@
 //! The `shoal` command.
 
+/// `println!` for the command's output, quiet when its reader has gone: piped into a program
+/// that stops reading (`shoal calibrate | head`), the command ends with success, as Unix
+/// tools do, where `println!` would panic. (Rust ignores SIGPIPE; restoring the default
+/// would also let a closed ffmpeg pipe kill a film's render instead of giving its error.)
+macro_rules! outln {
+    () => { $crate::write_stdout(format_args!("\n")) };
+    ($($t:tt)*) => { $crate::write_stdout(format_args!("{}\n", format_args!($($t)*))) };
+}
+
+/// `print!` with `outln!`'s handling of a reader that has gone.
+macro_rules! out {
+    ($($t:tt)*) => { $crate::write_stdout(format_args!($($t)*)) };
+}
+
 mod bench;
 mod calibrate;
 mod check;
@@ -47,6 +61,19 @@ enum Command {
     Lineage(lineage::Args),
     /// Validate scene files: `ok: …` or each error with file:line:column; exit 2 if invalid.
     Check(check::Args),
+}
+
+/// Writes the command's output to stdout; ends the process with success if the reader has
+/// gone (a broken pipe), and with an error for any other failure to write.
+fn write_stdout(args: std::fmt::Arguments) {
+    use std::io::Write;
+    if let Err(e) = std::io::stdout().lock().write_fmt(args) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: cannot write the output: {e}");
+        std::process::exit(1);
+    }
 }
 
 fn main() -> std::process::ExitCode {

@@ -398,12 +398,12 @@ pub fn info(a: InfoArgs) -> anyhow::Result<()> {
     let mut r = open_recording(&a.recording)?;
     let info = r.info().map_err(|e| Invalid(format!("{}: {e}", a.recording.display())))?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&info)?);
+        outln!("{}", serde_json::to_string_pretty(&info)?);
         return Ok(());
     }
-    println!("{}: {} (format v{})", a.recording.display(), info.software, info.format_version);
-    println!("seed {}, dt {:.4} s", info.seed, info.dt);
-    println!(
+    outln!("{}: {} (format v{})", a.recording.display(), info.software, info.format_version);
+    outln!("seed {}, dt {:.4} s", info.seed, info.dt);
+    outln!(
         "{} frames, steps {}–{}, {:.1} s",
         info.frames,
         info.first_step.map_or("-".into(), |s| s.to_string()),
@@ -411,10 +411,10 @@ pub fn info(a: InfoArgs) -> anyhow::Result<()> {
         info.duration
     );
     for s in &info.species {
-        println!("  {:<16} {:<9} {} fishes at the start, {} at the end", s.name, s.kind, s.first, s.last);
+        outln!("  {:<16} {:<9} {} fishes at the start, {} at the end", s.name, s.kind, s.first, s.last);
     }
     if info.truncated {
-        println!("cut off: {} bytes after the last whole frame were ignored", info.bytes_ignored);
+        outln!("cut off: {} bytes after the last whole frame were ignored", info.bytes_ignored);
     }
     Ok(())
 }
@@ -444,6 +444,6 @@ pub fn metrics(a: MetricsArgs) -> anyhow::Result<()> {
     }
     let out = Out { steps: last_step, frames, truncated: read.truncated, summary: b.finish() };
     let _ = a.json;
-    println!("{}", serde_json::to_string_pretty(&out)?);
+    outln!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())
 }

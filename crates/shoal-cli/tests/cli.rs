@@ -78,6 +78,28 @@ fn bench_physics_only_reports_throughput() {
     }
 }
 
+/// Output piped into a reader that stops early (`shoal calibrate | head -1`): the command ends
+/// with success and says nothing, where `println!` panicked on the broken pipe.
+#[test]
+fn a_reader_that_stops_early_ends_the_command_quietly() {
+    use std::io::BufRead;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shoal"))
+        .arg("calibrate")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run shoal");
+    let mut first = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
+    assert!(first.starts_with("Calibration of the"), "{first}");
+    // The reader is dropped here: every later write of the table meets a closed pipe.
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "exit {:?}: {err}", out.status);
+    assert!(!err.contains("panicked"), "{err}");
+}
+
 #[test]
 fn bad_arguments_are_clear_errors() {
     let out = shoal(&["bench", "--physics-only", "--fish", "0"]);

@@ -307,9 +307,9 @@ async fn serve(a: Args, source: sim::Source) -> anyhow::Result<()> {
         None => format!("http://{shown}/"),
     };
     if addr.ip().is_unspecified() {
-        println!("Shoal viewer (on every address of this machine, port {port}): {url}");
+        outln!("Shoal viewer (on every address of this machine, port {port}): {url}");
     } else {
-        println!("Shoal viewer: {url}");
+        outln!("Shoal viewer: {url}");
     }
     if a.open {
         let _ = std::process::Command::new("xdg-open").arg(&url).spawn();
