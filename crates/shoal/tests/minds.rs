@@ -627,9 +627,10 @@ fn rock_study(master: u64, count: u64) -> usize {
 /// ([`rock_draw`]).
 #[test]
 fn a_school_meeting_a_rock_splits_around_it_and_rejoins() {
-    // Measured on 80 draws (master seeds 1 and 2, `measure_schools_meeting_rocks`): 74 of 80
-    // (92.5 %) parted round the rock and rejoined past it, and 12 of these 12. The bound sits
-    // about two standard deviations of a binomial at that rate below it (docs/minds.md).
+    // Measured on 80 draws (master seeds 1 and 2, `measure_schools_meeting_rocks`): 67 of 80
+    // (83.8 %) parted round the rock and rejoined past it, and 10 of these 12. The bound is the
+    // issue's 80 % of 12, rounded down: about one standard deviation of a binomial at the
+    // measured rate (1.3 of 12) below its mean of 10 (docs/minds.md).
     let passed = rock_study(1, 12);
     assert!(passed >= 9, "only {passed} of 12 schools parted round the rock and rejoined past it");
 }
