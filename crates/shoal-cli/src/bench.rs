@@ -33,8 +33,8 @@ pub struct Args {
     /// Number of steps to time (after a warm-up of 10% as many).
     #[arg(long, default_value_t = 1000)]
     steps: usize,
-    /// Worker threads.
-    #[arg(long, default_value_t = 1)]
+    /// Worker threads, 1 to 1024.
+    #[arg(long, default_value_t = 1, value_parser = crate::run::parse_threads)]
     threads: usize,
     /// Each fish perceives, thinks and chooses once every K steps, staggered (the scene
     /// setting `world.think_every`; with `--scene`, replaces the scene's).
@@ -88,6 +88,13 @@ struct Report {
 pub fn run(a: Args) -> anyhow::Result<()> {
     if a.fish == 0 || a.steps == 0 || a.threads == 0 {
         return Err(crate::run::Invalid("--fish, --steps and --threads must be at least 1".into()).into());
+    }
+    let most = shoal::scene::limits::MAX_FISHES;
+    if let Some(&n) = std::iter::once(&a.fish).chain(&a.sizes).find(|&&n| n as u64 > most) {
+        return Err(crate::run::Invalid(format!(
+            "{n} fishes: a bench takes at most {most} (the scene limit, as a scene file does)"
+        ))
+        .into());
     }
     if a.scale {
         return scale(&a);

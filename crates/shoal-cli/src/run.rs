@@ -29,8 +29,8 @@ pub struct RunArgs {
     /// Seed, replacing the scene's.
     #[arg(long)]
     seed: Option<u64>,
-    /// Worker threads (the result does not depend on it).
-    #[arg(long, default_value_t = 1)]
+    /// Worker threads, 1 to 1024 (the result does not depend on it).
+    #[arg(long, default_value_t = 1, value_parser = parse_threads)]
     threads: usize,
     /// Record to this `.shoal` file, streaming a frame every `--record-every` steps.
     #[arg(long)]
@@ -68,8 +68,8 @@ pub struct ResumeArgs {
     /// Steps to run from the snapshot.
     #[arg(long)]
     steps: u64,
-    /// Worker threads.
-    #[arg(long, default_value_t = 1)]
+    /// Worker threads, 1 to 1024.
+    #[arg(long, default_value_t = 1, value_parser = parse_threads)]
     threads: usize,
     /// Write the summary of the resumed steps (its trajectory hash continues the original
     /// run's) as JSON to this file.
@@ -106,6 +106,21 @@ pub(crate) fn load_scene(path: Option<&Path>) -> anyhow::Result<Scene> {
             scene::error::SceneError::Invalid(_) => anyhow::Error::new(Invalid(e.to_string())),
             other => anyhow::Error::new(other),
         }),
+    }
+}
+
+/// The most worker threads a command takes: more than any machine it runs on has cores, and
+/// few enough that a slip of the keyboard (`--threads 100000`) is an error, not a hang while
+/// the threads are made.
+pub const MAX_THREADS: usize = 1024;
+
+/// `--threads`: a count of worker threads in 1..=[`MAX_THREADS`].
+pub fn parse_threads(s: &str) -> Result<usize, String> {
+    let n: usize = s.parse().map_err(|e| format!("{e}"))?;
+    if (1..=MAX_THREADS).contains(&n) {
+        Ok(n)
+    } else {
+        Err(format!("expected 1 to {MAX_THREADS} worker threads"))
     }
 }
 
@@ -167,7 +182,7 @@ struct Loop<'a> {
 
 impl Loop<'_> {
     fn run(&mut self, steps: u64, threads: usize, quiet: bool) -> anyhow::Result<bool> {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build()?;
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
         let stop = stop_flag();
         let pb = progress(steps, quiet);
         let start = Instant::now();

@@ -227,6 +227,17 @@ fn check_calibrate_and_bench_errors_read_once_with_the_documented_code() {
     let dir = file.join("plots").display().to_string();
     fails(&["calibrate", "--plot", &dir], 1, &[&dir]);
     fails(&["bench", "--physics-only", "--fish", "0"], 2, &["at least 1"]);
+    // Sizes that would exhaust the machine before the first step (a slip of the keyboard): the
+    // scene's limit of fishes, and a bound on worker threads, in every command that takes them.
+    fails(&["bench", "--physics-only", "--fish", "100000000"], 2, &["100000000 fishes", "at most 100000"]);
+    fails(&["bench", "--scale", "--sizes", "1000,200000"], 2, &["200000 fishes"]);
+    for cmd in
+        [&["bench", "--physics-only"][..], &["run", "--steps", "1"], &["resume", "x.snap", "--steps", "1"]]
+    {
+        for n in ["0", "100000"] {
+            fails(&[cmd, &["--threads", n]].concat(), 2, &["expected 1 to 1024 worker threads"]);
+        }
+    }
     fails(&["bench", "--scene", "no/such/scene.toml", "--steps", "2"], 1, &["no/such/scene.toml", NO_FILE]);
     let bad = repo("tests/bad_scenes/bad-color.toml");
     fails(&["bench", "--scene", &bad, "--steps", "2"], 2, &[&bad]);
