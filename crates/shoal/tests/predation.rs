@@ -317,11 +317,11 @@ fn scatter_run(seed: u64) -> (f64, f64, usize) {
 
 #[test]
 fn a_school_scatters_as_a_predator_closes_in() {
-    // Measured on seeds 0–15: polarization 0.94–0.98 schooling, falling by 0.13–0.56 (mean
-    // 0.35) with the predator within 2 m (0.21–0.56, mean 0.38, before the fins' roll
-    // correction was kept within their stops); on seeds 0–3 by 0.13, 0.32, 0.51 and 0.17.
-    // The mean of four seeds is held to 0.2 (about two standard errors below the mean of
-    // sixteen), each seed to 0.1.
+    // Measured on seeds 0–15 (`measure_scatter_over_seeds`, three local/global iterations a
+    // step): polarization 0.90–0.97 schooling, falling by 0.14–0.55 (mean 0.36) with the
+    // predator within 2 m (0.13–0.56, mean 0.35, at two iterations); on seeds 0–3 by 0.18,
+    // 0.42, 0.19 and 0.30. The mean of four seeds is held to 0.2 (about two standard errors
+    // below the mean of sixteen), each seed to 0.1.
     let mut drops = Vec::new();
     for seed in 0..4 {
         let (before, during, n) = scatter_run(seed);
@@ -336,6 +336,23 @@ fn a_school_scatters_as_a_predator_closes_in() {
     }
     let mean = drops.iter().sum::<f64>() / drops.len() as f64;
     assert!(mean > 0.2, "polarization fell by {mean:.2} on average ({drops:.2?})");
+}
+
+/// The scatter over more seeds (a measurement): seeds 0–15, or 0–(N−1) with
+/// SHOAL_MEASURE_SEEDS=N.
+#[test]
+#[ignore]
+fn measure_scatter_over_seeds() {
+    let seeds = std::env::var("SHOAL_MEASURE_SEEDS").ok().and_then(|v| v.parse().ok()).unwrap_or(16u64);
+    let mut drops = Vec::new();
+    for seed in 0..seeds {
+        let (before, during, n) = scatter_run(seed);
+        eprintln!("seed {seed}: polarization {before:.2} schooling, {during:.2} with the predator within 2 m ({n} samples)");
+        drops.push(before - during);
+    }
+    let mean = drops.iter().sum::<f64>() / drops.len() as f64;
+    let (lo, hi) = drops.iter().fold((f64::MAX, f64::MIN), |(a, b), &d| (a.min(d), b.max(d)));
+    eprintln!("polarization fell by {lo:.2}–{hi:.2}, mean {mean:.2}, over {seeds} seeds");
 }
 
 /// The predator scene over more seeds: the times prey are eaten (a measurement).
