@@ -345,9 +345,9 @@ fn a_fish_that_likes_darkness_spends_more_than_the_chance_share_of_time_in_shade
         eprintln!("seed {seed}: {share:.3} of the time in shade, chance {chance:.3}; first in shade at {first:.0?} s");
         shares.push(share);
     }
-    // The target: at least twice the chance share, in every run (measured 4.0–4.6
-    // times, the fishes finding the shade by chance in 9–54 s and heading back whenever they
-    // stray out of it).
+    // The target: at least twice the chance share, in every run (measured 3.3–4.3
+    // times, the fishes finding the shade by chance in 9–96 s and heading back whenever they
+    // stray out of it; 4.0–4.6 times at two local/global iterations a step).
     for (seed, share) in shares.iter().enumerate() {
         assert!(*share >= 2.0 * chance, "seed {seed}: share in shade {share:.3} against chance {chance:.3}");
     }
@@ -696,8 +696,9 @@ fn go_fish_a_fish_bites_the_bait_and_is_dragged_to_the_surface() {
             tail.iter().fold(f64::MIN, |a, &b| a.max(b)) - tail.iter().fold(f64::MAX, |a, &b| a.min(b));
         let beats_hz = crossings as f64 / 2.0 / seconds;
         eprintln!("seed {seed}: on the line {seconds:.1} s, tail beating at {beats_hz:.2} Hz, swinging {swing:.3} BL");
-        // Measured on seeds 8–10: 0.51–0.94 Hz, swinging 0.92–0.93 BL side to side; the
-        // thresholds are half that.
+        // Measured on seeds 8–10: 1.03–1.23 Hz, swinging 0.97–1.06 BL side to side (0.51–0.94
+        // Hz and 0.92–0.93 BL at two local/global iterations a step); the thresholds are about
+        // half the lowest: a quarter of the frequency, half the swing.
         assert!(
             beats_hz > 0.25 && swing > 0.45,
             "seed {seed}: the tail beat at {beats_hz:.2} Hz, swing {swing:.3} BL"
