@@ -697,10 +697,10 @@ fn go_fish_a_fish_bites_the_bait_and_is_dragged_to_the_surface() {
         let beats_hz = crossings as f64 / 2.0 / seconds;
         eprintln!("seed {seed}: on the line {seconds:.1} s, tail beating at {beats_hz:.2} Hz, swinging {swing:.3} BL");
         // Measured on seeds 8–10: 1.03–1.23 Hz, swinging 0.97–1.06 BL side to side (0.51–0.94
-        // Hz and 0.92–0.93 BL at two local/global iterations a step); the thresholds are about
-        // half the lowest: a quarter of the frequency, half the swing.
+        // Hz and 0.92–0.93 BL at two local/global iterations a step); the thresholds are half
+        // the lowest.
         assert!(
-            beats_hz > 0.25 && swing > 0.45,
+            beats_hz > 0.5 && swing > 0.48,
             "seed {seed}: the tail beat at {beats_hz:.2} Hz, swing {swing:.3} BL"
         );
     }
