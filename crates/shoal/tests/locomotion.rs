@@ -78,15 +78,16 @@ fn energy_decays_monotonically_without_muscles() {
         // Round-off alone: 1e-12 of the starting energy.
         assert!(worst_rise <= 1e-12 * e0, "seed {seed}: energy rose by {worst_rise:e} (start {e0:e})");
         // And the decay is the water's doing, not the bound's: over the 200 s it clamped
-        // 216–1256 steps but removed at most 1.9e-4 of the starting energy (measured; the
-        // threshold is twice that).
+        // 430–1027 steps but removed at most 3.5e-6 of the starting energy (measured at three
+        // local/global iterations a step; at two, 216–1256 steps and 1.9e-4; the threshold is
+        // twice that).
         let e = s.body.energy;
         eprintln!(
             "seed {seed}: the bound clamped {} steps, removing {:.3e} of the start",
             e.clamps,
             e.removed / e0
         );
-        assert!(e.removed <= 4e-4 * e0, "seed {seed}: the bound removed {:.3e} of the start", e.removed / e0);
+        assert!(e.removed <= 7e-6 * e0, "seed {seed}: the bound removed {:.3e} of the start", e.removed / e0);
         // The last of it is the body coasting, which the water slows by e every ~8 s.
         assert!(end < 1e-9 * e0, "seed {seed}: energy after 200 s is {end:e}, start {e0:e}: not at rest");
     }
@@ -245,7 +246,7 @@ fn tail_beat_makes_forward_thrust() {
         );
     }
     // Thresholds at about twice the spread of what is measured (docs/physics.md): top speed
-    // 1.053 BL/s, Strouhal 0.35–0.36 at every speed, the tail at the gait's own frequency.
+    // 1.074 BL/s, Strouhal 0.35–0.36 at every speed, the tail at the gait's own frequency.
     let top = figs.last().unwrap();
     assert!((0.95..=1.15).contains(&top.speed_bl_per_s), "top speed {:.3} BL/s", top.speed_bl_per_s);
     for f in &figs {
@@ -287,11 +288,11 @@ fn turns_reach_the_requested_angle_and_hold() {
     for angle in calibrate::TURN_ANGLES {
         let l = calibrate::measure_turn(&sp, Side::Left, angle);
         let r = calibrate::measure_turn(&sp, Side::Right, angle);
-        // Measured (docs/physics.md): within 0.8° up to 90°, 3.9° short at 135° and 8.0° at
+        // Measured (docs/physics.md): within 1.0° up to 90°, 1.3° short at 135° and 9.5° at
         // 180° (composed of two turns); the thresholds are about twice that.
         let tol = match angle as u32 {
             0..=90 => 2.0,
-            91..=135 => 8.0,
+            91..=135 => 3.0,
             _ => 16.0,
         };
         for t in [&l, &r] {
