@@ -305,8 +305,9 @@ fn the_hook_drags_a_tied_fish_to_the_surface() {
         });
     assert!(spring_ok, "the fish's body tore");
     // The line's pull is external work, which the energy bound allows for: it takes little of
-    // what the struggling fish's muscles put in (measured 0.003% in 6 clamps; with the pull
-    // counted as the water's, as it was, 28% in 1,182).
+    // what the struggling fish's muscles put in (measured none, in no clamp, at three
+    // local/global iterations a step; 0.003% in 6 clamps at two; with the pull counted as the
+    // water's, as it was, 28% in 1,182).
     let e = w.fish(f).unwrap().body().energy;
     let removed = e.removed / e.muscle_work;
     eprintln!("the bound removed {:.3}% of the muscles' work in {} clamps", 100.0 * removed, e.clamps);
