@@ -33,11 +33,11 @@ def test_scenarios_are_valid_repeatable_and_span_the_ranges(behavior):
         assert t["species"][0]["body_length"] == pytest.approx(lengths[0])
 
 
-@pytest.mark.parametrize("behavior, at_least", [("hook", 5), ("predation", 4)])
+@pytest.mark.parametrize("behavior, at_least", [("hook", 5), ("predation", 5)])
 def test_unseen_scenarios_hold(behavior, at_least):
-    # The behaviors that hold on the full study (docs/generalization.md: the hook 40 of 40,
-    # predation 30 of 40 with the gape's suction) hold on its first six scenarios: measured
-    # 6 and 5 of 6.
+    # The behaviors hold on the full study (docs/generalization.md, master seed 1994: the
+    # hook 39 of 40, predation 39 of 40) and on its first six scenarios: measured 6 and 6 of 6
+    # (at 39 of 40, five or more of six pass in 99 % of samples).
     drawn = generate(behavior, 6)
     passed = [s.check(shoal.run(s.toml, duration=s.duration)) for s in drawn]
     assert sum(passed) >= at_least, f"{behavior}: {passed}"
