@@ -108,7 +108,7 @@ def test_a_travelling_wave_swims_and_stillness_does_not():
     start, total = info["distance_bl"], 0.0
     for k in range(150):
         # The swim-MC's own pattern: amplitude 0.4 at 1.7 Hz, opposite sides in antiphase,
-        # each gap a quarter period behind the one before (measured: 6.5 BL in 10 s).
+        # each gap a quarter period behind the one before (measured: 6.7 BL in 10 s).
         t = k * env._fish.dt
         c = 0.4 * 0.5 * (1 + sides * np.sin(2 * math.pi * 1.7 * t - (gap - 1) * math.pi / 2))
         _, r, _, _, info = env.step(np.concatenate([2 * c - 1, [0.0, 0.0]]))
