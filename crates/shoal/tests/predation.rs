@@ -312,7 +312,12 @@ fn scatter_run(seed: u64) -> (f64, f64, usize) {
             n_during += 1;
         }
     }
-    (before / n_before as f64, during / n_during.max(1) as f64, n_during)
+    let (before, during) = (before / n_before as f64, during / n_during.max(1) as f64);
+    eprintln!(
+        "seed {seed}: polarization {before:.2} schooling, {during:.2} with the predator within 2 m \
+         ({n_during} samples)"
+    );
+    (before, during, n_during)
 }
 
 #[test]
@@ -325,10 +330,6 @@ fn a_school_scatters_as_a_predator_closes_in() {
     let mut drops = Vec::new();
     for seed in 0..4 {
         let (before, during, n) = scatter_run(seed);
-        eprintln!(
-            "seed {seed}: polarization {before:.2} schooling, {during:.2} with the predator within 2 m \
-             ({n} samples)"
-        );
         assert!(before > 0.8, "seed {seed}: the school was not formed ({before:.2})");
         assert!(n >= 10, "seed {seed}: the predator was within 2 m only {n} times");
         assert!(during < before - 0.1, "seed {seed}: polarization {before:.2} → {during:.2}");
@@ -346,8 +347,7 @@ fn measure_scatter_over_seeds() {
     let seeds = std::env::var("SHOAL_MEASURE_SEEDS").ok().and_then(|v| v.parse().ok()).unwrap_or(16u64);
     let mut drops = Vec::new();
     for seed in 0..seeds {
-        let (before, during, n) = scatter_run(seed);
-        eprintln!("seed {seed}: polarization {before:.2} schooling, {during:.2} with the predator within 2 m ({n} samples)");
+        let (before, during, _) = scatter_run(seed);
         drops.push(before - during);
     }
     let mean = drops.iter().sum::<f64>() / drops.len() as f64;
