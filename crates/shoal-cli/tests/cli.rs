@@ -29,10 +29,18 @@ fn calibrate_json_has_the_documented_fields() {
         assert!(t["fins_flat_deg"].is_f64() && t["fins_flat_max_roll_deg"].is_f64());
     }
     let c = v["c_start"].as_array().unwrap();
-    assert_eq!(c.len(), 3);
-    for k in
-        ["angle_deg", "duration_s", "max_angle_deg", "travel_deg", "speed_after_bl_per_s", "max_roll_deg"]
-    {
+    assert_eq!(c.len(), 6);
+    assert!(c[..3].iter().all(|e| e["requested_deg"].is_null()));
+    assert!(c[3..].iter().all(|e| e["requested_deg"] == 180.0));
+    for k in [
+        "stage1_s",
+        "angle_deg",
+        "duration_s",
+        "max_angle_deg",
+        "travel_deg",
+        "speed_after_bl_per_s",
+        "max_roll_deg",
+    ] {
         assert!(c.iter().all(|e| e[k].is_f64()), "a c_start entry lacks {k}");
     }
     let dirs: Vec<&str> = v["pitch"].as_array().unwrap().iter().map(|p| p["dir"].as_str().unwrap()).collect();

@@ -409,6 +409,17 @@ fn the_c_start_swings_the_head_round_by_muscles_alone() {
         assert!(c.max_roll_deg < 2.0, "{c:?}");
     }
     assert!((runs[0].angle_deg - runs[1].angle_deg).abs() < 11.0, "left and right differ");
+    // Asked to turn 180°, stage 1 lasts 0.2 s and turns it right round. Measured: 171.8°
+    // (left) and 171.3° (right) from half speed, 175.7° from rest, 90° at the same 0.18–0.20 s;
+    // the bounds are about twice the spread.
+    for (side, v) in [(Side::Left, 0.5), (Side::Right, 0.5), (Side::Left, 0.0)] {
+        let c = calibrate::measure_c_start_by(&sp, side, v, Some(180.0));
+        eprintln!("asked 180°: {c:?}");
+        assert!((c.stage1_s - 0.2).abs() < 1e-9, "{c:?}");
+        assert!(c.angle_deg > 164.0 && c.angle_deg < 184.0, "{c:?}");
+        assert!(c.time_to_90_s.is_some_and(|t| t < 0.25), "{c:?}");
+        assert!(c.max_roll_deg < 2.0, "{c:?}");
+    }
     // The white muscle does it: the same contractions with the red muscle springs alone
     // turn the head about half as far (measured 52°) and never reach 90°.
     let mut p = sp.body.params.clone();

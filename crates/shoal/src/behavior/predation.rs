@@ -122,7 +122,8 @@ pub fn escaping(b: &BodyView, a: &mut Actuators, predator: DVec3, velocity: DVec
         && a.motor.c_start_ready()
         && !bent
     {
-        a.motor.request_c_start(a.params, side);
+        // As far round as there is to turn: stage 1 lasts longer for a larger angle.
+        a.motor.request_c_start_by(a.params, side, err.abs());
         a.motor.speed = 1.0;
         return;
     }

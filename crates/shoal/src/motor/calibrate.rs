@@ -201,6 +201,12 @@ pub struct CStartFigures {
     pub side: String,
     /// The swim-MC parameter the fish cruised at before (0: at rest).
     pub from_speed: f64,
+    /// The turn asked of it, degrees, which sets its stage 1 (`None`: the shortest stage 1).
+    #[serde(default)]
+    pub requested_deg: Option<f64>,
+    /// Its stage 1's duration, seconds.
+    #[serde(default)]
+    pub stage1_s: f64,
     /// Change of the head's heading from the beat-averaged heading before to the end of the
     /// C-start, degrees (towards the turn positive).
     pub angle_deg: f64,
@@ -222,6 +228,17 @@ pub struct CStartFigures {
 /// Measures one C-start to `side` from a cruise at swim-MC(`from_speed`) (from rest at 0);
 /// the swim-MC is set to full speed when the C-start begins, as the escaping routine does.
 pub fn measure_c_start(species: &Species, side: Side, from_speed: f64) -> CStartFigures {
+    measure_c_start_by(species, side, from_speed, None)
+}
+
+/// [`measure_c_start`] of the C-start asked to turn `requested_deg`
+/// ([`crate::motor::MotorState::request_c_start_by`]; `None`: the shortest stage 1).
+pub fn measure_c_start_by(
+    species: &Species,
+    side: Side,
+    from_speed: f64,
+    requested_deg: Option<f64>,
+) -> CStartFigures {
     let mut s = if from_speed > 0.0 { cruising(species, from_speed) } else { Swimmer::new(species.clone()) };
     let before = if from_speed > 0.0 {
         beat_heading(&mut s, beat_period(species, from_speed), 0.0)
@@ -231,7 +248,8 @@ pub fn measure_c_start(species: &Species, side: Side, from_speed: f64) -> CStart
     };
     s.motor.speed = 1.0;
     let motor = s.species.motor.clone();
-    s.motor.request_c_start(&motor, side);
+    s.motor.request_c_start_by(&motor, side, requested_deg.unwrap_or(0.0));
+    let stage1 = s.motor.c_start.map_or(0.0, |c| c.stage1);
     let t0 = s.time;
     let mut heading = before;
     let (mut max_angle, mut max_roll, mut t90): (f64, f64, Option<f64>) = (0.0, 0.0, None);
@@ -261,6 +279,8 @@ pub fn measure_c_start(species: &Species, side: Side, from_speed: f64) -> CStart
             Side::Right => "right".into(),
         },
         from_speed,
+        requested_deg,
+        stage1_s: stage1,
         angle_deg: angle,
         duration_s: duration,
         time_to_90_s: t90,
@@ -600,9 +620,13 @@ pub fn calibrate(species: &Species, preset: Preset) -> CalibrationReport {
             }
         })
         .collect();
-    let c_start: Vec<CStartFigures> = [(Side::Left, 0.5), (Side::Right, 0.5), (Side::Left, 0.0)]
+    // The shortest C-start, and the one asked to turn the fish right round.
+    let c_start: Vec<CStartFigures> = [None, Some(180.0)]
+        .iter()
+        .flat_map(|&a| [(Side::Left, 0.5, a), (Side::Right, 0.5, a), (Side::Left, 0.0, a)])
+        .collect::<Vec<_>>()
         .par_iter()
-        .map(|&(side, v)| measure_c_start(species, side, v))
+        .map(|&(side, v, a)| measure_c_start_by(species, side, v, a))
         .collect();
     let pitch = vec![measure_pitch(species, true), measure_pitch(species, false)];
     let (coast, brake) =

@@ -80,6 +80,15 @@ pub struct CStartParams {
     pub stage2: f64,
     /// Seconds from the start of one C-start before another may begin.
     pub refractory: f64,
+    /// Longest stage 1, seconds: a longer stage 1 turns the fish further (Foreman & Eaton
+    /// 1993, J Neurosci 13:4101: the escape's angle grows with stage 1's duration); 0 or at
+    /// most `stage1`: every C-start has `stage1`.
+    #[serde(default)]
+    pub stage1_max: f64,
+    /// The C-start's measured angles with `stage1` and with `stage1_max`, degrees (its steering
+    /// map, linear between them).
+    #[serde(default)]
+    pub angles_deg: [f64; 2],
 }
 
 impl CStartParams {
@@ -89,6 +98,7 @@ impl CStartParams {
         Self {
             rise: self.rise * k,
             stage1: self.stage1 * k,
+            stage1_max: self.stage1_max * k,
             stage2: self.stage2 * k,
             refractory: self.refractory * k,
             ..self
@@ -105,25 +115,40 @@ const SHOAL_C_START: CStartParams = CStartParams {
     stage1: 0.1,
     stage2: 0.1,
     refractory: 2.0,
+    // Measured (`shoal calibrate`'s C-starts, left, from rest and from half speed): stage 1
+    // of 0.1 s turns 107–113°, 0.15 s 141–146°, 0.2 s 172–176°.
+    stage1_max: 0.2,
+    angles_deg: [110.0, 174.0],
 };
 
 impl CStartParams {
-    /// Duration of the whole C-start, seconds.
-    pub fn duration(&self) -> f64 {
-        self.stage1 + self.stage2
+    /// Duration of the whole C-start with stage 1 of `stage1` seconds.
+    pub fn duration(&self, stage1: f64) -> f64 {
+        stage1 + self.stage2
     }
 
-    /// Contraction levels `[gap][side]` (side 0 the turning side) at `t` seconds into the
-    /// C-start.
-    fn levels(&self, t: f64) -> [[f64; 2]; 3] {
+    /// Stage 1's duration for a turn of `angle_deg`: the steering map between `stage1` and
+    /// `stage1_max`, clamped to them.
+    pub fn stage1_for(&self, angle_deg: f64) -> f64 {
+        let [lo, hi] = self.angles_deg;
+        if self.stage1_max <= self.stage1 || hi <= lo {
+            return self.stage1;
+        }
+        let t = ((angle_deg.abs() - lo) / (hi - lo)).clamp(0.0, 1.0);
+        self.stage1 + (self.stage1_max - self.stage1) * t
+    }
+
+    /// Contraction levels `[gap][side]` (side 0 the turning side) at `t` seconds into a
+    /// C-start whose stage 1 lasts `stage1` seconds.
+    fn levels(&self, stage1: f64, t: f64) -> [[f64; 2]; 3] {
         let mut level = [[0.0; 2]; 3];
         let ramp = |t: f64| (t / self.rise.max(1e-9)).clamp(0.0, 1.0);
         for g in 0..3 {
-            if t < self.stage1 {
+            if t < stage1 {
                 level[g][0] = self.bend[g] * ramp(t);
-            } else if t < self.duration() {
+            } else if t < self.duration(stage1) {
                 level[g][0] = self.keep[g].min(self.bend[g]);
-                level[g][1] = self.counter[g] * ramp(t - self.stage1);
+                level[g][1] = self.counter[g] * ramp(t - stage1);
             }
         }
         level
@@ -137,6 +162,9 @@ pub struct ActiveCStart {
     pub side: Side,
     /// Seconds since it began.
     pub t: f64,
+    /// Its stage 1's duration, seconds (0: [`CStartParams::stage1`]).
+    #[serde(default)]
+    pub stage1: f64,
 }
 
 /// The calibrated motor parameters of a species.
@@ -307,8 +335,14 @@ impl MotorState {
     /// Starts a C-start towards `side` at once, cancelling any turn. The swim gait resumes
     /// after it with a beat of the side that bent first.
     pub fn request_c_start(&mut self, params: &MotorParams, side: Side) {
+        self.request_c_start_by(params, side, 0.0);
+    }
+
+    /// [`MotorState::request_c_start`] for a turn of about `angle_deg`: its stage 1 from the
+    /// C-start's steering map ([`CStartParams::stage1_for`]).
+    pub fn request_c_start_by(&mut self, params: &MotorParams, side: Side, angle_deg: f64) {
         self.turn = None;
-        self.c_start = Some(ActiveCStart { side, t: 0.0 });
+        self.c_start = Some(ActiveCStart { side, t: 0.0, stage1: params.c_start.stage1_for(angle_deg) });
         self.c_start_rest = params.c_start.refractory;
     }
 
@@ -433,7 +467,8 @@ pub fn motor_step(
 
     if let Some(cs) = ms.c_start.as_mut() {
         // The C-start overrides the gait and any turn: muscles only, no fin yaw.
-        let l = params.c_start.levels(cs.t);
+        let stage1 = if cs.stage1 > 0.0 { cs.stage1 } else { params.c_start.stage1 };
+        let l = params.c_start.levels(stage1, cs.t);
         let turning = if cs.side == Side::Left { 0 } else { 1 };
         for (g, lv) in level.iter_mut().enumerate() {
             lv[turning] = l[g][0];
@@ -441,7 +476,7 @@ pub fn motor_step(
         }
         yaw = 0.0;
         cs.t += dt;
-        if cs.t >= params.c_start.duration() {
+        if cs.t >= params.c_start.duration(stage1) {
             // The gait resumes with a beat of the side that bent first, which follows the
             // counter-stroke as the next beat of a swimming fish would.
             ms.phase1 = if cs.side == Side::Left { 0.0 } else { PI };
@@ -604,6 +639,21 @@ mod tests {
         let small = p.turn_mc(15.0);
         assert!((small.r1 - 0.5 * p.turns[0].r1).abs() < 1e-12);
         assert_eq!(p.turn_mc(0.0).r0, 0.0);
+    }
+
+    #[test]
+    fn the_c_start_steering_map_sets_stage_one_by_the_angle() {
+        let c = calibrate::motor_params(Preset::Shoal).c_start;
+        // Linear between the measured angles, clamped to the shortest and longest stage 1.
+        assert_eq!(c.stage1_for(0.0), c.stage1);
+        assert_eq!(c.stage1_for(c.angles_deg[0]), c.stage1);
+        assert!((c.stage1_for(c.angles_deg[1]) - c.stage1_max).abs() < 1e-12);
+        assert!((c.stage1_for(270.0) - c.stage1_max).abs() < 1e-12);
+        let mid = 0.5 * (c.angles_deg[0] + c.angles_deg[1]);
+        assert!((c.stage1_for(-mid) - 0.5 * (c.stage1 + c.stage1_max)).abs() < 1e-12);
+        let mut m = MotorState::default();
+        m.request_c_start_by(&calibrate::motor_params(Preset::Shoal), Side::Right, 180.0);
+        assert_eq!(m.c_start.map(|c| c.stage1), Some(c.stage1_max));
     }
 
     #[test]
