@@ -1,7 +1,8 @@
 //! What a faster swimmer would take (docs/physics.md, "Toward burst swimming"): the top-speed
 //! swim-MC on a body with every spring constant scaled by `s` and the gait's frequencies by
-//! √s (dynamic similarity: with the quadratic water law, speed in body lengths a second
-//! should scale by √s), at several steps a second. With each top speed, how far the fish
+//! √s (not an exact dynamic similarity, the water law being linear in the faces' velocity,
+//! but measured, the speed grows about as √s while the step is fine enough), at several
+//! steps a second. With each top speed, how far the fish
 //! gets in its first 5 s from rest and how long it takes to reach 63% of its top speed: the
 //! linear water law's time constant, which stiffness does not shorten.
 //!
