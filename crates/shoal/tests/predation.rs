@@ -325,8 +325,8 @@ fn a_school_scatters_as_a_predator_closes_in() {
     // Measured on seeds 0–15 (`measure_scatter_over_seeds`, with the C-start's steering map):
     // polarization 0.90–0.97 schooling, falling by 0.18–0.55 (mean 0.37) with the predator
     // within 2 m (0.14–0.55, mean 0.36, before the map; 0.13–0.56, mean 0.35, at two
-    // iterations); on seeds 0–3 by 0.18, 0.38, 0.19 and 0.32. The mean of four seeds is held to 0.2 (about two standard errors
-    // below the mean of sixteen), each seed to 0.1.
+    // iterations); on seeds 0–3 by 0.18, 0.38, 0.19 and 0.32. The mean of four seeds is held
+    // to 0.2 (about two standard errors below the mean of sixteen), each seed to 0.1.
     let mut drops = Vec::new();
     for seed in 0..4 {
         let (before, during, n) = scatter_run(seed);

@@ -621,13 +621,18 @@ pub fn calibrate(species: &Species, preset: Preset) -> CalibrationReport {
         })
         .collect();
     // The shortest C-start, and the one asked to turn the fish right round.
-    let c_start: Vec<CStartFigures> = [None, Some(180.0)]
-        .iter()
-        .flat_map(|&a| [(Side::Left, 0.5, a), (Side::Right, 0.5, a), (Side::Left, 0.0, a)])
-        .collect::<Vec<_>>()
-        .par_iter()
-        .map(|&(side, v, a)| measure_c_start_by(species, side, v, a))
-        .collect();
+    let round = Some(180.0);
+    let c_start: Vec<CStartFigures> = [
+        (Side::Left, 0.5, None),
+        (Side::Right, 0.5, None),
+        (Side::Left, 0.0, None),
+        (Side::Left, 0.5, round),
+        (Side::Right, 0.5, round),
+        (Side::Left, 0.0, round),
+    ]
+    .par_iter()
+    .map(|&(side, v, a)| measure_c_start_by(species, side, v, a))
+    .collect();
     let pitch = vec![measure_pitch(species, true), measure_pitch(species, false)];
     let (coast, brake) =
         rayon::join(|| stopping_distance(species, false), || stopping_distance(species, true));
