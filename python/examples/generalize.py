@@ -2,7 +2,7 @@
 drawn from wide ranges with a fixed master seed, each run headless in a process of its own.
 
     python python/examples/generalize.py [--count 40] [--behaviors school,predation,...]
-        [--master-seed 1994] [--workers 2] [--table FILE.md] [--json FILE]
+        [--master-seed 1994] [--workers 2] [--think-every K] [--table FILE.md] [--json FILE]
 
 Prints, for each behavior, the scenarios passed of those drawn and a row per scenario (what
 was drawn, the figures, pass or fail).
@@ -21,6 +21,18 @@ from multiprocessing import get_context
 from shoal.scenarios import BEHAVIORS, generate
 
 
+def with_think_every(s, k: int):
+    """The scenario `s` with its world's ``think_every`` set to `k`."""
+    import dataclasses
+    import tomllib
+
+    import tomli_w
+
+    doc = tomllib.loads(s.toml)
+    doc["world"]["think_every"] = k
+    return dataclasses.replace(s, toml=tomli_w.dumps(doc))
+
+
 def run_one(toml: str, duration: float) -> dict:
     from shoal import run
 
@@ -33,12 +45,20 @@ def main() -> int:
     ap.add_argument("--behaviors", default=",".join(BEHAVIORS))
     ap.add_argument("--master-seed", type=int, default=1994)
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ap.add_argument(
+        "--think-every",
+        type=int,
+        default=None,
+        help="set every scenario's world.think_every (perceive and think once every K steps)",
+    )
     ap.add_argument("--table", default=None, help="write the Markdown table here")
     ap.add_argument("--json", default=None, help="write every scenario's figures here")
     a = ap.parse_args()
 
     behaviors = [b.strip() for b in a.behaviors.split(",") if b.strip()]
     scenarios = [s for b in behaviors for s in generate(b, a.count, a.master_seed)]
+    if a.think_every is not None:
+        scenarios = [with_think_every(s, a.think_every) for s in scenarios]
     from shoal import check
 
     for s in scenarios:
@@ -57,7 +77,9 @@ def main() -> int:
     wall = time.perf_counter() - t0
 
     lines = [
-        f"Master seed {a.master_seed}, {a.count} scenarios a behavior, {wall:.0f} s on {a.workers} workers.",
+        f"Master seed {a.master_seed}, {a.count} scenarios a behavior"
+        + (f", think_every = {a.think_every}" if a.think_every is not None else "")
+        + f", {wall:.0f} s on {a.workers} workers.",
         "",
         "| behavior | criterion | passed |",
         "|---|---|---|",
