@@ -25,6 +25,7 @@ CONFIGS = [
     ("full model 10,000, 2 threads", ["--fish", "10000", "--steps", "150", "--threads", "2"]),
 ]
 AFTER_ONLY = [
+    ("full model 10,000, 2 threads, think_every 1", ["--fish", "10000", "--steps", "150", "--threads", "2", "--think-every", "1"]),
     ("full model 10,000, 2 threads, think_every 2", ["--fish", "10000", "--steps", "150", "--threads", "2", "--think-every", "2"]),
     ("full model 10,000, 2 threads, think_every 4", ["--fish", "10000", "--steps", "150", "--threads", "2", "--think-every", "4"]),
 ]

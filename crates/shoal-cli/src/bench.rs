@@ -36,8 +36,8 @@ pub struct Args {
     /// Worker threads, 1 to 1024.
     #[arg(long, default_value_t = 1, value_parser = crate::run::parse_threads)]
     threads: usize,
-    /// Each fish perceives, thinks and chooses once every K steps, staggered (the scene
-    /// setting `world.think_every`; with `--scene`, replaces the scene's).
+    /// Each fish perceives and thinks once every K steps, staggered (the scene setting
+    /// `world.think_every`, default 3; with `--scene`, replaces the scene's).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=60))]
     think_every: Option<u32>,
     /// Print JSON.

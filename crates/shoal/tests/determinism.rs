@@ -8,7 +8,8 @@ use shoal::scene;
 
 /// The hash of `scenes/predator.toml` (a predator hunting six prey among rocks: senses,
 /// minds, suction, swallowing and contacts all take part) over its first 600 steps.
-const PREDATOR_600_STEPS: &str = "69de34a3bd3206f7";
+/// (Changed on 2026-12-25: fishes perceive and think every third step by default.)
+const PREDATOR_600_STEPS: &str = "45e91f50e21d50c9";
 
 fn hash_on(threads: usize) -> String {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/predator.toml");

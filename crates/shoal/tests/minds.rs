@@ -335,10 +335,14 @@ fn a_fish_that_likes_darkness_spends_more_than_the_chance_share_of_time_in_shade
                     first[i] = w.time();
                 }
                 shade += u64::from(inside);
-                assert!(matches!(
-                    w.state().minds[i].intention,
-                    Intention::Wander | Intention::Leave | Intention::Avoid
-                ));
+                // (No intention yet only before the fish first thinks: `world.think_every`.)
+                let first = w.state().steps <= u64::from(w.model().think_every);
+                assert!(
+                    matches!(
+                        w.state().minds[i].intention,
+                        Intention::Wander | Intention::Leave | Intention::Avoid
+                    ) || (first && w.state().minds[i].intention == Intention::None)
+                );
             }
         }
         let share = shade as f64 / total as f64;
@@ -756,7 +760,7 @@ fn fishes_think_every_kth_step_staggered_and_a_school_still_forms_at_a_quarter_r
 fn a_fish_attends_to_its_nearest_schoolmates_and_every_predator() {
     let text = |attend: u32| {
         format!(
-            "name = \"crowd\"\nseed = 3\n[world]\nsize = [12.0, 8.0, 5.0]\nattend = {attend}\n\
+            "name = \"crowd\"\nseed = 3\n[world]\nsize = [12.0, 8.0, 5.0]\nattend = {attend}\nthink_every = 1\n\
              [[population]]\nspecies = \"prey\"\ncount = 90\nregion = {{ min = [3.0, 2.5, 1.5], max = [6.0, 5.5, 3.5] }}\n\
              [[population]]\nspecies = \"predator\"\ncount = 1\nregion = {{ min = [7.0, 3.9, 2.4], max = [7.2, 4.1, 2.6] }}\n"
         )

@@ -121,9 +121,17 @@ fn a_predator_among_six_prey_and_rocks_eats_three_in_180_s_and_rests_while_satia
         let r = w.species()[w.state().fish[p].species].mind.constants.r;
         let mut eaten = Vec::new();
         let (mut satiated, mut satiated_since, mut rests) = (false, 0.0, Vec::new());
+        // Steps since the last meal: the predator chooses afresh only when it next thinks,
+        // within `world.think_every` steps of it.
+        let think_every = u64::from(w.model().think_every);
+        let mut since_meal = u64::MAX;
         for _ in 0..180 * 60 {
             w.step();
-            let meal = w.events().iter().any(|e| matches!(e, WorldEvent::PreyEaten { .. }));
+            since_meal = since_meal.saturating_add(1);
+            if w.events().iter().any(|e| matches!(e, WorldEvent::PreyEaten { .. })) {
+                since_meal = 0;
+            }
+            let meal = since_meal < think_every;
             for e in w.events() {
                 if let WorldEvent::PreyEaten { predator, prey } = *e {
                     assert_eq!(predator, pid, "seed {seed}: only the predator eats");
@@ -138,8 +146,8 @@ fn a_predator_among_six_prey_and_rocks_eats_three_in_180_s_and_rests_while_satia
                     satiated_since = w.time();
                 }
                 satiated = true;
-                // Satiated: the predator no longer hunts (the step of the meal itself chose
-                // its intention before the meal).
+                // Satiated: the predator no longer hunts (the steps from the meal until it
+                // next thinks keep the intention chosen before the meal).
                 if !meal {
                     assert!(
                         matches!(m.intention, Intention::Wander | Intention::Avoid),

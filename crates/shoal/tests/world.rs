@@ -78,6 +78,8 @@ fn a_fish_wholly_behind_a_rock_is_not_seen_and_a_partly_hidden_one_is() {
 #[test]
 fn temperature_is_read_at_the_body_centre_and_light_is_lower_in_shade() {
     let mut w = tank_world();
+    // Every fish senses at the first step (the sensor, not the rate, is tested here).
+    w.model_mut().think_every = 1;
     w.model_mut().temperature.vents.push(Vent {
         position: DVec3::new(4.0, 4.0, 1.0),
         radius: 1.5,

@@ -422,9 +422,11 @@ pub fn roaming(st: &mut MindState, a: &mut Actuators, speed: f64, period: f64, m
 /// The behave stage (§5.1, §6): the courtship signal between partners (§6.3, serially in
 /// slot order), then, in parallel over fishes, each live fish's routine commands its motor
 /// controllers and mouth ([`behave`]), then the courtship notices of the step in slot order
-/// ([`courtship::settle`]). Fishes whose minds do not drive them, and those whose
-/// `thinking[slot]` is not set this step, are left alone (`dt`: the seconds since a
-/// thinking fish last chose).
+/// ([`courtship::settle`]). Fishes whose minds do not drive them are left alone. It runs at
+/// every step (`dt`: the step), also for the fishes that did not perceive and think at this
+/// one (`world.think_every` > 1): the routine steers from the intention and focus last chosen,
+/// measured against the body as it is now, as the paper's routines are incremental, taking
+/// the fish "one step closer" each step (§5).
 #[allow(clippy::too_many_arguments)]
 pub fn behave_stage(
     minds: &mut [MindState],
@@ -432,7 +434,6 @@ pub fn behave_stage(
     motors: &mut [MotorState],
     bodies: &[crate::body::BodyState],
     species: &[crate::species::Species],
-    thinking: &[bool],
     dt: f64,
     lists: &mut BehaveLists,
     notices: &mut Vec<courtship::Notice>,
@@ -453,7 +454,7 @@ pub fn behave_stage(
         .zip(motors.par_iter_mut())
         .zip(minds.par_iter_mut())
         .enumerate()
-        .filter(|(i, ((f, _), st))| f.alive && st.enabled && thinking[*i])
+        .filter(|(_, ((f, _), st))| f.alive && st.enabled)
         .for_each(|(i, ((f, motor), st))| {
             let sp = &species[f.species];
             let body = &bodies[i];

@@ -92,8 +92,9 @@ pub struct WorldDef {
     /// Factor on the water coefficient of the face and fin forces (1 = the calibrated water).
     /// Default 1.
     pub viscosity: f64,
-    /// Each fish perceives, thinks and chooses its behavior once every this many steps,
-    /// staggered across the fishes (1–60; 1 = every step, as in the paper). Default 1.
+    /// Each fish perceives and thinks once every this many steps, staggered across the
+    /// fishes, its behavior routine steering at every step from the last choice (1–60;
+    /// 1 = every step, as in the paper). Default 3.
     pub think_every: u32,
     /// The most fishes of each kind (its own species; other prey and pacifists; food
     /// particles) a fish attends to: the nearest it sees. Predators in sight are always
@@ -114,7 +115,7 @@ impl Default for WorldDef {
             seabed: Seabed::default(),
             visibility: 8.0,
             viscosity: 1.0,
-            think_every: 1,
+            think_every: 3,
             attend: crate::senses::ATTEND,
             current: CurrentField::default(),
             temperature: TemperatureField::default(),

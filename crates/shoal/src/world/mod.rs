@@ -440,8 +440,9 @@ impl World {
         let minds_on = s.autonomous && full;
         s.events.clear();
         let mut clock = Clock::start();
-        // Who perceives, thinks and chooses this step: every fish when `think_every` is 1, a
-        // staggered 1/k share of them otherwise, each over the k steps since it last did.
+        // Who perceives and thinks this step: every fish when `think_every` is 1, a staggered
+        // 1/k share of them otherwise, each over the k steps since it last did. Every fish's
+        // behavior routine runs at every step.
         let k = u64::from(m.think_every.max(1));
         buf.thinking.clear();
         buf.thinking.extend((0..s.fish.len() as u64).map(|i| (s.steps + i) % k == 0));
@@ -535,8 +536,7 @@ impl World {
                 &mut s.motors,
                 &s.bodies,
                 &m.species,
-                thinking,
-                think_dt,
+                m.dt,
                 &mut buf.behave,
                 &mut buf.notices,
                 &|p| current.at(p),

@@ -39,10 +39,12 @@ pub struct WorldModel {
     pub light: LightField,
     /// How far one can see in this water, metres.
     pub visibility: f64,
-    /// Each fish perceives, thinks and chooses its behavior once every this many steps (1:
-    /// every step, as the paper's fishes do), the fishes staggered so that a 1/k share of
-    /// them thinks at each step; between, its motor controllers carry on with the last
-    /// commands (DESIGN §7; `docs/scenes.md`, `world.think_every`).
+    /// Each fish perceives and thinks (its mental state, intention and focus) once every
+    /// this many steps, the fishes staggered so that a 1/k share of them thinks at each
+    /// step; its behavior routine steers at every step from the last choice, against the
+    /// body as it is then (DESIGN §7; `docs/scenes.md`, `world.think_every`). Default 3:
+    /// 20 looks a second at the default step, the reaction time of tens of milliseconds of
+    /// real fishes (1 is every step, as the paper's fishes do at its coarser step).
     pub think_every: u32,
     /// The most fishes of each kind, and food particles, a fish attends to of those it
     /// perceives: the nearest (predators always; [`crate::senses::ATTEND`] by default).
@@ -73,7 +75,7 @@ impl WorldModel {
             temperature: TemperatureField::default(),
             light: LightField::default(),
             visibility: 30.0,
-            think_every: 1,
+            think_every: 3,
             attend: crate::senses::ATTEND,
             dt,
             food: FoodConfig { count: 0, ..FoodConfig::default() },
