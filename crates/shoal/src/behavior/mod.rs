@@ -432,7 +432,7 @@ pub fn behave_stage(
     minds: &mut [MindState],
     fish: &mut [crate::fish::Fish],
     motors: &mut [MotorState],
-    bodies: &[crate::body::BodyState],
+    poses: &[crate::body::frame::Pose],
     species: &[crate::species::Species],
     dt: f64,
     lists: &mut BehaveLists,
@@ -457,14 +457,14 @@ pub fn behave_stage(
         .filter(|(_, ((f, _), st))| f.alive && st.enabled)
         .for_each(|(i, ((f, motor), st))| {
             let sp = &species[f.species];
-            let body = &bodies[i];
-            let frame = BodyFrame::of(&sp.body, body);
+            let pose = &poses[i];
+            let frame = pose.frame();
             let view = BodyView {
                 frame: &frame,
-                snout: body.x[crate::body::topology::SNOUT],
-                velocity: crate::body::frame::com_velocity(&sp.body, body),
+                snout: pose.snout,
+                velocity: pose.velocity,
                 length: sp.body.length,
-                water: water(frame.com),
+                water: water(pose.com),
             };
             let mut act = Actuators { params: &sp.motor, motor, mouth_open: &mut f.mouth_open };
             behave(st, &view, &sp.traits, &mut act, dt);

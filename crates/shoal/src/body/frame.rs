@@ -60,6 +60,57 @@ impl BodyFrame {
     }
 }
 
+/// A body's frame, the velocity of its centre of mass and its snout, measured once a step
+/// from its nodes (by the resolve stage, where the body has just been read) for the stages
+/// that steer it (mind, behave, motor), so that each does not read the body's nodes again:
+/// the same values, bit for bit, as [`BodyFrame::of`], [`com_velocity`] and the snout node.
+/// 120 bytes: the frame's up axis is not kept but made again from the forward and left axes,
+/// exactly as [`BodyFrame::of`] makes it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// Centre of mass, metres.
+    pub com: DVec3,
+    /// The frame's unit forward axis.
+    pub forward: DVec3,
+    /// The frame's unit left axis.
+    pub left: DVec3,
+    /// Velocity of its centre of mass, metres per second.
+    pub velocity: DVec3,
+    /// Position of its snout node, metres.
+    pub snout: DVec3,
+}
+
+impl Pose {
+    /// Measures the pose of `st`.
+    pub fn of(model: &BodyModel, st: &BodyState) -> Self {
+        let f = BodyFrame::of(model, st);
+        Self {
+            com: f.com,
+            forward: f.forward,
+            left: f.left,
+            velocity: com_velocity(model, st),
+            snout: st.x[SNOUT],
+        }
+    }
+
+    /// The body's frame: [`BodyFrame::of`] the body this pose was measured from.
+    pub fn frame(&self) -> BodyFrame {
+        BodyFrame { com: self.com, forward: self.forward, left: self.left, up: self.forward.cross(self.left) }
+    }
+}
+
+impl Default for Pose {
+    fn default() -> Self {
+        Self {
+            com: DVec3::ZERO,
+            forward: DVec3::X,
+            left: DVec3::Y,
+            velocity: DVec3::ZERO,
+            snout: DVec3::ZERO,
+        }
+    }
+}
+
 /// Mass-weighted mean node velocity.
 pub fn com_velocity(model: &BodyModel, st: &BodyState) -> DVec3 {
     (0..NODES).map(|i| st.v[i] * model.mass[i]).sum::<DVec3>() / model.total_mass

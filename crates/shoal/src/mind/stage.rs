@@ -5,8 +5,7 @@
 use rayon::prelude::*;
 
 use super::{think, Intention, MindState, SelfView, Surroundings};
-use crate::body::topology::SNOUT;
-use crate::body::{frame::com_velocity, BodyFrame, BodyState};
+use crate::body::frame::Pose;
 use crate::fish::Fish;
 use crate::senses::SensesTable;
 use crate::species::Species;
@@ -25,12 +24,13 @@ pub struct IntentionChange {
 
 /// Runs the mind of every live fish whose mind drives it ([`MindState::enabled`]: a fish the
 /// caller commands has it off) and whose `thinking[slot]` is set, over `dt` seconds since
-/// it last thought; returns the intention changes in slot order.
+/// it last thought, each seeing itself as `poses[slot]` (its body as it is now); returns the
+/// intention changes in slot order.
 #[allow(clippy::too_many_arguments)]
 pub fn think_stage(
     minds: &mut [MindState],
     fish: &[Fish],
-    bodies: &[BodyState],
+    poses: &[Pose],
     senses: &SensesTable,
     species: &[Species],
     tank: &Tank,
@@ -45,13 +45,13 @@ pub fn think_stage(
             return;
         }
         let sp = &species[f.species];
-        let body = &bodies[i];
-        let frame = BodyFrame::of(&sp.body, body);
+        let pose = &poses[i];
+        let frame = pose.frame();
         let me = SelfView {
             index: i as u32,
             frame: &frame,
-            snout: body.x[SNOUT],
-            velocity: com_velocity(&sp.body, body),
+            snout: pose.snout,
+            velocity: pose.velocity,
             length: sp.body.length,
             male: f.male,
             species: sp.kin(f.species),

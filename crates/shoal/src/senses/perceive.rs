@@ -13,8 +13,9 @@ use super::{
     light_at, Entry, Eye, ObstaclePercept, Percept, PerceptKind, Sensed, SensesTable, Shard, SpatialGrid,
     SHARD,
 };
+use crate::body::frame::Pose;
 use crate::body::topology::{ring, SNOUT, TAIL_BOTTOM, TAIL_TOP};
-use crate::body::{frame::com_velocity, BodyFrame, BodyState};
+use crate::body::BodyState;
 use crate::fish::Fish;
 use crate::species::{Kind, Species};
 use crate::world::fields::{LightField, TemperatureField};
@@ -50,21 +51,25 @@ pub struct Look {
 impl Look {
     /// The look of `fish` with `body`, of species `sp`.
     pub fn of(sp: &Species, fish: &Fish, body: &BodyState) -> Self {
+        Self::posed(sp, fish, body, &Pose::of(&sp.body, body))
+    }
+
+    /// The look of `fish` with `body`, whose pose `pose` is already measured.
+    fn posed(sp: &Species, fish: &Fish, body: &BodyState, pose: &Pose) -> Self {
         let x = &body.x;
         let centre = |r: usize| {
             let o = ring(r);
             (x[o] + x[o + 1] + x[o + 2] + x[o + 3]) * 0.25
         };
-        let frame = BodyFrame::of(&sp.body, body);
         Self {
             alive: fish.alive,
             generation: fish.generation,
             species: fish.species,
             kin: sp.kin(fish.species),
             samples: [x[SNOUT], centre(1), centre(3), (x[TAIL_TOP] + x[TAIL_BOTTOM]) * 0.5],
-            com: frame.com,
-            forward: frame.forward,
-            velocity: com_velocity(&sp.body, body),
+            com: pose.com,
+            forward: pose.forward,
+            velocity: pose.velocity,
             length: sp.body.length,
             color: fish.life.as_deref().map_or(sp.traits.color, |l| l.genome.rgb()),
         }
@@ -87,6 +92,10 @@ pub struct Index {
     looks: Vec<Look>,
     /// Each fish slot's place in `looks`.
     look_at: Vec<u32>,
+    /// Each fish's pose by slot, from the same positions as `looks` (written by the resolve
+    /// stage as it resolves each body, or here with the looks), read by the mind, behave and
+    /// motor stages of the step that perceives from them.
+    poses: Vec<Pose>,
     /// Whether `fish` and `looks` were built from the fishes as they are (by the resolve
     /// stage at the end of the last step; anything that adds or moves a fish between steps
     /// calls [`Index::forget_looks`]); the perceive stage rebuilds them otherwise.
@@ -111,16 +120,32 @@ impl Index {
         &self.looks
     }
 
+    /// Every fish's pose, by slot, from the positions the looks were built from: after the
+    /// perceive stage, the fishes as they are until the physics stage moves them.
+    pub fn poses(&self) -> &[Pose] {
+        &self.poses
+    }
+
+    /// The poses to write by slot (the resolve stage, as it resolves each body), sized for
+    /// `n` fish slots.
+    pub(crate) fn poses_mut(&mut self, n: usize) -> &mut [Pose] {
+        self.poses.resize(n, Pose::default());
+        &mut self.poses
+    }
+
     /// Drops the looks and the fish grid's claim to be current: the next perceive stage
     /// builds both afresh (after fishes were added, moved or restored between steps).
     pub fn forget_looks(&mut self) {
         self.looks.clear();
         self.look_at.clear();
+        self.poses.clear();
         self.fresh = false;
     }
 
     /// Rebuilds the fish grid from the fishes' centres of mass (`last_com`), binned by the
-    /// farthest sight in the world, and every fish's look in the grid's order, in parallel.
+    /// farthest sight in the world, and every fish's look in the grid's order, in parallel,
+    /// each live fish's from its pose by slot (the poses of the bodies as they are: measured
+    /// by the caller, or here if there are not as many as fishes).
     pub fn refresh_fishes(
         &mut self,
         species: &[Species],
@@ -135,9 +160,16 @@ impl Index {
         self.fish.rebuild(points, DVec3::ZERO, size, fish_cell(species, visibility));
         let order = self.fish.slot_order();
         self.looks.resize_with(order.len(), Look::default);
+        if self.poses.len() != fish.len() {
+            self.poses.clear();
+            self.poses.extend(fish.iter().zip(bodies).map(|(f, b)| Pose::of(&species[f.species].body, b)));
+        }
+        let poses = &self.poses;
         self.looks.par_iter_mut().zip(order.par_iter()).for_each(|(look, &i)| {
-            let f = &fish[i as usize];
-            *look = Look::of(&species[f.species], f, &bodies[i as usize]);
+            let (f, body) = (&fish[i as usize], &bodies[i as usize]);
+            let sp = &species[f.species];
+            *look =
+                if f.alive { Look::posed(sp, f, body, &poses[i as usize]) } else { Look::of(sp, f, body) };
         });
         self.look_at.clear();
         self.look_at.resize(fish.len(), u32::MAX);
@@ -238,8 +270,12 @@ pub struct Surroundings<'a> {
 /// `thinking[slot]` is set (by slot; the others' senses are empty for this step).
 pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut SensesTable, thinking: &[bool]) {
     let max_r = fish_cell(w.species, w.visibility);
-    if !(index.fresh && index.look_at.len() == w.fish.len()) {
+    if !(index.fresh && index.look_at.len() == w.fish.len() && index.poses.len() == w.fish.len()) {
         // Fishes added or moved since the last resolve stage (or the first step).
+        let poses = index.poses_mut(w.fish.len());
+        poses.par_iter_mut().zip(w.fish.par_iter().zip(w.bodies)).for_each(|(pose, (f, body))| {
+            *pose = if f.alive { Pose::of(&w.species[f.species].body, body) } else { Pose::default() };
+        });
         index.refresh_fishes(w.species, w.fish, w.bodies, w.size, w.visibility);
     }
     // Read by this step; the next resolve stage builds them again.

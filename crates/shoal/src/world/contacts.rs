@@ -17,6 +17,7 @@ use super::model::WorldModel;
 use super::obstacles::{Rock, RockIndex};
 use super::state::{WorldEvent, WorldState};
 use super::water;
+use crate::body::frame::Pose;
 use crate::body::topology::{NODES, SNOUT};
 use crate::body::{BodyFrame, BodyModel, BodyState};
 use crate::hydro::suction::{self, Pull};
@@ -100,16 +101,19 @@ pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index, buffers: &
     let Buffers { rocks: rock_index, outcomes, overlaps } = buffers;
     rock_index.update(rocks, tank.size.x, tank.size.y, 2.0 * max_bl.max(0.1));
     let rock_index = &*rock_index;
+    let poses = index.poses_mut(s.fish.len());
     s.fish
         .par_iter_mut()
         .zip(s.bodies.par_iter_mut())
-        .map(|(f, body)| {
+        .zip(poses.par_iter_mut())
+        .map(|((f, body), pose)| {
             let sp = &species[f.species];
             if !f.alive {
                 return (0, 0, false);
             }
             if !finite(body) {
                 respawn(&sp.body, f.last_com, body);
+                *pose = Pose::of(&sp.body, body);
                 return (0, 0, true);
             }
             let bl = sp.body.length;
@@ -132,7 +136,9 @@ pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index, buffers: &
                     (0..NODES).filter(|&k| near.iter().any(|r| r.distance(body.x[k]).0 < 0.0)).count();
                 (contacts, inside)
             });
-            f.last_com = BodyFrame::of(&sp.body, body).com;
+            // Measured here, where the body has just been read, for the next step's stages.
+            *pose = Pose::of(&sp.body, body);
+            f.last_com = pose.com;
             (contacts, inside as u64, false)
         })
         .collect_into_vec(outcomes);

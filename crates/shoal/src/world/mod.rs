@@ -514,7 +514,7 @@ impl World {
             let changes = mind::think_stage(
                 &mut s.minds,
                 &s.fish,
-                &s.bodies,
+                self.index.poses(),
                 &s.senses,
                 &m.species,
                 &m.tank,
@@ -534,7 +534,7 @@ impl World {
                 &mut s.minds,
                 &mut s.fish,
                 &mut s.motors,
-                &s.bodies,
+                self.index.poses(),
                 &m.species,
                 m.dt,
                 &mut buf.behave,
@@ -555,7 +555,9 @@ impl World {
         self.stage_times.behave += clock.lap();
 
         let fish = &s.fish;
-        motor::motor_stage(&mut s.bodies, &mut s.motors, &mut s.fins, m.dt, |i| {
+        // The perceive stage (full worlds only) has measured every body's pose as it is now.
+        let frames = full.then(|| self.index.poses());
+        motor::motor_stage(&mut s.bodies, &mut s.motors, &mut s.fins, frames, m.dt, |i| {
             let f = &fish[i];
             let sp = &m.species[f.species];
             match &f.control {
