@@ -315,8 +315,10 @@ pub struct PhysicsTimes {
     pub integrate: f64,
 }
 
-/// The forces and integrate stages in one pass over the bodies (§2.1, §2.2, §2.4, §6.1). For
-/// each body that `model_of(slot)` gives: its water face forces in the current (sampled at
+/// The forces and integrate stages in one pass over the bodies (§2.1, §2.2, §2.4, §6.1).
+/// `poses`: each slot's pose as its body is now, where the caller has measured them (the
+/// perceive index's), or `None` to measure each body's frame here. For each body that
+/// `model_of(slot)` gives: its water face forces in the current (sampled at
 /// the centre of mass: the current varies over metres, a body is a fraction of one), its
 /// fins, the suction `pulls` on it (sorted by prey slot) or their reaction on it as the
 /// predator, and the `tie`, into its [`External`] for this step; then the prefactored
@@ -335,6 +337,7 @@ pub fn physics_stage<'m>(
     current: impl Fn(DVec3) -> DVec3 + Sync,
     pulls: &[suction::Pull],
     tie: Option<&Tie>,
+    poses: Option<&[crate::body::frame::Pose]>,
     model_of: impl Fn(usize) -> Option<&'m BodyModel> + Sync,
 ) -> PhysicsTimes {
     use crate::body::integrate::{step_batch, SCALAR_BELOW};
@@ -356,10 +359,14 @@ pub fn physics_stage<'m>(
                     let sts: [&BodyState; LANES] = std::array::from_fn(|k| &*batch[k.min(n - 1)]);
                     // Frames and currents of the batch's own bodies only; the padding lanes of
                     // a short batch copy the first (the kernel drops their results).
-                    let mut frames = [BodyFrame::of(model, sts[0]); LANES];
+                    let frame_of = |k: usize| match poses {
+                        Some(p) => p[slots[k]].frame(),
+                        None => BodyFrame::of(model, sts[k]),
+                    };
+                    let mut frames = [frame_of(0); LANES];
                     let mut currents = [current(frames[0].com); LANES];
                     for k in 1..n {
-                        frames[k] = BodyFrame::of(model, sts[k]);
+                        frames[k] = frame_of(k);
                         currents[k] = current(frames[k].com);
                     }
                     let outs = &mut ext[..n];
@@ -375,7 +382,11 @@ pub fn physics_stage<'m>(
                     for (k, (out, &i)) in outs.iter_mut().zip(slots).enumerate() {
                         let st = sts[k];
                         out.current = currents[k];
-                        let vrel = crate::body::frame::com_velocity(model, st) - currents[k];
+                        let velocity = match poses {
+                            Some(p) => p[i].velocity,
+                            None => crate::body::frame::com_velocity(model, st),
+                        };
+                        let vrel = velocity - currents[k];
                         add_fin_forces(model, &frames[k], vrel, &fins[i], &mut out.fins);
                         crate::body::integrate::add_white_tension(model, st, &mut out.fins);
                         let from = pulls.partition_point(|p| (p.prey as usize) < i);

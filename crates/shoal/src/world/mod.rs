@@ -584,8 +584,15 @@ impl World {
             })
         });
         let model_of = |i: usize| fish[i].alive.then(|| &m.species[fish[i].species].body);
-        let work =
-            hydro::physics_stage(&mut s.bodies, &s.fins, |p| current.at(p), pulls, tie.as_ref(), model_of);
+        let work = hydro::physics_stage(
+            &mut s.bodies,
+            &s.fins,
+            |p| current.at(p),
+            pulls,
+            tie.as_ref(),
+            frames,
+            model_of,
+        );
         // One pass, timed as its two stages: the wall time divided as the workers' time was.
         let wall = clock.lap();
         let share = work.forces / (work.forces + work.integrate).max(1e-300);
