@@ -285,8 +285,9 @@ fn thirty_fishes_among_five_rocks_stay_out_of_them_and_rarely_touch_each_other()
     );
     assert_eq!(w.health().obstacle_penetrations, 0);
     // Node-steps that contact resolution had to push out of a rock or the water's bounds: a
-    // few brief grazes in a crowd (measured 68-149 rock and ~1,300 wall node-steps in 9,000
-    // fish-seconds; eating at the surface touches it legitimately). Bounded to catch a
+    // few brief grazes in a crowd (measured 278 rock and 45 wall node-steps in 9,000
+    // fish-seconds at the default think_every = 3, 331 and 0 thinking every step; eating at
+    // the surface touches it legitimately). Bounded to catch a
     // regression, not zero: see the single-fish rock test for "never touches".
     assert!(
         (w.health().rock_contacts as f64) < 0.05 * fish_seconds,
