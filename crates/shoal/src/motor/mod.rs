@@ -536,13 +536,13 @@ pub enum Drive<'m> {
 
 /// The motor stage (§2.3, §2.4): each slot's drive turns its [`MotorState`] commands into
 /// muscle contractions and a fin command ([`motor_step`]), or applies the caller's own.
-/// `frames`: each slot's body frame as it is now where the caller has measured them (the
-/// perceive index's poses), or `None` to measure them here. Parallel over fishes.
+/// `poses`: each slot's pose as its body is now, where the caller has measured them (the
+/// perceive index's), or `None` to measure each body's frame here. Parallel over fishes.
 pub fn motor_stage<'m>(
     bodies: &mut [BodyState],
     motors: &mut [MotorState],
     fins: &mut [FinCommand],
-    frames: Option<&[crate::body::frame::Pose]>,
+    poses: Option<&[crate::body::frame::Pose]>,
     dt: f64,
     drive: impl Fn(usize) -> Drive<'m> + Sync,
 ) {
@@ -551,8 +551,8 @@ pub fn motor_stage<'m>(
         |(i, ((body, ms), fin))| match drive(i) {
             Drive::Off => {}
             Drive::Controllers(params, model) => {
-                let frame = match frames {
-                    Some(poses) => poses[i].frame(),
+                let frame = match poses {
+                    Some(p) => p[i].frame(),
                     None => BodyFrame::of(model, body),
                 };
                 *fin = motor_step(params, model, ms, &frame, dt, &mut body.contraction, &mut body.white);

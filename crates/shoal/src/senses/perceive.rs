@@ -145,7 +145,7 @@ impl Index {
     /// Rebuilds the fish grid from the fishes' centres of mass (`last_com`), binned by the
     /// farthest sight in the world, and every fish's look in the grid's order, in parallel,
     /// each live fish's from its pose by slot (the poses of the bodies as they are: measured
-    /// by the caller, or here if there are not as many as fishes).
+    /// by the caller, or here, afresh, if there are not as many as fishes).
     pub fn refresh_fishes(
         &mut self,
         species: &[Species],
@@ -161,8 +161,12 @@ impl Index {
         let order = self.fish.slot_order();
         self.looks.resize_with(order.len(), Look::default);
         if self.poses.len() != fish.len() {
-            self.poses.clear();
-            self.poses.extend(fish.iter().zip(bodies).map(|(f, b)| Pose::of(&species[f.species].body, b)));
+            self.poses.resize(fish.len(), Pose::default());
+            self.poses.par_iter_mut().zip(fish.par_iter().zip(bodies)).for_each(|(pose, (f, body))| {
+                if f.alive {
+                    *pose = Pose::of(&species[f.species].body, body);
+                }
+            });
         }
         let poses = &self.poses;
         self.looks.par_iter_mut().zip(order.par_iter()).for_each(|(look, &i)| {
@@ -271,11 +275,9 @@ pub struct Surroundings<'a> {
 pub fn perceive(index: &mut Index, w: &Surroundings, senses: &mut SensesTable, thinking: &[bool]) {
     let max_r = fish_cell(w.species, w.visibility);
     if !(index.fresh && index.look_at.len() == w.fish.len() && index.poses.len() == w.fish.len()) {
-        // Fishes added or moved since the last resolve stage (or the first step).
-        let poses = index.poses_mut(w.fish.len());
-        poses.par_iter_mut().zip(w.fish.par_iter().zip(w.bodies)).for_each(|(pose, (f, body))| {
-            *pose = if f.alive { Pose::of(&w.species[f.species].body, body) } else { Pose::default() };
-        });
+        // Fishes added or moved since the last resolve stage (or the first step): their poses
+        // measured afresh with the looks.
+        index.poses.clear();
         index.refresh_fishes(w.species, w.fish, w.bodies, w.size, w.visibility);
     }
     // Read by this step; the next resolve stage builds them again.

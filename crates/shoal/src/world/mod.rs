@@ -556,8 +556,8 @@ impl World {
 
         let fish = &s.fish;
         // The perceive stage (full worlds only) has measured every body's pose as it is now.
-        let frames = full.then(|| self.index.poses());
-        motor::motor_stage(&mut s.bodies, &mut s.motors, &mut s.fins, frames, m.dt, |i| {
+        let poses = full.then(|| self.index.poses());
+        motor::motor_stage(&mut s.bodies, &mut s.motors, &mut s.fins, poses, m.dt, |i| {
             let f = &fish[i];
             let sp = &m.species[f.species];
             match &f.control {
@@ -590,7 +590,7 @@ impl World {
             |p| current.at(p),
             pulls,
             tie.as_ref(),
-            frames,
+            poses,
             model_of,
         );
         // One pass, timed as its two stages: the wall time divided as the workers' time was.
