@@ -8,8 +8,10 @@ use shoal::scene;
 
 /// The hash of `scenes/predator.toml` (a predator hunting six prey among rocks: senses,
 /// minds, suction, swallowing and contacts all take part) over its first 600 steps.
-/// (Changed on 2026-12-25: fishes perceive and think every third step by default.)
-const PREDATOR_600_STEPS: &str = "45e91f50e21d50c9";
+/// (Changed on 2026-12-25: fishes perceive and think every third step by default; then the
+/// same day, rounding only: the face forces divide once a face and take `expm1` from a
+/// vector series, the integrator multiplies by reciprocals of its constants.)
+const PREDATOR_600_STEPS: &str = "da261d8874970088";
 
 fn hash_on(threads: usize) -> String {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/predator.toml");

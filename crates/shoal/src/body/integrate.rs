@@ -169,7 +169,7 @@ pub fn step(model: &BodyModel, st: &mut BodyState, ext: &External, scratch: &mut
             r += (xk[i] - y[i]) * model.mass[i];
         }
         for (t, &i) in TIPS.iter().enumerate() {
-            r += ext.tip_drag[t] * ((xk[i] - st.x[i]) / tau - st.v[i]) * tau2;
+            r += ext.tip_drag[t] * ((xk[i] - st.x[i]) * (1.0 / tau) - st.v[i]) * tau2;
         }
         let shift = r / model.total_mass;
         for p in xk.iter_mut() {
@@ -178,10 +178,11 @@ pub fn step(model: &BodyModel, st: &mut BodyState, ext: &External, scratch: &mut
     }
     // x* solves the implicit stage; extrapolate to the end of the step.
     let inv_theta = 1.0 / theta;
+    let inv_tau2 = 1.0 / tau2;
     let x0 = st.x;
     let tips_v0 = TIPS.map(|i| st.v[i]);
     for i in 0..NODES {
-        let a = (xk[i] - st.x[i] - st.v[i] * tau) / tau2;
+        let a = (xk[i] - st.x[i] - st.v[i] * tau) * inv_tau2;
         st.x[i] += (xk[i] - st.x[i]) * inv_theta;
         st.v[i] += a * h;
     }
@@ -437,7 +438,7 @@ fn local_newton(
         let m = model.mass[i] / tau2;
         // Drag at the stage velocity v* = (x − x₀)/τ: explicit part is in y already.
         let d = ext.tip_drag[t];
-        let mut g = (xk[i] - y[i]) * m + d * ((xk[i] - st.x[i]) / tau - st.v[i]);
+        let mut g = (xk[i] - y[i]) * m + d * ((xk[i] - st.x[i]) * (1.0 / tau) - st.v[i]);
         let mut jac = DMat3::from_diagonal(DVec3::splat(m)) + d * (1.0 / tau);
         for &k in springs {
             let s = &model.springs[k];
@@ -447,11 +448,13 @@ fn local_newton(
             if len <= 0.0 {
                 continue;
             }
-            let u = r / len;
+            // One division a spring (the four-lane kernel's order, bit for bit).
+            let inv_len = 1.0 / len;
+            let u = r * inv_len;
             let l = model.rest_length(s, &st.contraction);
             g += u * (s.c * (len - l));
             let uu = DMat3::from_cols(u * u.x, u * u.y, u * u.z);
-            let geo = (1.0 - l / len).max(0.0);
+            let geo = (1.0 - l * inv_len).max(0.0);
             jac += (uu + (DMat3::IDENTITY - uu) * geo) * s.c;
         }
         xk[i] -= jac.inverse() * g;

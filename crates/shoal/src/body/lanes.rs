@@ -369,7 +369,7 @@ pub fn step_lanes(model: &BodyModel, bodies: &mut [&mut BodyState], exts: &[Exte
             r += (xk[i] - y[i]) * splat(model.mass[i]);
         }
         for (t, &i) in TIPS.iter().enumerate() {
-            r += tip_drag[t].mul_vec((xk[i] - x[i]) / stau - v[i]) * stau2;
+            r += tip_drag[t].mul_vec((xk[i] - x[i]) * splat(1.0 / tau) - v[i]) * stau2;
         }
         let shift = r / splat(model.total_mass);
         for p in xk.iter_mut() {
@@ -377,11 +377,12 @@ pub fn step_lanes(model: &BodyModel, bodies: &mut [&mut BodyState], exts: &[Exte
         }
     }
     let inv_theta = splat(1.0 / theta);
+    let inv_tau2 = splat(1.0 / tau2);
     let sh = splat(h);
     let x0 = *x;
     let tips_v0 = TIPS.map(|i| v[i]);
     for i in 0..NODES {
-        let a = (xk[i] - x[i] - v[i] * stau) / stau2;
+        let a = (xk[i] - x[i] - v[i] * stau) * inv_tau2;
         x[i] += (xk[i] - x[i]) * inv_theta;
         v[i] += a * sh;
     }
@@ -473,11 +474,10 @@ fn local_newton(
     tau: f64,
 ) {
     let tau2 = tau * tau;
-    let stau = splat(tau);
     for (t, &i) in TIPS.iter().enumerate() {
         let m = splat(model.mass[i] / tau2);
         let d = tip_drag[t];
-        let mut g = (xk[i] - y[i]) * m + d.mul_vec((xk[i] - x[i]) / stau - v[i]);
+        let mut g = (xk[i] - y[i]) * m + d.mul_vec((xk[i] - x[i]) * splat(1.0 / tau) - v[i]);
         let mut jac = M::diagonal(m).add(d.scale(splat(1.0 / tau)));
         for &k in &model.tip_springs[t] {
             let s = &model.springs[k];
@@ -485,12 +485,13 @@ fn local_newton(
             let r = xk[i] - xk[j];
             let len = r.length();
             let skip = len.cmp_le(L::ZERO);
-            let u = r / len;
+            let inv_len = splat(1.0) / len;
+            let u = r * inv_len;
             let l = rest[k];
             let c = splat(s.c);
             let g2 = g + u * (c * (len - l));
             let uu = M::from_cols(u * u.x, u * u.y, u * u.z);
-            let geo = (splat(1.0) - l / len).max(L::ZERO);
+            let geo = (splat(1.0) - l * inv_len).max(L::ZERO);
             let jac2 = jac.add(uu.add(M::identity().sub(uu).scale(geo)).scale(c));
             g = V { x: skip.blend(g.x, g2.x), y: skip.blend(g.y, g2.y), z: skip.blend(g.z, g2.z) };
             jac = M::blend(skip, jac, jac2);

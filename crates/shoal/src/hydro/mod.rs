@@ -19,6 +19,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::body::integrate::External;
+use crate::body::lanes::splat as lanes_splat;
 use crate::body::params::FinLaw;
 use crate::body::topology::{midsection, Side, NODES, SNOUT};
 use crate::body::{BodyFrame, BodyModel, BodyState};
@@ -47,27 +48,26 @@ pub fn add_face_forces(
     for face in &model.faces {
         let [a, b, c] = face.nodes;
         let n2 = (x[b] - x[a]).cross(x[c] - x[a]);
-        let centroid = (x[a] + x[b] + x[c]) / 3.0;
-        let vrel = (v[a] + v[b] + v[c]) / 3.0 - current(centroid);
+        let centroid = (x[a] + x[b] + x[c]) * (1.0 / 3.0);
+        let vrel = (v[a] + v[b] + v[c]) * (1.0 / 3.0) - current(centroid);
         // Only faces pushing into the water feel it; decide before normalizing.
         let d = n2.dot(vrel);
         if d <= 0.0 {
             continue;
         }
         let len2 = n2.length();
-        let n = n2 / len2;
-        let vn = d / len2;
+        // One division a face (the four-lane kernel's order, bit for bit).
+        let inv = 1.0 / len2;
+        let n = n2 * inv;
+        let vn = d * inv;
         let mut k = face.coef * 0.5 * len2;
         if let (Some(t), Some(_)) = (face.tip, step) {
             // The integrator takes this face's drag on the fin tip implicitly.
-            ext.tip_drag[t] += glam::DMat3::from_cols(n * n.x, n * n.y, n * n.z) * (k / 9.0);
+            ext.tip_drag[t] += glam::DMat3::from_cols(n * n.x, n * n.y, n * n.z) * (k * (1.0 / 9.0));
         } else if let Some(h) = step {
-            let lh = k * face.inv_mass_sum / 9.0 * h;
-            if lh > 1e-6 {
-                k *= -(-lh).exp_m1() / lh;
-            }
+            k *= lanes::decay_factor(lanes_splat(k * (face.inv_mass_sum * (h / 9.0)))).as_array_ref()[0];
         }
-        let fi = n * (-k * vn / 3.0);
+        let fi = n * (k * vn * (-1.0 / 3.0));
         f[a] += fi;
         f[b] += fi;
         f[c] += fi;
