@@ -29,7 +29,7 @@ impl BodyFrame {
     /// Measures the frame of `st`.
     pub fn of(model: &BodyModel, st: &BodyState) -> Self {
         let x = &st.x;
-        let com = (0..NODES).map(|i| x[i] * model.mass[i]).sum::<DVec3>() / model.total_mass;
+        let com = com(model, st);
         let forward = (x[SNOUT] - ring_mean(x, 1)).try_normalize().unwrap_or(DVec3::X);
         // Up: top corners minus bottom corners of R1 and R2.
         let (o1, o2) = (ring(0), ring(1));
@@ -109,6 +109,12 @@ impl Default for Pose {
             snout: DVec3::ZERO,
         }
     }
+}
+
+/// The centre of mass (mass-weighted mean of the node positions), as [`BodyFrame::of`]
+/// measures it.
+pub fn com(model: &BodyModel, st: &BodyState) -> DVec3 {
+    (0..NODES).map(|i| st.x[i] * model.mass[i]).sum::<DVec3>() / model.total_mass
 }
 
 /// Mass-weighted mean node velocity.

@@ -92,6 +92,17 @@ thread_local! {
 
 /// The resolve stage (see the module doc), in this order: contacts and resets (parallel over
 /// fishes), fish overlaps, eating and hooking in slot order, swallowing in prey order.
+/// Whether every node lies where [`water::resolve_point`] finds no contact with a flat seabed,
+/// the walls or the surface: at least `margin` inside each (its tests, negated).
+fn clear_of_the_box(tank: &water::Tank, margin: f64, x: &[DVec3; NODES]) -> bool {
+    if tank.seabed.grid().is_some() {
+        return false;
+    }
+    let (hi_x, hi_y, hi_z) = (tank.size.x - margin, tank.size.y - margin, tank.size.z - margin);
+    x.iter()
+        .all(|p| p.x >= margin && p.x <= hi_x && p.y >= margin && p.y <= hi_y && p.z >= margin && p.z <= hi_z)
+}
+
 /// `buffers` are the stage's own index of the rocks and its list of each fish's outcome, kept
 /// across steps.
 pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index, buffers: &mut Buffers) {
@@ -118,7 +129,7 @@ pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index, buffers: &
             }
             let bl = sp.body.length;
             let margin = CONTACT_MARGIN_BL * bl;
-            let com = BodyFrame::of(&sp.body, body).com;
+            let com = crate::body::frame::com(&sp.body, body);
             let (contacts, inside) = NEAR_ROCKS.with_borrow_mut(|(ids, near)| {
                 ids.clear();
                 rock_index.near(com.x, com.y, 1.2 * bl, ids);
@@ -127,6 +138,12 @@ pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index, buffers: &
                     let (c, rad) = r.bounding_sphere();
                     c.distance(com) < rad + 1.2 * bl
                 }));
+                // Far from every rock, above a flat seabed and inside the walls and the surface
+                // by more than the margin, no node has a contact to resolve: `resolve_point`
+                // would change nothing (most fishes, most steps).
+                if near.is_empty() && clear_of_the_box(tank, margin, &body.x) {
+                    return (0, 0);
+                }
                 let mut contacts = 0;
                 for k in 0..NODES {
                     let (_, rock) = water::resolve_point(tank, near, margin, &mut body.x[k], &mut body.v[k]);

@@ -162,7 +162,11 @@ impl VortexNow {
         let rc = self.core_radius;
         // Lamb–Oseen profile: solid-body rotation inside the core, 1/ρ outside; 1.566 scales
         // its peak (≈ 0.638 at ρ ≈ 1.12 rc) to about the stated strength.
-        let profile = (rc / rho) * (1.0 - (-rho2 / (rc * rc)).exp()) * 1.566;
+        let x = rho2 / (rc * rc);
+        // Beyond 38 core radii squared e^{−x} < 2⁻⁵⁴ and 1 − e^{−x} rounds to exactly 1: the
+        // same number without libm's `exp` (most points a step samples are far from a vortex).
+        let decay = if x > 38.0 { 1.0 } else { 1.0 - (-x).exp() };
+        let profile = (rc / rho) * decay * 1.566;
         Some(a.cross(radial / rho) * (self.strength * profile))
     }
 }
