@@ -10,8 +10,9 @@ use shoal::scene;
 /// minds, suction, swallowing and contacts all take part) over its first 600 steps.
 /// (Changed on 2026-12-25: fishes perceive and think every third step by default; then the
 /// same day, rounding only: the face forces divide once a face and take `expm1` from a
-/// vector series, the integrator multiplies by reciprocals of its constants.)
-const PREDATOR_600_STEPS: &str = "da261d8874970088";
+/// vector series, the integrator multiplies by reciprocals of its constants; then the
+/// hunting predator steers while swimming instead of turning for small heading errors.)
+const PREDATOR_600_STEPS: &str = "23469c624e200697";
 
 fn hash_on(threads: usize) -> String {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/predator.toml");

@@ -524,3 +524,46 @@ fn the_c_start_waits_while_a_turn_bends_the_body_to_its_side() {
     assert_eq!(c_start_with(Some(-45.0)), Some(Side::Left), "a turn to the other side held it back");
     assert_eq!(c_start_with(Some(45.0)), None, "a C-start on top of a turn to its side");
 }
+
+/// A 0.5 m predator swimming at full speed, its steering held at `steer` for 4 s after 5 s
+/// of straight swimming: its mean turn rate (degrees a second, positive left) and speed (m/s).
+fn steered(steer: f64) -> (f64, f64) {
+    let tank = Tank::sized(DVec3::new(40.0, 40.0, 10.0));
+    let mut w = World::with_tank(vec![named("predator", 0.5)], tank, 1).unwrap();
+    w.add_fish(0, DVec3::new(20.0, 20.0, 5.0), DVec3::X).unwrap();
+    w.set_autonomous(false);
+    edit_state(&mut w, |_, s| s.motors[0].speed = 1.0);
+    for _ in 0..5 * 60 {
+        w.step();
+    }
+    edit_state(&mut w, |_, s| s.motors[0].steer = steer);
+    let c0 = com(&w, 0);
+    let (mut turned, mut h) = (0.0, heading_of(&w, 0));
+    for _ in 0..4 * 60 {
+        w.step();
+        let next = heading_of(&w, 0);
+        turned += (h.x * next.y - h.y * next.x).asin();
+        h = next;
+    }
+    (turned.to_degrees() / 4.0, com(&w, 0).distance(c0) / 4.0)
+}
+
+/// Steering while swimming (`MotorState::steer`): the body curves and the gait, still
+/// beating, swims it round (measured: −1.9, 17 and 33 °/s at 0, 0.5 and 1, at 0.47, 0.41
+/// and 0.31 m/s), where a turn-MC replaces the gait on the segments it bends. The bounds
+/// leave a third of the measured rates' room; the straight fish's own drift is under 3 °/s.
+#[test]
+fn steering_while_swimming_turns_the_fish_and_keeps_it_moving() {
+    let (straight, v0) = steered(0.0);
+    let (half, _) = steered(0.5);
+    let (left, v1) = steered(1.0);
+    let (right, _) = steered(-1.0);
+    eprintln!(
+        "steer 0: {straight:.1} °/s at {v0:.2} m/s; 0.5: {half:.1}; 1: {left:.1} at {v1:.2}; -1: {right:.1}"
+    );
+    assert!(straight.abs() < 3.0, "straight: {straight} °/s");
+    assert!(left > 20.0 && right < -20.0, "full steering: {left}, {right} °/s");
+    assert!((left + right).abs() < 8.0, "left and right mirror: {left}, {right}");
+    assert!(half > 8.0 && half < left, "half steering: {half}");
+    assert!(v1 > 0.5 * v0, "it keeps swimming: {v1} m/s against {v0}");
+}

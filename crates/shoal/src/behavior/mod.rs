@@ -184,6 +184,7 @@ pub fn behave(st: &mut MindState, b: &BodyView, traits: &SpeciesTraits, a: &mut 
     *a.mouth_open = false;
     a.motor.brake = 0.0;
     a.motor.pitch = 0.0;
+    a.motor.steer = 0.0;
     let focus = st.focus;
     let routine = match (st.intention, focus) {
         (Intention::Avoid, Focus::Avoid { point, velocity, fish, constraints }) => {

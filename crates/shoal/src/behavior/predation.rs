@@ -41,11 +41,19 @@ pub const FLASH_NEAR_BL: f64 = 2.0;
 pub const FLASH_WEIGHT: f64 = 2.0;
 /// Largest turn a hunting predator asks of one turn-MC, degrees.
 pub const TURN_STEP_DEG: f64 = 45.0;
+/// Heading errors up to this are steered while swimming ([`crate::motor::MotorState::steer`]);
+/// beyond it, a turn-MC.
+pub const STEER_MAX_DEG: f64 = 45.0;
+/// The heading error steered at full steering.
+pub const STEER_FULL_DEG: f64 = 30.0;
 
 /// eating-food on a prey (§6.1): chasing-target at full speed towards where the prey will be
 /// when reached (its position led by its velocity over the time the predator takes to swim
-/// there, at most [`LEAD_MAX_S`]; the prey itself once within [`LEAD_NEAR_BL`]), in turns of at
-/// most [`TURN_STEP_DEG`]; then suck-in: the mouth opens once the prey's centre is within twice
+/// there, at most [`LEAD_MAX_S`]; the prey itself once within [`LEAD_NEAR_BL`]), steering while
+/// swimming for heading errors up to [`STEER_MAX_DEG`] and in turns of at most
+/// [`TURN_STEP_DEG`] beyond (a turn-MC replaces the gait on the segments it bends: turning for
+/// every error, the predator was under one for 62–86% of its hunt and swam half its speed,
+/// `docs/minds.md`); then suck-in: the mouth opens once the prey's centre is within twice
 /// the reach of the suction on prey (the prey's body reaches nearer), and the world's suction
 /// draws the prey in and swallows it ([`crate::hydro::suction`], [`crate::world::contacts`]).
 pub fn hunting(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, prey: DVec3, velocity: DVec3) {
@@ -56,12 +64,16 @@ pub fn hunting(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, prey: DV
     let own = b.velocity.length().max(0.1 * b.length);
     let lead = if d < LEAD_NEAR_BL * b.length { 0.0 } else { (d / own).min(LEAD_MAX_S) };
     let aim = prey + velocity * lead;
-    // Steer in turns of at most TURN_STEP_DEG, so as to re-aim often at a prey that dodges,
-    // by the direction of travel: the head swings with every tail beat, and a threshold on
+    // Steer while swimming, or in turns of at most TURN_STEP_DEG, so as to re-aim often at a
+    // prey that dodges, by the direction of travel: the head swings with every tail beat, and a threshold on
     // its heading would send turns at the swing's peaks.
     let err = heading_error_deg(facing(b), aim - b.snout);
-    if err.abs() > TURN_THRESHOLD_DEG && !a.motor.turning() {
-        a.motor.request_turn(a.params, err.clamp(-TURN_STEP_DEG, TURN_STEP_DEG));
+    if err.abs() > STEER_MAX_DEG {
+        if !a.motor.turning() {
+            a.motor.request_turn(a.params, err.clamp(-TURN_STEP_DEG, TURN_STEP_DEG));
+        }
+    } else if !a.motor.turning() {
+        a.motor.steer = (err / STEER_FULL_DEG).clamp(-1.0, 1.0);
     }
     a.motor.speed = 1.0;
     a.motor.pitch = pitch_towards(aim - b.snout, b.frame.pitch());

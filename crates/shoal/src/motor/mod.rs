@@ -293,6 +293,12 @@ pub struct MotorState {
     /// calibration); a gene in a world with life (`docs/life.md`). Contractions stay in [0, 1].
     #[serde(default = "one")]
     pub swim_gain: f64,
+    /// Steering while swimming, in [−1, 1], positive to the left: the idle anterior gap's
+    /// muscles on that side contract by `steer ×` [`STEER_LEVEL`], so the head bends and the
+    /// gait, still beating, swims the body round an arc. Ignored while a turn-MC or a
+    /// C-start runs. The behavior routines set it each step (0 unless one steers).
+    #[serde(default)]
+    pub steer: f64,
 }
 
 impl Default for MotorState {
@@ -308,6 +314,7 @@ impl Default for MotorState {
             c_start: None,
             c_start_rest: 0.0,
             swim_gain: 1.0,
+            steer: 0.0,
         }
     }
 }
@@ -393,6 +400,14 @@ fn turn_level(r: f64, s: f64, t: f64, hold: f64, rise_all: f64, release_ratio: f
     (r - s * release_ratio * (t - release_start)).max(0.0)
 }
 
+/// The anterior gap's contraction at full steering ([`MotorState::steer`]): the turn-MC's
+/// own level there.
+pub const STEER_LEVEL: f64 = 0.3;
+/// Added to the anterior swim segment's contraction on the steering side at full steering.
+pub const STEER_BIAS: f64 = 0.3;
+/// The pectoral fins' yaw at full steering.
+pub const STEER_YAW: f64 = 1.0;
+
 /// The motor stage for one fish: advances the controllers by `dt`, writes the muscle
 /// contractions and the white muscle's recruitment (1 during a C-start, 0 otherwise), and
 /// returns the fin command.
@@ -420,6 +435,13 @@ pub fn motor_step(
 
     let mut yaw = 0.0;
     let c_active = ms.c_start.is_some();
+    if ms.turn.is_none() && !c_active && ms.steer != 0.0 {
+        let side = if ms.steer > 0.0 { 0 } else { 1 };
+        let k = ms.steer.abs().min(1.0);
+        level[0][side] = k * STEER_LEVEL;
+        level[1][side] = (level[1][side] + k * STEER_BIAS).min(1.0);
+        yaw = ms.steer.clamp(-1.0, 1.0) * STEER_YAW;
+    }
     // The fast-start is driven by the white muscle (Jayne & Lauder 1993, J Comp Physiol A
     // 173:495: white-muscle EMG in both stages of the C-start); steady swimming and turns by
     // the red.
