@@ -641,15 +641,18 @@ impl PyWorld {
 
     /// Steers a fish through its motor controllers (§2.3, §2.4), as its behavior routines
     /// would: `swim` the swim-MC's speed in [0, 1], `turn` degrees (positive left), `pitch`
-    /// in [−1, 1] (positive nose up), `brake` in [0, 1], `mouth` open or closed. The fish's
-    /// mind leaves it alone until `release`.
-    #[pyo3(signature = (fish, *, swim=None, turn=None, pitch=None, brake=None, mouth=None))]
+    /// in [−1, 1] (positive nose up), `steer` in [−1, 1] (steering while swimming, positive
+    /// left), `brake` in [0, 1], `mouth` open or closed. The fish's mind leaves it alone until
+    /// `release`.
+    #[pyo3(signature = (fish, *, swim=None, turn=None, pitch=None, steer=None, brake=None, mouth=None))]
+    #[allow(clippy::too_many_arguments)] // Python's keyword arguments, one per motor input
     fn command(
         &mut self,
         fish: i64,
         swim: Option<f64>,
         turn: Option<f64>,
         pitch: Option<f64>,
+        steer: Option<f64>,
         brake: Option<f64>,
         mouth: Option<bool>,
     ) -> PyResult<()> {
@@ -664,6 +667,9 @@ impl PyWorld {
         if let Some(v) = pitch {
             commands.push(Command::Pitch { amount: in_range("pitch", v, -1.0, 1.0)? });
         }
+        if let Some(v) = steer {
+            commands.push(Command::Steer { amount: in_range("steer", v, -1.0, 1.0)? });
+        }
         if let Some(v) = brake {
             commands.push(Command::Brake { amount: in_range("brake", v, 0.0, 1.0)? });
         }
@@ -671,7 +677,9 @@ impl PyWorld {
             commands.push(Command::Mouth { open });
         }
         if commands.is_empty() {
-            return Err(PyTypeError::new_err("command() needs one of swim=, turn=, pitch=, brake=, mouth="));
+            return Err(PyTypeError::new_err(
+                "command() needs one of swim=, turn=, pitch=, steer=, brake=, mouth=",
+            ));
         }
         for c in commands {
             self.world.command(id, c).map_err(world_error)?;

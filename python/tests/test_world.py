@@ -146,6 +146,25 @@ def test_commands_go_through_the_motor_controllers(scenes):
     assert w.speed[fish] / w.body_length[fish] < 0.5 * fast
 
 
+def test_steering_turns_a_swimming_fish(scenes):
+    # Steering while swimming (no turn-MC): a fish at full speed steered fully right for
+    # 3 s turns right (measured on the predator: about 35 °/s) and keeps moving.
+    w = shoal.World.from_scene(scenes / "school.toml")
+    w.autonomous = False
+    fish = w.ids[0]
+    w.command(fish, swim=1.0)
+    w.step(300)
+    h0 = w.heading[fish]
+    w.command(fish, steer=-1.0)
+    w.step(180)
+    h1 = w.heading[fish]
+    yaw = math.degrees(math.atan2(h0[0] * h1[1] - h0[1] * h1[0], h0 @ h1))
+    assert -150 < yaw < -30, f"3 s of full right steering turned {yaw:.0f}°"
+    assert w.speed[fish] / w.body_length[fish] > 0.2
+    with pytest.raises(ValueError, match="steer"):
+        w.command(fish, steer=1.5)
+
+
 def test_direct_muscles_bend_the_body(scenes):
     w = shoal.World.from_scene(scenes / "school.toml")
     fish = w.ids[0]

@@ -9,7 +9,7 @@ use glam::DVec3;
 use shoal::body::topology::Side;
 use shoal::mind::Intention;
 use shoal::world::water::Tank;
-use shoal::world::{World, WorldEvent};
+use shoal::world::{Command, World, WorldEvent};
 
 /// The shipped predator scene (one predator, six schooling prey, five rocks in an 8 × 6 × 4 m
 /// tank) with another seed.
@@ -530,13 +530,12 @@ fn the_c_start_waits_while_a_turn_bends_the_body_to_its_side() {
 fn steered(steer: f64) -> (f64, f64) {
     let tank = Tank::sized(DVec3::new(40.0, 40.0, 10.0));
     let mut w = World::with_tank(vec![named("predator", 0.5)], tank, 1).unwrap();
-    w.add_fish(0, DVec3::new(20.0, 20.0, 5.0), DVec3::X).unwrap();
-    w.set_autonomous(false);
-    edit_state(&mut w, |_, s| s.motors[0].speed = 1.0);
+    let f = w.add_fish(0, DVec3::new(20.0, 20.0, 5.0), DVec3::X).unwrap();
+    w.command(f, Command::Swim { speed: 1.0 }).unwrap();
     for _ in 0..5 * 60 {
         w.step();
     }
-    edit_state(&mut w, |_, s| s.motors[0].steer = steer);
+    w.command(f, Command::Steer { amount: steer }).unwrap();
     let c0 = com(&w, 0);
     let (mut turned, mut h) = (0.0, heading_of(&w, 0));
     for _ in 0..4 * 60 {
@@ -548,7 +547,7 @@ fn steered(steer: f64) -> (f64, f64) {
     (turned.to_degrees() / 4.0, com(&w, 0).distance(c0) / 4.0)
 }
 
-/// Steering while swimming (`MotorState::steer`): the body curves and the gait, still
+/// Steering while swimming (`Command::Steer`, `MotorState::steer`): the body curves and the gait, still
 /// beating, swims it round (measured: −1.9, 17 and 33 °/s at 0, 0.5 and 1, at 0.47, 0.41
 /// and 0.31 m/s), where a turn-MC replaces the gait on the segments it bends. The bounds
 /// leave a third of the measured rates' room; the straight fish's own drift is under 3 °/s.

@@ -128,7 +128,7 @@ impl<'w> FishView<'w> {
     }
 }
 
-/// A command to one fish ([`World::command`]). Swim, turn, pitch and brake go to its motor
+/// A command to one fish ([`World::command`]). Swim, turn, pitch, steer and brake go to its motor
 /// controllers (§2.3, §2.4), as the behavior routines' do; muscles and fins bypass the
 /// controllers. Any command takes the fish out of its mind's hands until
 /// [`World::release`].
@@ -148,6 +148,13 @@ pub enum Command {
     /// The pectoral fins' pitch in [−1, 1], positive nose up.
     Pitch {
         /// Pitch command in [−1, 1]: +1 full ascend, −1 full descend.
+        amount: f64,
+    },
+    /// Steering while swimming in [−1, 1], positive to the left
+    /// ([`crate::motor::MotorState::steer`]): the gait keeps beating round an arc, held until
+    /// changed (a turn-MC or a C-start under way takes precedence).
+    Steer {
+        /// Steering in [−1, 1]: +1 full left, −1 full right.
         amount: f64,
     },
     /// The pectoral fins' brake in [0, 1].
@@ -223,6 +230,7 @@ impl World {
             Command::Swim { speed } => ms.speed = speed.clamp(0.0, 1.0),
             Command::Turn { degrees } => ms.request_turn(&sp.motor, degrees),
             Command::Pitch { amount } => ms.pitch = amount.clamp(-1.0, 1.0),
+            Command::Steer { amount } => ms.steer = amount.clamp(-1.0, 1.0),
             Command::Brake { amount } => ms.brake = amount.clamp(0.0, 1.0),
             Command::Muscles(muscles) => {
                 f.control = Control::Direct { muscles: Box::new(muscles), fins: Box::new(direct.1) }
