@@ -127,19 +127,30 @@ def test_predators_eat_and_the_eaten_row_stays(scenes):
         w.command(prey, swim=1.0)
 
 
-def test_commands_go_through_the_motor_controllers(scenes):
+def swimming_fish(scenes):
+    """A school fish, commanded, after 5 s at the swim-MC's full speed."""
     w = shoal.World.from_scene(scenes / "school.toml")
     w.autonomous = False
     fish = w.ids[0]
     w.command(fish, swim=1.0)
     w.step(300)
+    return w, fish
+
+
+def yaw_after(w, fish, steps, **command):
+    """Degrees the fish's heading turns (positive left) in `steps` steps after `command`."""
+    h0 = w.heading[fish]
+    w.command(fish, **command)
+    w.step(steps)
+    h1 = w.heading[fish]
+    return math.degrees(math.atan2(h0[0] * h1[1] - h0[1] * h1[0], h0 @ h1))
+
+
+def test_commands_go_through_the_motor_controllers(scenes):
+    w, fish = swimming_fish(scenes)
     fast = w.speed[fish] / w.body_length[fish]
     assert fast > 0.5, f"swim-MC at full speed: {fast:.2f} BL/s"
-    h0 = w.heading[fish]
-    w.command(fish, turn=90.0)
-    w.step(180)
-    h1 = w.heading[fish]
-    yaw = math.degrees(math.atan2(h0[0] * h1[1] - h0[1] * h1[0], h0 @ h1))
+    yaw = yaw_after(w, fish, 180, turn=90.0)
     assert 45 < yaw < 135, f"a 90° left turn turned {yaw:.0f}°"
     w.command(fish, swim=0.0, brake=1.0)
     w.step(300)
@@ -149,16 +160,8 @@ def test_commands_go_through_the_motor_controllers(scenes):
 def test_steering_turns_a_swimming_fish(scenes):
     # Steering while swimming (no turn-MC): a fish at full speed steered fully right for
     # 3 s turns right (measured on the predator: about 35 °/s) and keeps moving.
-    w = shoal.World.from_scene(scenes / "school.toml")
-    w.autonomous = False
-    fish = w.ids[0]
-    w.command(fish, swim=1.0)
-    w.step(300)
-    h0 = w.heading[fish]
-    w.command(fish, steer=-1.0)
-    w.step(180)
-    h1 = w.heading[fish]
-    yaw = math.degrees(math.atan2(h0[0] * h1[1] - h0[1] * h1[0], h0 @ h1))
+    w, fish = swimming_fish(scenes)
+    yaw = yaw_after(w, fish, 180, steer=-1.0)
     assert -150 < yaw < -30, f"3 s of full right steering turned {yaw:.0f}°"
     assert w.speed[fish] / w.body_length[fish] > 0.2
     with pytest.raises(ValueError, match="steer"):

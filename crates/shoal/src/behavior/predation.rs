@@ -65,15 +65,15 @@ pub fn hunting(b: &BodyView, a: &mut Actuators, traits: &SpeciesTraits, prey: DV
     let lead = if d < LEAD_NEAR_BL * b.length { 0.0 } else { (d / own).min(LEAD_MAX_S) };
     let aim = prey + velocity * lead;
     // Steer while swimming, or in turns of at most TURN_STEP_DEG, so as to re-aim often at a
-    // prey that dodges, by the direction of travel: the head swings with every tail beat, and a threshold on
-    // its heading would send turns at the swing's peaks.
+    // prey that dodges, by the direction of travel: the head swings with every tail beat, and
+    // a threshold on its heading would send turns at the swing's peaks.
     let err = heading_error_deg(facing(b), aim - b.snout);
-    if err.abs() > STEER_MAX_DEG {
-        if !a.motor.turning() {
+    if !a.motor.turning() {
+        if err.abs() > STEER_MAX_DEG {
             a.motor.request_turn(a.params, err.clamp(-TURN_STEP_DEG, TURN_STEP_DEG));
+        } else {
+            a.motor.steer = (err / STEER_FULL_DEG).clamp(-1.0, 1.0);
         }
-    } else if !a.motor.turning() {
-        a.motor.steer = (err / STEER_FULL_DEG).clamp(-1.0, 1.0);
     }
     a.motor.speed = 1.0;
     a.motor.pitch = pitch_towards(aim - b.snout, b.frame.pitch());

@@ -294,8 +294,10 @@ pub struct MotorState {
     #[serde(default = "one")]
     pub swim_gain: f64,
     /// Steering while swimming, in [−1, 1], positive to the left: the idle anterior gap's
-    /// muscles on that side contract by `steer ×` [`STEER_LEVEL`], so the head bends and the
-    /// gait, still beating, swims the body round an arc. Ignored while a turn-MC or a
+    /// muscles on that side contract by `|steer| ×` [`STEER_LEVEL`], the anterior swim
+    /// segment's on that side gain `|steer| ×` [`STEER_BIAS`] and the fins yaw by `steer ×`
+    /// [`STEER_YAW`], so the head bends and the gait, still beating, swims the body round an
+    /// arc. Ignored while a turn-MC or a
     /// C-start runs. The behavior routines set it each step (0 unless one steers).
     #[serde(default)]
     pub steer: f64,

@@ -90,8 +90,6 @@ thread_local! {
     static NEAR_FISH: std::cell::RefCell<Vec<u32>> = Default::default();
 }
 
-/// The resolve stage (see the module doc), in this order: contacts and resets (parallel over
-/// fishes), fish overlaps, eating and hooking in slot order, swallowing in prey order.
 /// Whether every node lies where [`water::resolve_point`] finds no contact with a flat seabed,
 /// the walls or the surface: at least `margin` inside each (its tests, negated).
 fn clear_of_the_box(tank: &water::Tank, margin: f64, x: &[DVec3; NODES]) -> bool {
@@ -103,6 +101,8 @@ fn clear_of_the_box(tank: &water::Tank, margin: f64, x: &[DVec3; NODES]) -> bool
         .all(|p| p.x >= margin && p.x <= hi_x && p.y >= margin && p.y <= hi_y && p.z >= margin && p.z <= hi_z)
 }
 
+/// The resolve stage (see the module doc), in this order: contacts and resets (parallel over
+/// fishes), fish overlaps, eating and hooking in slot order, swallowing in prey order.
 /// `buffers` are the stage's own index of the rocks and its list of each fish's outcome, kept
 /// across steps.
 pub fn resolve(m: &WorldModel, s: &mut WorldState, index: &mut Index, buffers: &mut Buffers) {
