@@ -84,12 +84,12 @@ fn print_table(r: &CalibrationReport) {
         );
     }
     outln!();
-    outln!("C-start   side    from swim-MC   asked°   stage 1 s   angle°   time s   90° at s   max°   travel°   speed BL/s   max roll°");
+    outln!("C-start   side    from swim-MC   asked°   stage 1 s   angle°   time s   90° at s   max°   travel°   speed BL/s   max roll°   axis°   axis 1.5 s°   folded s");
     for c in &r.c_start {
         let t90 = c.time_to_90_s.map_or("never".to_string(), |t| format!("{t:.3}"));
         let asked = c.requested_deg.map_or("-".to_string(), |a| format!("{a:.0}"));
         outln!(
-            "          {:<6}  {:>12.1}   {:>6}   {:>9.3}   {:>6.1}   {:>6.3}   {:>8}   {:>4.0}   {:>7.1}   {:>10.2}   {:>9.1}",
+            "          {:<6}  {:>12.1}   {:>6}   {:>9.3}   {:>6.1}   {:>6.3}   {:>8}   {:>4.0}   {:>7.1}   {:>10.2}   {:>9.1}   {:>5.0}   {:>11.0}   {:>8.2}",
             c.side,
             c.from_speed,
             asked,
@@ -100,7 +100,10 @@ fn print_table(r: &CalibrationReport) {
             c.max_angle_deg,
             c.travel_deg,
             c.speed_after_bl_per_s,
-            c.max_roll_deg
+            c.max_roll_deg,
+            c.axis_deg,
+            c.axis_after_deg,
+            c.folded_s
         );
     }
     outln!();

@@ -397,6 +397,8 @@ struct HeadOn {
     eaten: bool,
     /// The prey's C-starts in those 5 s.
     c_starts: usize,
+    /// The prey's mean speed from its choice to escape to the trial's end, m/s.
+    prey_speed: f64,
 }
 
 /// One head-on trial, drawn from `seed`: a sated prey (0.2 m) wanders for 4 s; then a
@@ -436,6 +438,7 @@ fn head_on_trial(seed: u64, c_start: bool) -> Option<HeadOn> {
         }
     });
     let mut seen: Option<(usize, f64)> = None;
+    let (mut path, mut last) = (0.0, com(&w, 0));
     let (mut c_starts, mut was) = (0, false);
     for k in 0..12 * 60 {
         w.step();
@@ -443,14 +446,27 @@ fn head_on_trial(seed: u64, c_start: bool) -> Option<HeadOn> {
         c_starts += usize::from(now && !was);
         was = now;
         if !w.state().fish[0].alive {
-            return seen.map(|(_, d0)| HeadOn { d0, d1: 0.0, eaten: true, c_starts });
+            let prey_speed = seen.map_or(0.0, |(k0, _)| path / ((k + 1 - k0) as f64 / 60.0));
+            return seen.map(|(_, d0)| HeadOn { d0, d1: 0.0, eaten: true, c_starts, prey_speed });
         }
+        let now_at = com(&w, 0);
+        if seen.is_some() {
+            path += now_at.distance(last);
+        }
+        last = now_at;
         match seen {
             None if w.state().minds[0].intention == Intention::Escape => {
                 seen = Some((k, com(&w, 0).distance(com(&w, 1))));
             }
             Some((k0, d0)) if k >= k0 + 5 * 60 => {
-                return Some(HeadOn { d0, d1: com(&w, 0).distance(com(&w, 1)), eaten: false, c_starts });
+                let prey_speed = path / ((k + 1 - k0) as f64 / 60.0);
+                return Some(HeadOn {
+                    d0,
+                    d1: com(&w, 0).distance(com(&w, 1)),
+                    eaten: false,
+                    c_starts,
+                    prey_speed,
+                });
             }
             _ => {}
         }
@@ -461,6 +477,7 @@ fn head_on_trial(seed: u64, c_start: bool) -> Option<HeadOn> {
 /// Head-on trials `seeds`, with or without the C-start: (gained distance, trials, eaten).
 fn head_on_rate(seeds: std::ops::Range<u64>, c_start: bool) -> (usize, usize, usize) {
     let (mut gained, mut n, mut eaten) = (0, 0, 0);
+    let mut speeds = Vec::new();
     for seed in seeds {
         let Some(t) = head_on_trial(seed, c_start) else {
             eprintln!("seed {seed}: the prey never escaped");
@@ -471,11 +488,20 @@ fn head_on_rate(seeds: std::ops::Range<u64>, c_start: bool) -> (usize, usize, us
         gained += usize::from(!t.eaten && t.d1 > t.d0);
         eaten += usize::from(t.eaten);
         eprintln!(
-            "seed {seed}: {:.2} → {:.2} m{}, {} C-start(s)",
+            "seed {seed}: {:.2} → {:.2} m{}, {} C-start(s), prey {:.3} m/s",
             t.d0,
             t.d1,
             if t.eaten { " (eaten)" } else { "" },
-            t.c_starts
+            t.c_starts,
+            t.prey_speed
+        );
+        speeds.push(t.prey_speed);
+    }
+    speeds.sort_by(f64::total_cmp);
+    if let (Some(lo), Some(hi)) = (speeds.first(), speeds.last()) {
+        eprintln!(
+            "prey's mean speed while escaping: {lo:.3}–{hi:.3} m/s, median {:.3}",
+            speeds[speeds.len() / 2]
         );
     }
     (gained, n, eaten)

@@ -223,6 +223,30 @@ pub struct CStartFigures {
     pub speed_after_bl_per_s: f64,
     /// Largest roll during the C-start, degrees.
     pub max_roll_deg: f64,
+    /// Change of the body's axis (ring R1's centre against ring R5's, so not the head alone)
+    /// from before the C-start to its end, degrees (towards the turn positive): how far the
+    /// fish itself turned, where `angle_deg` is the head's.
+    #[serde(default)]
+    pub axis_deg: f64,
+    /// The same 1.5 s after the C-start's end (the swim-MC at full speed meanwhile), degrees.
+    #[serde(default)]
+    pub axis_after_deg: f64,
+    /// Seconds of those 1.5 s in which the body was folded onto itself: its head (the snout
+    /// against ring R2) pointing more than 90° away from its tail (ring R3 against ring R5).
+    #[serde(default)]
+    pub folded_s: f64,
+}
+
+/// The body's axis (ring R1's centre against ring R5's) and whether it is folded (the head's
+/// direction and the tail's more than 90° apart), in the horizontal plane.
+fn axis_and_fold(s: &Swimmer) -> (f64, bool) {
+    use crate::body::topology::{ring, SNOUT};
+    let x = &s.body.x;
+    let mean = |r: usize| (x[ring(r)] + x[ring(r) + 1] + x[ring(r) + 2] + x[ring(r) + 3]) * 0.25;
+    let flat = |v: DVec3| glam::DVec2::new(v.x, v.y);
+    let axis = flat(mean(0) - mean(4));
+    let (head, tail) = (flat(x[SNOUT] - mean(1)), flat(mean(2) - mean(4)));
+    (axis.y.atan2(axis.x), head.dot(tail) < 0.0)
 }
 
 /// Measures one C-start to `side` from a cruise at swim-MC(`from_speed`) (from rest at 0);
@@ -240,11 +264,20 @@ pub fn measure_c_start_by(
     requested_deg: Option<f64>,
 ) -> CStartFigures {
     let mut s = if from_speed > 0.0 { cruising(species, from_speed) } else { Swimmer::new(species.clone()) };
-    let before = if from_speed > 0.0 {
-        beat_heading(&mut s, beat_period(species, from_speed), 0.0)
+    let (before, axis_before) = if from_speed > 0.0 {
+        // The axis swings with the beat as the head does: averaged over the same beat.
+        let period = beat_period(species, from_speed);
+        // (A copy of the swimmer steps through the same beat: the stepping is deterministic.)
+        let (mut sx, mut sy) = (0.0, 0.0);
+        s.clone().run_for(period, |p| {
+            let a = axis_and_fold(p).0;
+            sx += a.cos();
+            sy += a.sin();
+        });
+        (beat_heading(&mut s, period, 0.0), sy.atan2(sx))
     } else {
         s.run_for(1.0, |_| {});
-        s.frame().yaw()
+        (s.frame().yaw(), axis_and_fold(&s).0)
     };
     s.motor.speed = 1.0;
     let motor = s.species.motor.clone();
@@ -252,6 +285,8 @@ pub fn measure_c_start_by(
     let stage1 = s.motor.c_start.map_or(0.0, |c| c.stage1);
     let t0 = s.time;
     let mut heading = before;
+    // The body's axis, followed step by step (unwrapped) through the C-start and after.
+    let mut axis_end = axis_before;
     let (mut max_angle, mut max_roll, mut t90): (f64, f64, Option<f64>) = (0.0, 0.0, None);
     let limit = (10.0 / s.dt()) as u64;
     let mut steps = 0;
@@ -260,6 +295,7 @@ pub fn measure_c_start_by(
         steps += 1;
         let f = s.frame();
         heading = unwrap_near(f.yaw(), heading);
+        axis_end = unwrap_near(axis_and_fold(&s).0, axis_end);
         let a = (heading - before).to_degrees() * side.sign();
         max_angle = max_angle.max(a);
         max_roll = max_roll.max(f.roll().abs());
@@ -270,8 +306,16 @@ pub fn measure_c_start_by(
     let angle = (heading - before).to_degrees() * side.sign();
     let duration = s.time - t0;
     let c0 = s.frame().com;
-    s.run_for(0.5, |_| {});
+    let (mut axis, mut folded) = (axis_end, 0.0);
+    let mut follow = |p: &Swimmer| {
+        let (a, f) = axis_and_fold(p);
+        axis = unwrap_near(a, axis);
+        folded += if f { p.dt() } else { 0.0 };
+    };
+    s.run_for(0.5, &mut follow);
     let d = s.frame().com - c0;
+    let mut rest = s.clone();
+    rest.run_for(1.0, &mut follow);
     let travel = unwrap_near(d.y.atan2(d.x), before + angle.to_radians() * side.sign());
     CStartFigures {
         side: match side {
@@ -288,6 +332,9 @@ pub fn measure_c_start_by(
         travel_deg: (travel - before).to_degrees() * side.sign(),
         speed_after_bl_per_s: DVec3::new(d.x, d.y, 0.0).length() / 0.5 / species.body.length,
         max_roll_deg: max_roll.to_degrees(),
+        axis_deg: (axis_end - axis_before).to_degrees() * side.sign(),
+        axis_after_deg: (axis - axis_before).to_degrees() * side.sign(),
+        folded_s: folded,
     }
 }
 
@@ -672,5 +719,26 @@ mod tests {
         assert!((f - 1.7).abs() < 0.02, "frequency {f}");
         let a = fundamental_peak_to_peak(&x, dt, f);
         assert!((a - 0.3).abs() < 0.01, "peak-to-peak {a}");
+    }
+
+    /// The C-start figures' instrument: on a fish cruising straight at full speed the body's
+    /// axis stays near the beat-averaged heading, nearer than the head that swings with each
+    /// beat (measured: within 4.6°, the head within 15.6°; bound 10°), and the body is never
+    /// folded.
+    #[test]
+    fn the_body_axis_follows_the_heading_of_a_straight_swimmer() {
+        let sp = Species::default_species();
+        let mut s = cruising(&sp, 1.0);
+        let before = beat_heading(&mut s, beat_period(&sp, 1.0), 0.0);
+        let (mut axis_swing, mut head_swing, mut folded) = (0.0f64, 0.0f64, 0);
+        s.run_for(3.0, |p| {
+            let (axis, fold) = axis_and_fold(p);
+            axis_swing = axis_swing.max((unwrap_near(axis, before) - before).abs().to_degrees());
+            head_swing = head_swing.max((unwrap_near(p.frame().yaw(), before) - before).abs().to_degrees());
+            folded += usize::from(fold);
+        });
+        eprintln!("axis within {axis_swing:.1}°, head within {head_swing:.1}° of the beat-averaged heading");
+        assert!(axis_swing < 10.0 && axis_swing < head_swing, "axis {axis_swing}°, head {head_swing}°");
+        assert_eq!(folded, 0);
     }
 }
