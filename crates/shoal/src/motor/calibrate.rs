@@ -741,4 +741,20 @@ mod tests {
         assert!(axis_swing < 10.0 && axis_swing < head_swing, "axis {axis_swing}°, head {head_swing}°");
         assert_eq!(folded, 0);
     }
+
+    /// A turn-MC bends the body without folding it: over the 6 s from asking a cruise at half
+    /// speed for a 90° turn, each way, the head never points more than 90° from the tail
+    /// (measured: not once), where a C-start folds it (`CStartFigures::folded_s`).
+    #[test]
+    fn a_turn_never_folds_the_body() {
+        let sp = Species::default_species();
+        for side in [Side::Left, Side::Right] {
+            let mut s = cruising(&sp, 0.5);
+            let motor = s.species.motor.clone();
+            s.motor.request_turn(&motor, 90.0 * side.sign());
+            let mut folded = 0;
+            s.run_for(6.0, |p| folded += usize::from(axis_and_fold(p).1));
+            assert_eq!(folded, 0, "{side:?}");
+        }
+    }
 }
