@@ -82,22 +82,25 @@ fn main() {
     let (rest64, rest32) = (rest64.map(f64x4::splat), rest64.map(|v| f32x8::splat(v as f32)));
     let iters = 1_000_000;
     println!("one local/global iteration, ns per body (best of {rounds} rounds)");
+    // Nanoseconds a body of `iters` calls of `step`, each for `lanes` bodies.
+    let time = |lanes: usize, step: &mut dyn FnMut()| {
+        let t = Instant::now();
+        for _ in 0..iters {
+            step();
+        }
+        t.elapsed().as_secs_f64() * 1e9 / (iters * lanes) as f64
+    };
     let (mut best64, mut best32) = (f64::INFINITY, f64::INFINITY);
     for _ in 0..rounds {
-        let mut x = y64;
-        let t = Instant::now();
-        for _ in 0..iters {
-            iteration_f64x4(&ends, &c64, &rest64, &inv64, &mass64, &y64, &mut x);
-            std::hint::black_box(&mut x);
-        }
-        best64 = best64.min(t.elapsed().as_secs_f64() * 1e9 / (iters * 4) as f64);
-        let mut x = y32;
-        let t = Instant::now();
-        for _ in 0..iters {
-            iteration_f32x8(&ends, &c32, &rest32, &inv32, &mass32, &y32, &mut x);
-            std::hint::black_box(&mut x);
-        }
-        best32 = best32.min(t.elapsed().as_secs_f64() * 1e9 / (iters * 8) as f64);
+        let (mut x64, mut x32) = (y64, y32);
+        best64 = best64.min(time(4, &mut || {
+            iteration_f64x4(&ends, &c64, &rest64, &inv64, &mass64, &y64, &mut x64);
+            std::hint::black_box(&mut x64);
+        }));
+        best32 = best32.min(time(8, &mut || {
+            iteration_f32x8(&ends, &c32, &rest32, &inv32, &mass32, &y32, &mut x32);
+            std::hint::black_box(&mut x32);
+        }));
     }
     println!("f64x4 (shipped layout): {best64:.1}\nf32x8: {best32:.1}\nratio: {:.2}", best64 / best32);
 }

@@ -4,7 +4,7 @@ use glam::DVec3;
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use shoal::body::topology::{ring, NODES, SNOUT};
+use shoal::body::topology::{NODES, SNOUT};
 use shoal::body::BodyFrame;
 use shoal::senses::{Eye, PerceptKind, SpatialGrid};
 use shoal::world::fields::{CurrentField, Vent};
@@ -290,11 +290,8 @@ fn the_hook_drags_a_tied_fish_to_the_surface() {
         let hook = w.state().hook.as_ref().unwrap().pos;
         assert!(hook.is_finite());
         worst_gap = worst_gap.max(fish.body().x[SNOUT].distance(hook));
-        // Folded onto itself: its head (the snout against ring R2) pointing more than 90° from
-        // its tail (ring R3 against ring R5), as `shoal calibrate`'s C-starts measure it.
-        let x = &fish.body().x;
-        let centre = |r: usize| (x[ring(r)] + x[ring(r) + 1] + x[ring(r) + 2] + x[ring(r) + 3]) * 0.25;
-        folded += usize::from((x[SNOUT] - centre(1)).dot(centre(2) - centre(4)) < 0.0);
+        // Folded onto itself, as `shoal calibrate`'s C-starts measure it.
+        folded += usize::from(shoal::body::frame::folded(&fish.body().x));
     }
     // A measurement (docs/physics.md, "C-starts"): the fish pulled round by its mouth while it
     // turns against the line folds as a C-start folds it.

@@ -20,9 +20,17 @@ pub struct BodyFrame {
     pub up: DVec3,
 }
 
-fn ring_mean(x: &[DVec3; NODES], r: usize) -> DVec3 {
+/// The centre of ring `r` (0-based: 0 is R1) of a body at positions `x`.
+pub fn ring_mean(x: &[DVec3; NODES], r: usize) -> DVec3 {
     let o = ring(r);
     (x[o] + x[o + 1] + x[o + 2] + x[o + 3]) * 0.25
+}
+
+/// Whether a body at positions `x` is folded onto itself: its head (the snout against ring
+/// R2's centre) pointing more than 90° from its tail (ring R3's centre against ring R5's)
+/// (`docs/physics.md`, "C-starts").
+pub fn folded(x: &[DVec3; NODES]) -> bool {
+    (x[SNOUT] - ring_mean(x, 1)).dot(ring_mean(x, 2) - ring_mean(x, 4)) < 0.0
 }
 
 impl BodyFrame {

@@ -237,16 +237,13 @@ pub struct CStartFigures {
     pub folded_s: f64,
 }
 
-/// The body's axis (ring R1's centre against ring R5's) and whether it is folded (the head's
-/// direction and the tail's more than 90° apart), in the horizontal plane.
+/// The body's axis in the horizontal plane (ring R1's centre against ring R5's) and whether
+/// the body is folded ([`crate::body::frame::folded`]).
 fn axis_and_fold(s: &Swimmer) -> (f64, bool) {
-    use crate::body::topology::{ring, SNOUT};
+    use crate::body::frame::{folded, ring_mean};
     let x = &s.body.x;
-    let mean = |r: usize| (x[ring(r)] + x[ring(r) + 1] + x[ring(r) + 2] + x[ring(r) + 3]) * 0.25;
-    let flat = |v: DVec3| glam::DVec2::new(v.x, v.y);
-    let axis = flat(mean(0) - mean(4));
-    let (head, tail) = (flat(x[SNOUT] - mean(1)), flat(mean(2) - mean(4)));
-    (axis.y.atan2(axis.x), head.dot(tail) < 0.0)
+    let axis = ring_mean(x, 0) - ring_mean(x, 4);
+    (axis.y.atan2(axis.x), folded(x))
 }
 
 /// Measures one C-start to `side` from a cruise at swim-MC(`from_speed`) (from rest at 0);
@@ -314,8 +311,7 @@ pub fn measure_c_start_by(
     };
     s.run_for(0.5, &mut follow);
     let d = s.frame().com - c0;
-    let mut rest = s.clone();
-    rest.run_for(1.0, &mut follow);
+    s.run_for(1.0, &mut follow);
     let travel = unwrap_near(d.y.atan2(d.x), before + angle.to_radians() * side.sign());
     CStartFigures {
         side: match side {
