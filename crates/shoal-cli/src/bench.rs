@@ -40,6 +40,10 @@ pub struct Args {
     /// `world.think_every`, default 3; with `--scene`, replaces the scene's).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=60))]
     think_every: Option<u32>,
+    /// The precision of the bodies' implicit stage (the scene setting `world.precision`,
+    /// default single; with `--scene`, replaces the scene's).
+    #[arg(long, value_enum)]
+    precision: Option<Precision>,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -52,6 +56,16 @@ pub struct Args {
     /// The fish counts of `--scale`.
     #[arg(long, value_delimiter = ',', default_value = "1000,4000,16000,64000,100000")]
     sizes: Vec<usize>,
+}
+
+/// `--precision`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Precision {
+    /// Single precision, positions relative to each body.
+    Single,
+    /// Double precision (the stage of earlier releases).
+    Double,
 }
 
 #[derive(Debug, Serialize, serde::Deserialize)]
@@ -67,6 +81,10 @@ struct Report {
     /// Each fish perceived and thought once every this many steps.
     #[serde(default)]
     think_every: u32,
+    /// The precision of the bodies' implicit stage (absent in reports before it could be
+    /// chosen: double).
+    #[serde(default)]
+    precision: Option<Precision>,
     stage_seconds: Stages,
     /// Each stage's cost per fish per step, microseconds.
     stage_us_per_fish_step: Stages,
@@ -108,6 +126,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(k) = a.think_every {
         world.model_mut().think_every = k;
     }
+    if let Some(p) = a.precision {
+        world.model_mut().set_single_precision(p == Precision::Single);
+    }
+    let precision = match world.model().species().first() {
+        Some(sp) if !sp.body.integrator.single_precision => Precision::Double,
+        _ => Precision::Single,
+    };
     let fish = if a.scene.is_some() { world.state().live_count() } else { a.fish };
     let minds = minds && world.autonomous();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
@@ -153,6 +178,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         realtime_fish: fsps * world.dt(),
         minds,
         think_every: world.model().think_every,
+        precision: Some(precision),
         stage_seconds: st,
         stage_us_per_fish_step: st.map(per),
         fish_alive: world.state().live_count(),
@@ -237,6 +263,9 @@ fn scale(a: &Args) -> anyhow::Result<()> {
         }
         if let Some(k) = a.think_every {
             cmd.args(["--think-every", &k.to_string()]);
+        }
+        if let Some(p) = a.precision {
+            cmd.args(["--precision", if p == Precision::Single { "single" } else { "double" }]);
         }
         let out = cmd.output().with_context(|| format!("running the bench at {n} fishes"))?;
         if !out.status.success() {

@@ -22,10 +22,14 @@ pub struct Args {
     /// the parameter sets found, to be committed as the preset's calibration.
     #[arg(long)]
     tune: bool,
+    /// The precision of the body's implicit stage (the scene setting `world.precision`).
+    #[arg(long, value_enum, default_value_t = crate::bench::Precision::Single)]
+    precision: crate::bench::Precision,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let species = Species::preset_species(a.preset);
+    let mut species = Species::preset_species(a.preset);
+    species.body.integrator.single_precision = a.precision == crate::bench::Precision::Single;
     if a.tune {
         let base = species.motor.turns[3];
         for k in shoal::motor::TURN_KEYS_DEG {

@@ -1,11 +1,12 @@
 //! The batched body kernels (`body::lanes`, `hydro::lanes`) against the scalar step they
-//! replace in the world: for every batch size from one to four bodies, with bodies of
-//! different swimming states, contractions and currents in one batch, every node position
-//! and velocity must be bit for bit the scalar one after hundreds of steps.
+//! replace in the world: for every batch size from one to eight bodies, with bodies of
+//! different swimming states, contractions and currents in one batch, in the single- and the
+//! double-precision implicit stage, every node position and velocity must be bit for bit the
+//! scalar one after hundreds of steps.
 
 use glam::DVec3;
 use shoal::body::integrate::External;
-use shoal::body::lanes::{step_lanes, LaneScratch, LANES};
+use shoal::body::lanes::{step_lanes, LaneScratch, BATCH, LANES};
 use shoal::body::{self, BodyFrame, BodyState, StepScratch};
 use shoal::hydro::lanes::add_face_forces_lanes;
 use shoal::hydro::{add_face_forces, add_fin_forces, FinCommand};
@@ -21,10 +22,10 @@ impl Stream {
     }
 }
 
-/// Four different bodies: cruising at different speeds, perturbed, with their own currents.
+/// Eight different bodies: cruising at different speeds, perturbed, with their own currents.
 fn bodies(sp: &Species) -> Vec<(BodyState, DVec3, FinCommand)> {
     let mut r = Stream(1994);
-    [0.25, 0.55, 0.8, 1.0]
+    [0.25, 0.55, 0.8, 1.0, 0.4, 0.9, 0.65, 0.3]
         .iter()
         .map(|&speed| {
             let s = calibrate::cruising(sp, speed);
@@ -53,23 +54,33 @@ fn scalar_forces(sp: &Species, st: &BodyState, current: DVec3, fins: &FinCommand
 
 #[test]
 fn batched_forces_and_steps_are_bit_for_bit_the_scalar_ones() {
-    let sp = Species::default_species();
-    let start = bodies(&sp);
+    for single in [true, false] {
+        let mut sp = Species::default_species();
+        sp.body.integrator.single_precision = single;
+        compare(&sp);
+    }
+}
+
+fn compare(sp: &Species) {
+    let start = bodies(sp);
     let dt = sp.body.integrator.dt;
-    for n in 1..=LANES {
+    let precision = if sp.body.integrator.single_precision { "single" } else { "double" };
+    for n in 1..=BATCH {
         let mut scalar: Vec<BodyState> = start[..n].iter().map(|b| b.0.clone()).collect();
         let mut batched = scalar.clone();
         let (mut scratch, mut lanes) = (StepScratch::default(), LaneScratch::default());
         for step in 0..300 {
             for (k, st) in scalar.iter_mut().enumerate() {
-                let ext = scalar_forces(&sp, st, start[k].1, &start[k].2);
+                let ext = scalar_forces(sp, st, start[k].1, &start[k].2);
                 body::step(&sp.body, st, &ext, &mut scratch);
             }
             let mut exts: Vec<External> = vec![External::default(); n];
-            {
-                let refs: Vec<&BodyState> = batched.iter().collect();
-                let currents: [DVec3; LANES] = std::array::from_fn(|k| start[k.min(n - 1)].1);
-                add_face_forces_lanes(&sp.body, &refs, &currents, dt, &mut exts);
+            // The face forces four lanes at a time, as the world computes them.
+            for q in (0..n).step_by(LANES) {
+                let m = (n - q).min(LANES);
+                let refs: Vec<&BodyState> = batched[q..q + m].iter().collect();
+                let currents: [DVec3; LANES] = std::array::from_fn(|k| start[q + k.min(m - 1)].1);
+                add_face_forces_lanes(&sp.body, &refs, &currents, dt, &mut exts[q..q + m]);
             }
             for (k, (e, st)) in exts.iter_mut().zip(&batched).enumerate() {
                 let frame = BodyFrame::of(&sp.body, st);
@@ -81,14 +92,17 @@ fn batched_forces_and_steps_are_bit_for_bit_the_scalar_ones() {
             let mut refs: Vec<&mut BodyState> = batched.iter_mut().collect();
             step_lanes(&sp.body, &mut refs, &exts, &mut lanes);
             for k in 0..n {
-                assert_eq!(batched[k], scalar[k], "batch of {n}: body {k} differs at step {step}");
+                assert_eq!(
+                    batched[k], scalar[k],
+                    "{precision}, batch of {n}: body {k} differs at step {step}"
+                );
             }
         }
         // The bodies really moved and the energy bound had work to do (it clamps 31 of the
         // 300 steps of body 0), so the comparison covered the kernel's branches.
         let clamps: u64 = batched.iter().map(|b| b.energy.clamps).sum();
-        assert!(clamps > 0, "the energy bound never clamped: its branch went untested");
+        assert!(clamps > 0, "{precision}: the energy bound never clamped: its branch went untested");
         let moved = batched[0].x[0].distance(start[0].0.x[0]);
-        assert!(moved > 0.05, "body 0 moved only {moved} m");
+        assert!(moved > 0.05, "{precision}: body 0 moved only {moved} m");
     }
 }

@@ -12,6 +12,14 @@ fn default_species() -> Species {
     Species::default_species()
 }
 
+/// The default species with the implicit stage in double precision (`single = false`) or
+/// single (the default).
+fn species_with(single: bool) -> Species {
+    let mut sp = default_species();
+    sp.body.integrator.single_precision = single;
+    sp
+}
+
 /// The default species with the water (and so the fins, which are water forces) removed.
 fn species_in_air() -> Species {
     let mut sp = default_species();
@@ -28,11 +36,20 @@ fn max_displacement(a: &[DVec3; NODES], b: &[DVec3; NODES]) -> f64 {
 
 #[test]
 fn relaxed_body_in_still_water_stays_at_rest() {
-    let mut s = Swimmer::new(default_species());
-    let start = s.body.x;
-    s.run_for(1000.0 * s.dt(), |_| {});
-    let moved = max_displacement(&start, &s.body.x) / s.species.body.length;
-    assert!(moved < 1e-6, "a relaxed body drifted {moved:e} body lengths in 1000 steps");
+    // Double precision: still to round-off. Single: the stage's rounding (positions to about
+    // 3e-8 BL a step) jitters the nodes, and the faces' one-sided law turns a little of the
+    // jitter into drift: measured 3.5e-5 BL in the 1000 steps (16.7 s), threshold twice that.
+    for (single, most) in [(false, 1e-6), (true, 7e-5)] {
+        let mut s = Swimmer::new(species_with(single));
+        let start = s.body.x;
+        s.run_for(1000.0 * s.dt(), |_| {});
+        let moved = max_displacement(&start, &s.body.x) / s.species.body.length;
+        eprintln!("single precision {single}: moved {moved:.3e} BL");
+        assert!(
+            moved < most,
+            "single precision {single}: a relaxed body drifted {moved:e} body lengths in 1000 steps"
+        );
+    }
 }
 
 /// Deterministic perturbations (seed, amplitude) of every node by 1–3% of a body length (the
@@ -54,6 +71,11 @@ fn perturbed(sp: Species, seed: f64, amp: f64) -> Swimmer {
 /// Lets the body coast 200 s: its starting and final kinetic + spring energy, the steps that
 /// gained energy and the largest gain.
 fn coast(s: &mut Swimmer) -> (f64, f64, u32, f64) {
+    coast_above(s, 0.0)
+}
+
+/// [`coast`], counting only the steps that gained more than `floor` of the starting energy.
+fn coast_above(s: &mut Swimmer, floor: f64) -> (f64, f64, u32, f64) {
     let energy =
         |s: &Swimmer| kinetic_energy(&s.species.body, &s.body) + spring_energy(&s.species.body, &s.body);
     let e0 = energy(s);
@@ -61,8 +83,10 @@ fn coast(s: &mut Swimmer) -> (f64, f64, u32, f64) {
     for _ in 0..12_000 {
         s.step();
         let e = energy(s);
-        if e > prev {
+        if e > prev + floor * e0 {
             rises += 1;
+        }
+        if e > prev {
             worst_rise = worst_rise.max(e - prev);
         }
         prev = e;
@@ -70,13 +94,25 @@ fn coast(s: &mut Swimmer) -> (f64, f64, u32, f64) {
     (e0, prev, rises, worst_rise)
 }
 
+/// The largest rise of a step the single-precision stage's rounding may give a coasting body,
+/// as a share of its starting energy: the energy of its positions' jitter (about 3e-8 BL a
+/// step) in the springs near rest. Measured at most 7.2e-11 (seed 0, the body almost at rest);
+/// twice that.
+const SINGLE_FLOOR: f64 = 1.5e-10;
+
 #[test]
 fn energy_decays_monotonically_without_muscles() {
-    for (seed, amp) in PERTURBATIONS {
-        let mut s = perturbed(default_species(), seed, amp);
+    for ((seed, amp), single) in PERTURBATIONS.into_iter().flat_map(|p| [(p, false), (p, true)]) {
+        let mut s = perturbed(species_with(single), seed, amp);
         let (e0, end, _, worst_rise) = coast(&mut s);
-        // Round-off alone: 1e-12 of the starting energy.
-        assert!(worst_rise <= 1e-12 * e0, "seed {seed}: energy rose by {worst_rise:e} (start {e0:e})");
+        eprintln!(
+            "seed {seed}, single precision {single}: the largest rise {:.3e} of the start",
+            worst_rise / e0
+        );
+        // Round-off alone: 1e-12 of the starting energy in double precision, the single
+        // stage's floor in single.
+        let floor = if single { SINGLE_FLOOR } else { 1e-12 };
+        assert!(worst_rise <= floor * e0, "seed {seed}: energy rose by {worst_rise:e} (start {e0:e})");
         // And the decay is the water's doing, not the bound's: over the 200 s it clamped
         // 430–1027 steps but removed at most 3.5e-6 of the starting energy (measured at three
         // local/global iterations a step; at two, 216–1256 steps and 1.9e-4; the threshold is
@@ -96,21 +132,26 @@ fn energy_decays_monotonically_without_muscles() {
 #[test]
 fn energy_decays_without_muscles_with_the_bound_off() {
     // The same perturbed bodies with the energy bound off: what the integrator does alone.
-    for (seed, amp) in PERTURBATIONS {
-        let mut sp = default_species();
+    for ((seed, amp), single) in PERTURBATIONS.into_iter().flat_map(|p| [(p, false), (p, true)]) {
+        let mut sp = species_with(single);
         sp.body.integrator.energy_bound = false;
         let mut s = perturbed(sp, seed, amp);
-        let (e0, end, rises, worst) = coast(&mut s);
+        // In single precision, rises within the rounding's floor are not counted: with the
+        // bound off nothing holds the jitter down, and a body almost at rest gains up to
+        // 1.0e-9 of its starting energy in a step from it (seed 0), keeping 4.4e-9 after the
+        // 200 s; floor and end twice that.
+        let (floor, rest) = if single { (2e-9, 9e-9) } else { (0.0, 1e-9) };
+        let (e0, end, rises, worst) = coast_above(&mut s, floor);
         let worst_rise = worst / e0;
         eprintln!(
-            "seed {seed}: {rises} steps gained energy, the most {worst_rise:.3e} of the start; end {:.3e}",
+            "seed {seed}, single precision {single}: {rises} steps gained more than the floor, the most {worst_rise:.3e} of the start; end {:.3e}",
             end / e0
         );
         assert_eq!(s.body.energy.clamps, 0);
         // Measured: at most 10 of the 12,000 steps gain anything, at most 7.8e-6 of the
         // start; thresholds twice that.
         assert!(rises <= 20 && worst_rise <= 1.6e-5, "seed {seed}: {rises} rises, the most {worst_rise:.3e}");
-        assert!(end < 1e-9 * e0, "seed {seed}: energy after 200 s is {:.3e} of the start", end / e0);
+        assert!(end < rest * e0, "seed {seed}: energy after 200 s is {:.3e} of the start", end / e0);
     }
 }
 
@@ -497,8 +538,12 @@ fn a_fish_with_a_higher_swim_gain_swims_faster_at_the_same_command() {
 /// too rarely (none in these 20 s) for the comparison to show anything.
 #[test]
 fn the_energy_bound_clamps_a_fish_in_a_current_as_in_still_water() {
+    // In double precision: the single stage rounds the velocities it is given (`v` of a fish
+    // drifting in the current is larger), so the two fishes differ by its rounding, not by
+    // the allowance's frame, which is what this test is about.
     let mut integrator = IntegratorConfig::default();
     integrator.iterations = 2;
+    integrator.single_precision = false;
     let sp = Species::from_preset("shoal", Preset::Shoal, 1.0, integrator);
     let start = calibrate::cruising(&sp, 1.0);
     // 0.3 body lengths a second across and along its course: the generator's strongest.

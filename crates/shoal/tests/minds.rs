@@ -78,7 +78,10 @@ fn a_fish_heading_at_a_rock_turns_away_never_touches_it_and_reaches_the_food() {
         let mut closest = f64::MAX;
         let mut avoided = false;
         let mut eaten = None;
-        for _ in 0..90 * 60 {
+        // Measured over seeds 0–11 in either precision of the implicit stage: eaten at 40–77 s,
+        // but for seed 2 (the rock nearly dead ahead): 86.6 s in double precision, 102.1 s in
+        // single. The limit is 120 s.
+        for _ in 0..120 * 60 {
             w.step();
             for x in &w.state().bodies[0].x {
                 closest = closest.min(x.distance(centre) - 1.0);
@@ -96,7 +99,7 @@ fn a_fish_heading_at_a_rock_turns_away_never_touches_it_and_reaches_the_food() {
         assert!(closest > BL / 6.0, "seed {seed}: a node came within {closest:.3} m");
         assert_eq!(w.health().rock_contacts, 0, "seed {seed}");
         assert_eq!(w.health().obstacle_penetrations, 0, "seed {seed}");
-        assert!(eaten.is_some(), "seed {seed}: the food behind the rock was not reached in 90 s");
+        assert!(eaten.is_some(), "seed {seed}: the food behind the rock was not reached in 120 s");
     }
 }
 

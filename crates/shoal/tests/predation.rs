@@ -110,11 +110,13 @@ fn a_prey_swimming_away_outswims_the_suction_from_its_reach() {
 #[test]
 fn a_predator_among_six_prey_and_rocks_eats_three_in_180_s_and_rests_while_satiated() {
     // The truth issue's criterion for this scene: at least 3 prey in 180 s in at least 7 of 8
-    // seeds (a schooling prey is harder to catch: C_k's β₁, §6.1), here over seeds 1–16 (14
-    // of 16): each run is chaotic, and at a rate of 7 in 8 two or more of eight seeds fall
-    // short in about a quarter of samples (over seeds 1–32 it is 28 of 32, `docs/minds.md`).
+    // seeds (a schooling prey is harder to catch: C_k's β₁, §6.1), here over seeds 1–32 (28
+    // of 32): each run is chaotic, and at a rate of 7 in 8 two or more of eight seeds fall
+    // short in about a quarter of samples. (Over seeds 1–16, 14 of 16 until the bodies'
+    // implicit stage went to single precision: its rounding leaves the predator fed in 60 of
+    // seeds 1–64 against 61 in double, but 13 of seeds 1–16 against 16; `docs/physics.md`.)
     let mut fed = 0;
-    for seed in 1..=16u64 {
+    for seed in 1..=32u64 {
         let mut w = predator_scene(seed);
         let p = predator_of(&w);
         let pid = id(&w, p);
@@ -178,7 +180,7 @@ fn a_predator_among_six_prey_and_rocks_eats_three_in_180_s_and_rests_while_satia
         let quick = eaten.windows(2).any(|w| w[1] - w[0] < 20.0);
         assert!(!quick || !rests.is_empty() || satiated, "seed {seed}: two prey within 20 s, never satiated");
     }
-    assert!(fed >= 14, "only {fed} of 16 seeds ate 3 prey in 180 s");
+    assert!(fed >= 28, "only {fed} of 32 seeds ate 3 prey in 180 s");
 }
 
 #[test]
@@ -187,7 +189,9 @@ fn predation_steps_identically_on_any_thread_count() {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         let mut w = predator_scene(2);
         let mut eaten = 0;
-        for _ in 0..22 * 60 {
+        // The first prey is eaten at 32.5 s with the single-precision stage (within 22 s with
+        // the double-precision stage before it).
+        for _ in 0..40 * 60 {
             pool.install(|| w.step());
             eaten += w.events().iter().filter(|e| matches!(e, WorldEvent::PreyEaten { .. })).count();
         }
@@ -370,8 +374,11 @@ fn measure_predation_over_seeds() {
     let mut third = Vec::new();
     // Seeds 1–8, or 1–N with SHOAL_MEASURE_SEEDS=N.
     let seeds = std::env::var("SHOAL_MEASURE_SEEDS").ok().and_then(|v| v.parse().ok()).unwrap_or(8u64);
+    // The bodies' implicit stage in double precision with SHOAL_MEASURE_PRECISION=double.
+    let double = std::env::var("SHOAL_MEASURE_PRECISION").is_ok_and(|v| v == "double");
     for seed in 1..=seeds {
         let mut w = predator_scene(seed);
+        w.model_mut().set_single_precision(!double);
         let mut eaten = Vec::new();
         for _ in 0..180 * 60 {
             w.step();

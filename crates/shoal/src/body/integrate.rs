@@ -12,9 +12,7 @@
 //! [`step_reference`] is the test oracle: symplectic Euler at a much smaller step with every
 //! force re-evaluated each sub-step.
 
-use glam::DVec3;
-
-use glam::DMat3;
+use glam::{DMat3, DVec3, Mat3, Vec3};
 
 use super::model::{BodyModel, BodyState, Spring, TIPS};
 use super::topology::NODES;
@@ -115,11 +113,86 @@ pub struct StepScratch {
     y: [DVec3; NODES],
     rhs: [DVec3; NODES],
     xk: [DVec3; NODES],
+    single: SingleScratch,
 }
 
 impl Default for StepScratch {
     fn default() -> Self {
-        Self { y: [DVec3::ZERO; NODES], rhs: [DVec3::ZERO; NODES], xk: [DVec3::ZERO; NODES] }
+        Self {
+            y: [DVec3::ZERO; NODES],
+            rhs: [DVec3::ZERO; NODES],
+            xk: [DVec3::ZERO; NODES],
+            single: SingleScratch::default(),
+        }
+    }
+}
+
+/// The single-precision stage's arrays (positions relative to the body's origin).
+#[derive(Debug, Clone)]
+struct SingleScratch {
+    y: [Vec3; NODES],
+    rhs: [Vec3; NODES],
+    xk: [Vec3; NODES],
+}
+
+impl Default for SingleScratch {
+    fn default() -> Self {
+        Self { y: [Vec3::ZERO; NODES], rhs: [Vec3::ZERO; NODES], xk: [Vec3::ZERO; NODES] }
+    }
+}
+
+/// The origin of a body's single-precision stage: the mean of its node positions at the
+/// step's start, summed in node order (the lanes' `origin`, bit for bit).
+fn stage_origin(x: &[DVec3; NODES]) -> DVec3 {
+    let mut o = DVec3::ZERO;
+    for p in x {
+        o += *p;
+    }
+    o * (1.0 / NODES as f64)
+}
+
+/// The implicit stage in single precision: the prediction `y`, the start state and the rest
+/// lengths rounded to `f32` relative to [`stage_origin`] (where a 126 m reef's `f32` spacing
+/// of 8 µm would be 0.04% of a 0.02 m spring, a body's own span keeps it near 10⁻⁸ of its
+/// length), the local/global iterations and the tips' Newton steps there, and the result
+/// back in double, `xk = o + x*`.
+fn implicit_single(
+    model: &BodyModel,
+    st: &BodyState,
+    ext: &External,
+    rest: &[f64; super::topology::SPRINGS],
+    y: &[DVec3; NODES],
+    xk: &mut [DVec3; NODES],
+    s: &mut SingleScratch,
+) {
+    let cfg = model.integrator;
+    let tau = cfg.theta * cfg.dt;
+    let o = stage_origin(&st.x);
+    let x: [Vec3; NODES] = std::array::from_fn(|i| (st.x[i] - o).as_vec3());
+    let v: [Vec3; NODES] = std::array::from_fn(|i| st.v[i].as_vec3());
+    let rest: [f32; super::topology::SPRINGS] = rest.map(|l| l as f32);
+    let drag = ext.tip_drag.map(|d| d.as_mat3());
+    for i in 0..NODES {
+        s.y[i] = (y[i] - o).as_vec3();
+    }
+    s.xk = s.y;
+    for _ in 0..cfg.iterations.max(1) {
+        local_global_f32(
+            &model.mass32,
+            &model.springs,
+            &rest,
+            &model.system_inv32,
+            &s.y,
+            &mut s.xk,
+            &mut s.rhs,
+            tau * tau,
+        );
+        if cfg.local_newton {
+            local_newton_f32(model, &rest, &drag, &x, &v, &s.y, &mut s.xk, tau);
+        }
+    }
+    for i in 0..NODES {
+        xk[i] = o + s.xk[i].as_dvec3();
     }
 }
 
@@ -153,23 +226,29 @@ pub fn step(model: &BodyModel, st: &mut BodyState, ext: &External, scratch: &mut
     for (r, s) in rest.iter_mut().zip(&model.springs) {
         *r = model.rest_length(s, &st.contraction);
     }
-    for _ in 0..cfg.iterations.max(1) {
-        local_global_iteration(&model.mass, &model.springs, &rest, &model.system_inv, y, xk, rhs, tau2);
-        if cfg.local_newton {
-            local_newton(model, st, ext, y, xk, tau);
+    if cfg.single_precision {
+        implicit_single(model, st, ext, &rest, y, xk, &mut scratch.single);
+    } else {
+        for _ in 0..cfg.iterations.max(1) {
+            local_global_iteration(&model.mass, &model.springs, &rest, &model.system_inv, y, xk, rhs, tau2);
+            if cfg.local_newton {
+                local_newton(model, &rest, &ext.tip_drag, &st.x, &st.v, y, xk, tau);
+            }
         }
     }
-    if cfg.local_newton {
-        // The tips' local steps leave their springs' reactions on the body unconverged, so the
-        // stage no longer balances momentum exactly. A converged stage satisfies
-        // Σ m(x* − y) = τ²·(implicit water force); restore that with a rigid shift, which
-        // changes no spring.
+    if cfg.local_newton || cfg.single_precision {
+        // The tips' local steps leave their springs' reactions on the body unconverged, and
+        // the single-precision stage rounds, so the stage no longer balances momentum
+        // exactly. A converged stage satisfies Σ m(x* − y) = τ²·(implicit water force);
+        // restore that, in double precision, with a rigid shift, which changes no spring.
         let mut r = DVec3::ZERO;
         for i in 0..NODES {
             r += (xk[i] - y[i]) * model.mass[i];
         }
-        for (t, &i) in TIPS.iter().enumerate() {
-            r += ext.tip_drag[t] * ((xk[i] - st.x[i]) * (1.0 / tau) - st.v[i]) * tau2;
+        if cfg.local_newton {
+            for (t, &i) in TIPS.iter().enumerate() {
+                r += ext.tip_drag[t] * ((xk[i] - st.x[i]) * (1.0 / tau) - st.v[i]) * tau2;
+            }
         }
         let shift = r / model.total_mass;
         for p in xk.iter_mut() {
@@ -358,40 +437,98 @@ pub fn add_white_tension(model: &BodyModel, st: &BodyState, out: &mut [DVec3; NO
     }
 }
 
-/// One local/global iteration of a spring system of `N` nodes (Liu et al. 2013): project
-/// each spring onto its rest length (local), then solve the prefactored system
-/// `(M + τ²L_c) x = My + τ²Jd` by multiplying with its stored inverse `inv` (global). Shared
-/// by the fish bodies and the plants.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn local_global_iteration<const N: usize>(
-    mass: &[f64; N],
-    springs: &[Spring],
-    rest: &[f64],
-    inv: &[f64],
-    y: &[DVec3; N],
-    xk: &mut [DVec3; N],
-    rhs: &mut [DVec3; N],
-    tau2: f64,
-) {
-    for i in 0..N {
-        rhs[i] = y[i] * mass[i];
-    }
-    for (s, &l) in springs.iter().zip(rest) {
-        let r = xk[s.b] - xk[s.a];
-        let len = r.length();
-        let d = if len > 0.0 { r * (tau2 * s.c * l / len) } else { DVec3::ZERO };
-        rhs[s.a] -= d;
-        rhs[s.b] += d;
-    }
-    for i in 0..N {
-        let row = &inv[i * N..(i + 1) * N];
-        let mut acc = DVec3::ZERO;
-        for j in 0..N {
-            acc += rhs[j] * row[j];
+/// The scalar implicit stage's two sweeps in one precision (made for `f64` with glam's
+/// `DVec3`, and `f32` with `Vec3` for the single-precision stage).
+macro_rules! scalar_stage {
+    ($lg:ident, $ln:ident, $v3:ty, $m3:ty, $e:ty) => {
+        /// One local/global iteration of a spring system of `N` nodes (Liu et al. 2013):
+        /// project each spring onto its rest length (local), then solve the prefactored system
+        /// `(M + τ²L_c) x = My + τ²Jd` by multiplying with its stored inverse `inv` (global).
+        /// Shared by the fish bodies and the plants.
+        #[allow(clippy::too_many_arguments, clippy::unnecessary_cast, dead_code)]
+        pub(crate) fn $lg<const N: usize>(
+            mass: &[$e; N],
+            springs: &[Spring],
+            rest: &[$e],
+            inv: &[$e],
+            y: &[$v3; N],
+            xk: &mut [$v3; N],
+            rhs: &mut [$v3; N],
+            tau2: f64,
+        ) {
+            for i in 0..N {
+                rhs[i] = y[i] * mass[i];
+            }
+            for (s, &l) in springs.iter().zip(rest) {
+                let r = xk[s.b] - xk[s.a];
+                let len = r.length();
+                let d = if len > 0.0 { r * ((tau2 * s.c) as $e * l / len) } else { <$v3>::ZERO };
+                rhs[s.a] -= d;
+                rhs[s.b] += d;
+            }
+            for i in 0..N {
+                let row = &inv[i * N..(i + 1) * N];
+                let mut acc = <$v3>::ZERO;
+                for j in 0..N {
+                    acc += rhs[j] * row[j];
+                }
+                xk[i] = acc;
+            }
         }
-        xk[i] = acc;
-    }
+
+        /// One nonlinear Gauss–Seidel sweep over the two caudal-fin tips: a Newton step on
+        /// each tip's own implicit equation `m(x − y)/τ² = Σ f_spring(x) + f_water(v(x))`
+        /// with its neighbours held fixed, the water force linearized about the start of the
+        /// step (`x`, `v`: the step's start; `rest`: the springs' rest lengths). The fin tips
+        /// are the lightest nodes by far: the constant matrix, which treats every spring as
+        /// zero-rest-length, converges slowest for them, and explicit water drag is unstable
+        /// there.
+        #[allow(clippy::too_many_arguments, clippy::unnecessary_cast)]
+        fn $ln(
+            model: &BodyModel,
+            rest: &[$e],
+            drag: &[$m3; 2],
+            x: &[$v3; NODES],
+            v: &[$v3; NODES],
+            y: &[$v3; NODES],
+            xk: &mut [$v3; NODES],
+            tau: f64,
+        ) {
+            let tau2 = tau * tau;
+            let inv_tau = (1.0 / tau) as $e;
+            for (t, &i) in TIPS.iter().enumerate() {
+                let springs = &model.tip_springs[t];
+                let m = (model.mass[i] / tau2) as $e;
+                // Drag at the stage velocity v* = (x − x₀)/τ: explicit part is in y already.
+                let d = drag[t];
+                let mut g = (xk[i] - y[i]) * m + d * ((xk[i] - x[i]) * inv_tau - v[i]);
+                let mut jac = <$m3>::from_diagonal(<$v3>::splat(m)) + d * inv_tau;
+                for &k in springs {
+                    let s = &model.springs[k];
+                    let j = if s.a == i { s.b } else { s.a };
+                    let r = xk[i] - xk[j];
+                    let len = r.length();
+                    if len <= 0.0 {
+                        continue;
+                    }
+                    // One division a spring (the lanes' order, bit for bit).
+                    let inv_len = 1.0 / len;
+                    let u = r * inv_len;
+                    let l = rest[k];
+                    let c = s.c as $e;
+                    g += u * (c * (len - l));
+                    let uu = <$m3>::from_cols(u * u.x, u * u.y, u * u.z);
+                    let geo = (1.0 - l * inv_len).max(0.0);
+                    jac += (uu + (<$m3>::IDENTITY - uu) * geo) * c;
+                }
+                xk[i] -= jac.inverse() * g;
+            }
+        }
+    };
 }
+
+scalar_stage!(local_global_iteration, local_newton, DVec3, DMat3, f64);
+scalar_stage!(local_global_f32, local_newton_f32, Vec3, Mat3, f32);
 
 /// Factors `M + τ²L_c` (Cholesky, once per model) and returns its inverse, row-major: the
 /// constant matrix of every step's global solve. `mass` must be positive.
@@ -419,48 +556,6 @@ pub(crate) fn prefactor(mass: &[f64], springs: &[Spring], tau: f64) -> Vec<f64> 
     out
 }
 
-/// One nonlinear Gauss–Seidel sweep over the two caudal-fin tips: a Newton step on each
-/// tip's own implicit equation `m(x − y)/τ² = Σ f_spring(x) + f_water(v(x))` with its
-/// neighbours held fixed, the water force linearized about the start of the step. The fin
-/// tips are the lightest nodes by far: the constant matrix, which treats every spring as
-/// zero-rest-length, converges slowest for them, and explicit water drag is unstable there.
-fn local_newton(
-    model: &BodyModel,
-    st: &BodyState,
-    ext: &External,
-    y: &[DVec3; NODES],
-    xk: &mut [DVec3; NODES],
-    tau: f64,
-) {
-    let tau2 = tau * tau;
-    for (t, &i) in TIPS.iter().enumerate() {
-        let springs = &model.tip_springs[t];
-        let m = model.mass[i] / tau2;
-        // Drag at the stage velocity v* = (x − x₀)/τ: explicit part is in y already.
-        let d = ext.tip_drag[t];
-        let mut g = (xk[i] - y[i]) * m + d * ((xk[i] - st.x[i]) * (1.0 / tau) - st.v[i]);
-        let mut jac = DMat3::from_diagonal(DVec3::splat(m)) + d * (1.0 / tau);
-        for &k in springs {
-            let s = &model.springs[k];
-            let j = if s.a == i { s.b } else { s.a };
-            let r = xk[i] - xk[j];
-            let len = r.length();
-            if len <= 0.0 {
-                continue;
-            }
-            // One division a spring (the four-lane kernel's order, bit for bit).
-            let inv_len = 1.0 / len;
-            let u = r * inv_len;
-            let l = model.rest_length(s, &st.contraction);
-            g += u * (s.c * (len - l));
-            let uu = DMat3::from_cols(u * u.x, u * u.y, u * u.z);
-            let geo = (1.0 - l * inv_len).max(0.0);
-            jac += (uu + (DMat3::IDENTITY - uu) * geo) * s.c;
-        }
-        xk[i] -= jac.inverse() * g;
-    }
-}
-
 /// Batches of at most this many bodies take the scalar [`step`] instead of the lanes: a
 /// batch costs about what four lanes cost however few it holds, about two scalar steps on
 /// the x86-64-v3 build, and the scalar step is bit for bit the same.
@@ -471,9 +566,9 @@ thread_local! {
     static SCRATCH: std::cell::RefCell<(Option<Box<super::lanes::LaneScratch>>, StepScratch)> = Default::default();
 }
 
-/// Steps one batch of at most [`LANES`](super::lanes::LANES) bodies of `model` under their
+/// Steps one batch of at most [`BATCH`](super::lanes::BATCH) bodies of `model` under their
 /// forces `exts` (one each, in order): [`step`] for a batch of [`SCALAR_BELOW`] or fewer, the
-/// four-lane kernel ([`super::lanes::step_lanes`], bit for bit the same) otherwise, with the
+/// batched kernel ([`super::lanes::step_lanes`], bit for bit the same) otherwise, with the
 /// calling worker's scratch (made once per worker, where it first meets a batch).
 pub fn step_batch(model: &BodyModel, bodies: &mut [&mut BodyState], exts: &[External]) {
     SCRATCH.with_borrow_mut(|(lanes, scalar)| {

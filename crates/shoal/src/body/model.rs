@@ -23,6 +23,17 @@ pub struct IntegratorConfig {
     /// Never let a step gain kinetic + spring energy beyond the work done on the body.
     #[serde(default)]
     pub energy_bound: bool,
+    /// Solve the implicit stage in single precision, positions relative to each body (the
+    /// explicit parts, the state and the energy bound stay in double): about twice the
+    /// iterations' speed, at a rounding (about 10⁻⁸ of a body length) far below what three
+    /// iterations leave unconverged. `false` gives the double-precision stage of earlier
+    /// releases, bit for bit.
+    #[serde(default = "single_by_default")]
+    pub single_precision: bool,
+}
+
+fn single_by_default() -> bool {
+    true
 }
 
 impl IntegratorConfig {
@@ -38,7 +49,14 @@ impl IntegratorConfig {
 
 impl Default for IntegratorConfig {
     fn default() -> Self {
-        Self { dt: 1.0 / 60.0, theta: 0.6, iterations: 3, local_newton: true, energy_bound: true }
+        Self {
+            dt: 1.0 / 60.0,
+            theta: 0.6,
+            iterations: 3,
+            local_newton: true,
+            energy_bound: true,
+            single_precision: true,
+        }
     }
 }
 
@@ -122,6 +140,10 @@ pub struct BodyModel {
     /// Inverse of the constant system matrix `M + τ²·L_c` (τ = θ·dt), row-major 23 × 23,
     /// computed once from its Cholesky factor; only the right-hand side changes per step.
     pub(crate) system_inv: Vec<f64>,
+    /// [`Self::system_inv`] rounded to single precision, for the single-precision stage.
+    pub(crate) system_inv32: Vec<f32>,
+    /// The node masses rounded to single precision.
+    pub(crate) mass32: [f32; NODES],
     /// For each caudal-fin tip, the springs touching it (for the local Newton step).
     pub(crate) tip_springs: [Vec<usize>; 2],
 }
@@ -221,12 +243,15 @@ impl BodyModel {
             muscles,
             faces,
             system_inv: Vec::new(),
+            system_inv32: Vec::new(),
+            mass32: mass.map(|m| m as f32),
             tip_springs: [Vec::new(), Vec::new()],
         };
         model.tip_springs = TIPS.map(|i| {
             (0..model.springs.len()).filter(|&k| model.springs[k].a == i || model.springs[k].b == i).collect()
         });
         model.system_inv = model.factor_system();
+        model.system_inv32 = model.system_inv.iter().map(|&v| v as f32).collect();
         model
     }
 

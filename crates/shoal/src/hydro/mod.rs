@@ -325,7 +325,7 @@ pub struct PhysicsTimes {
 /// implicit step of the body under them ([`crate::body::integrate::step`] and its four-lane
 /// batch, [`crate::body::lanes::step_lanes`]).
 ///
-/// The bodies of each model go [`LANES`](crate::body::lanes::LANES) at a time, in parallel
+/// The bodies of each model go [`BATCH`](crate::body::lanes::BATCH) at a time, in parallel
 /// over batches; a batch's forces live on its worker's stack from the moment they are
 /// computed until its bodies are stepped, so no body's forces are kept between steps (1.2 KB
 /// a fish less, and the body is still in cache when it is stepped). Each body's forces and
@@ -341,7 +341,7 @@ pub fn physics_stage<'m>(
     model_of: impl Fn(usize) -> Option<&'m BodyModel> + Sync,
 ) -> PhysicsTimes {
     use crate::body::integrate::{step_batch, SCALAR_BELOW};
-    use crate::body::lanes::{take_slots, Groups, LANES};
+    use crate::body::lanes::{take_slots, Groups, BATCH, LANES};
     use std::time::Instant;
     let groups = Groups::of(bodies.len(), &model_of);
     let mut all = take_slots(bodies, &groups.order);
@@ -349,36 +349,48 @@ pub fn physics_stage<'m>(
     for (model, r) in &groups.ranges {
         let slots = &groups.order[r.clone()];
         let (tf, ti) = all[r.clone()]
-            .par_chunks_mut(LANES)
-            .zip(slots.par_chunks(LANES))
+            .par_chunks_mut(BATCH)
+            .zip(slots.par_chunks(BATCH))
             .map(|(batch, slots)| {
                 let clock = Instant::now();
                 let n = slots.len();
-                let mut ext = [External::default(); LANES];
+                let mut ext = [External::default(); BATCH];
                 {
-                    let sts: [&BodyState; LANES] = std::array::from_fn(|k| &*batch[k.min(n - 1)]);
+                    let sts: [&BodyState; BATCH] = std::array::from_fn(|k| &*batch[k.min(n - 1)]);
                     // Frames and currents of the batch's own bodies only; the padding lanes of
                     // a short batch copy the first (the kernel drops their results).
                     let frame_of = |k: usize| match poses {
                         Some(p) => p[slots[k]].frame(),
                         None => BodyFrame::of(model, sts[k]),
                     };
-                    let mut frames = [frame_of(0); LANES];
-                    let mut currents = [current(frames[0].com); LANES];
+                    let mut frames = [frame_of(0); BATCH];
+                    let mut currents = [current(frames[0].com); BATCH];
                     for k in 1..n {
                         frames[k] = frame_of(k);
                         currents[k] = current(frames[k].com);
                     }
-                    let outs = &mut ext[..n];
-                    if n <= SCALAR_BELOW {
-                        // A batch of one or two: the scalar law, bit for bit the lanes', and
-                        // cheaper.
-                        for (k, out) in outs.iter_mut().enumerate() {
-                            add_face_forces(model, sts[k], |_| currents[k], Some(model.integrator.dt), out);
+                    // The face forces four lanes at a time.
+                    for q in (0..n).step_by(LANES) {
+                        let m = (n - q).min(LANES);
+                        let outs = &mut ext[q..q + m];
+                        if m <= SCALAR_BELOW {
+                            // One or two: the scalar law, bit for bit the lanes', and cheaper.
+                            for (k, out) in outs.iter_mut().enumerate() {
+                                let c = currents[q + k];
+                                add_face_forces(model, sts[q + k], |_| c, Some(model.integrator.dt), out);
+                            }
+                        } else {
+                            let cs: &[DVec3; LANES] = currents[q..q + LANES].try_into().expect("four lanes");
+                            lanes::add_face_forces_lanes(
+                                model,
+                                &sts[q..q + m],
+                                cs,
+                                model.integrator.dt,
+                                outs,
+                            );
                         }
-                    } else {
-                        lanes::add_face_forces_lanes(model, &sts[..n], &currents, model.integrator.dt, outs);
                     }
+                    let outs = &mut ext[..n];
                     for (k, (out, &i)) in outs.iter_mut().zip(slots).enumerate() {
                         let st = sts[k];
                         out.current = currents[k];

@@ -54,6 +54,9 @@ pub fn build_world(scene: &Scene) -> World {
         species.push(Species::from_preset("default", Preset::Shoal, 1.0, integrator));
     }
 
+    for sp in species.iter_mut() {
+        sp.body.integrator.single_precision = w.precision == super::model::Precision::Single;
+    }
     let mut model = WorldModel::new(species, tank);
     model.visibility = w.visibility;
     model.think_every = w.think_every;

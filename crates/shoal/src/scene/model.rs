@@ -96,6 +96,10 @@ pub struct WorldDef {
     /// fishes, its behavior routine steering at every step from the last choice (1–60;
     /// 1 = every step, as in the paper). Default 3.
     pub think_every: u32,
+    /// The precision of the bodies' implicit stage: `single` (positions relative to each
+    /// body, about twice the iterations' speed) or `double` (the stage of earlier releases,
+    /// bit for bit). Default `single`.
+    pub precision: Precision,
     /// The most fishes of each kind (its own species; other prey and pacifists; food
     /// particles) a fish attends to: the nearest it sees. Predators in sight are always
     /// attended to. Default 24 (`docs/minds.md`).
@@ -116,6 +120,7 @@ impl Default for WorldDef {
             visibility: 8.0,
             viscosity: 1.0,
             think_every: 3,
+            precision: Precision::Single,
             attend: crate::senses::ATTEND,
             current: CurrentField::default(),
             temperature: TemperatureField::default(),
@@ -134,6 +139,16 @@ impl WorldDef {
     pub fn contains(&self, p: [f64; 3]) -> bool {
         (0..3).all(|i| p[i] >= 0.0 && p[i] <= self.size[i])
     }
+}
+
+/// The precision of the bodies' implicit stage (`IntegratorConfig::single_precision`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Precision {
+    /// Single precision, positions relative to each body.
+    Single,
+    /// Double precision.
+    Double,
 }
 
 /// Which constants the body and motor controllers start from (`docs/physics.md`).

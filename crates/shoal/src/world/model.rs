@@ -84,6 +84,16 @@ impl WorldModel {
         }
     }
 
+    /// Sets the precision of every species' implicit body stage
+    /// ([`crate::body::IntegratorConfig::single_precision`]; a scene's `world.precision`):
+    /// single (the default) or, with `false`, double, the stage of earlier releases bit for
+    /// bit. Species made later from these (by size or by life) keep it.
+    pub fn set_single_precision(&mut self, single: bool) {
+        for sp in &mut self.species {
+            sp.body.integrator.single_precision = single;
+        }
+    }
+
     /// The species, indexed by [`crate::fish::Fish::species`].
     pub fn species(&self) -> &[Species] {
         &self.species
