@@ -557,8 +557,10 @@ pub(crate) fn prefactor(mass: &[f64], springs: &[Spring], tau: f64) -> Vec<f64> 
 }
 
 /// Batches of at most this many bodies take the scalar [`step`] instead of the lanes: a
-/// batch costs about what four lanes cost however few it holds, about two scalar steps on
-/// the x86-64-v3 build, and the scalar step is bit for bit the same.
+/// batch costs about what a full one costs however few it holds, and the scalar step is bit
+/// for bit the same. (Chosen for the face forces' four lanes and the double-precision
+/// stage, where a batch cost about two scalar steps on the x86-64-v3 build; the body step
+/// keeps it with the eight-lane single-precision stage.)
 pub const SCALAR_BELOW: usize = 2;
 
 thread_local! {
